@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.20)
+project(salsa VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- build type: optimised by default (speed is a feature) ----------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -march=native -DNDEBUG")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# ---- dependencies: Debian packages only, nothing vendored -----------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(cxxopts REQUIRED)
+find_package(doctest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost 1.74 REQUIRED)   # header-only Boost.Math (statistics)
+find_package(Threads REQUIRED)
+
+# The interpreter that has matplotlib (Debian's); scripts/find_python.sh is
+# the single place that knows how to find it.
+set(SALSA_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder holding spec/ and reference/ (the golden values)")
+
+# ---- the library: one archive for the layers world .. eval ----------------
+file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/src/world/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/agents/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/nn/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/rl/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/train/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
+add_library(salsa_core STATIC ${SALSA_LIB_SOURCES})
+target_include_directories(salsa_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_options(salsa_core PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenMP_CXX
+                      nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
+target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
+                           SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# ---- the command line --------------------------------------------------------
+file(GLOB SALSA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(salsa ${SALSA_CLI_SOURCES})
+target_link_libraries(salsa PRIVATE salsa_core cxxopts::cxxopts)
+target_compile_options(salsa PRIVATE -Wall -Wextra)
+
+# ---- benchmarks: every benchmarks/micro/NAME.cpp is its own binary bench-NAME;
+# benchmarks/bench/*.cpp together make salsa-bench (the trainer comparison).
+file(GLOB SALSA_MICROBENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/micro/*.cpp)
+foreach(src ${SALSA_MICROBENCH_SOURCES})
+  get_filename_component(stem ${src} NAME_WE)
+  add_executable(bench-${stem} ${src})
+  target_link_libraries(bench-${stem} PRIVATE salsa_core cxxopts::cxxopts)
+endforeach()
+file(GLOB SALSA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/bench/*.cpp)
+if(SALSA_BENCH_SOURCES)
+  add_executable(salsa-bench ${SALSA_BENCH_SOURCES})
+  target_link_libraries(salsa-bench PRIVATE salsa_core cxxopts::cxxopts)
+endif()
+
+# ---- tests: one doctest executable per layer, each case its own ctest -------
+enable_testing()
+include(${doctest_DIR}/doctest.cmake)
+add_library(salsa_test_main OBJECT ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
+target_link_libraries(salsa_test_main PUBLIC doctest::doctest)
+foreach(layer world agents nn rl train eval cli)
+  file(GLOB_RECURSE layer_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*_test.cpp)
+  if(layer_tests)
+    add_executable(salsa_${layer}_tests ${layer_tests} $<TARGET_OBJECTS:salsa_test_main>)
+    target_include_directories(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+    target_link_libraries(salsa_${layer}_tests PRIVATE salsa_core doctest::doctest)
+    target_compile_definitions(salsa_${layer}_tests PRIVATE
+      SALSA_SHARED_DIR="${SALSA_SHARED_DIR}"
+      SALSA_BINARY="$<TARGET_FILE:salsa>"
+      SALSA_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+    add_dependencies(salsa_${layer}_tests salsa)
+    doctest_discover_tests(salsa_${layer}_tests TEST_PREFIX "${layer}: "
+                           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  endif()
+endforeach()
