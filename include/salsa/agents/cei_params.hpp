@@ -1,0 +1,60 @@
+// Parameters of the Communication-Enabled Interaction pedestrian (MODEL 3).
+#pragma once
+
+#include <string>
+
+#include "salsa/world/pedestrian_dynamics.hpp"
+
+namespace salsa {
+
+// NLopt algorithms the replan may use (all gradient-based, constrained).
+enum class PlannerAlgorithm { slsqp, mma, ccsaq };
+
+// The replanning optimisation (MODEL 3.4).
+struct PlannerOptions {
+  PlannerAlgorithm algorithm = PlannerAlgorithm::slsqp;  // [-] NLopt algorithm (LD_SLSQP ...)
+  double constraint_tolerance = 0.01;  // [-] allowed violation of a risk constraint (MODEL 3.4)
+  double ftol_rel = 1e-6;              // [-] NLopt relative objective tolerance; 0: off
+  double xtol_rel = 1e-6;              // [-] NLopt relative step tolerance; 0: off
+  int max_evaluations = 200;           // [-] NLopt evaluation limit per replan
+  double max_time_ms = 0.0;            // [ms] wall limit per replan; 0: none
+
+  bool is_valid(std::string* error) const;
+};
+
+// Every number of the CEI pedestrian; defaults are MODEL 3.
+struct CeiParams {
+  double risk_threshold = 0.65;        // [-] theta: replan when risk_before exceeds it (MODEL 3)
+  double time_horizon_s = 7.0;         // [s] T, planning and belief horizon (MODEL 3)
+  double planning_frequency_hz = 4.0;  // [Hz] belief points and planner steps per second (MODEL 3)
+  double preferred_speed_mps = 1.3;    // [m/s] v* (MODEL 3)
+  double preferred_heading_rad = 1.5707963267948966;  // [rad] psi*, the start heading (MODEL 3)
+  double comfortable_range_m = 0.3;    // [m] c (MODEL 3)
+  double expected_lateral_acc = 0.2;   // [m/s^2] a_e of the keep-heading component (MODEL 3.2)
+  double cultural_bias = 1.0;          // [-] b: > 1 expects the other to pass on the right (MODEL 3.2)
+  double ego_effect_weight = 0.5;      // [-] the 0.5 in the passing-side weights (MODEL 3.2)
+  double heading_weight = 0.5;         // [-] weight of the keep-heading component (MODEL 3.2)
+  double side_risk_steepness = 10.0;   // [1/m] tanh slope of the side risk (MODEL 3.3)
+  double side_risk_margin_m = 0.15;    // [m] edge margin of the side risk (MODEL 3.3)
+  double perception_gain = 0.1;        // [-] kappa, filter gain per simulation step (MODEL 3.1)
+  double perception_noise_scale = 0.03;  // [1/sqrt(s)] noise sd = this * sqrt(dt) (MODEL 3.1)
+  bool perception_noise = true;        // [-] false switches the perception noise off (tests)
+  double initial_replan_bound = 1.0;   // [-] risk bound of the first plan (MODEL 3.4)
+  double replan_bound_factor = 0.75;   // [-] bound = this * theta after risk_before > theta
+  double failed_replan_bound_factor = 0.9;  // [-] bound = this * theta after a failed replan
+  int braking_rows = 10;               // [-] rows of the braking plan (0.5 s at 50 ms, MODEL 3.4)
+  double braking_gain = 2.0;           // [1/s] braking input = -gain * velocity / max acceleration
+  double strategy_threshold_m = 0.2;   // [m] |mean(plan x) - x| that names a side (MODEL 4)
+  PedestrianLimits limits;             // input scaling of the trunk model (MODEL 2)
+  PlannerOptions planner;              // the replanning optimisation (MODEL 3.4)
+
+  bool is_valid(std::string* error) const;
+  // Number of belief points and planner steps N = T * f [-] (28).
+  int belief_points() const;
+  // Simulation steps per planning step R = 1/(f dt) [-] (5).
+  int steps_per_plan_point(double dt_s) const;
+  // Rows of the action plan P = N R [-] (140).
+  int plan_rows(double dt_s) const;
+};
+
+}  // namespace salsa

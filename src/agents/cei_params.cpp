@@ -1,0 +1,63 @@
+#include "salsa/agents/cei_params.hpp"
+
+#include <cmath>
+
+#include "salsa/world/validate.hpp"
+
+namespace salsa {
+
+bool PlannerOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GE(PlannerOptions, constraint_tolerance, 0.0);
+  SALSA_OPTION_GE(PlannerOptions, ftol_rel, 0.0);
+  SALSA_OPTION_GE(PlannerOptions, xtol_rel, 0.0);
+  SALSA_OPTION_GE(PlannerOptions, max_evaluations, 1);
+  SALSA_OPTION_GE(PlannerOptions, max_time_ms, 0.0);
+  return true;
+}
+
+bool CeiParams::is_valid(std::string* error) const {
+  SALSA_OPTION_GT(CeiParams, risk_threshold, 0.0);
+  SALSA_OPTION_GT(CeiParams, time_horizon_s, 0.0);
+  SALSA_OPTION_GT(CeiParams, planning_frequency_hz, 0.0);
+  SALSA_OPTION_GE(CeiParams, preferred_speed_mps, 0.0);
+  SALSA_OPTION_FINITE(CeiParams, preferred_heading_rad);
+  if (preferred_heading_rad == 0.0)
+    return detail::option_fails(error, "CeiParams::preferred_heading_rad", preferred_heading_rad,
+                                "non-zero (its sign says which way the agent walks)");
+  SALSA_OPTION_GT(CeiParams, comfortable_range_m, 0.0);
+  SALSA_OPTION_GT(CeiParams, expected_lateral_acc, 0.0);
+  SALSA_OPTION_GE(CeiParams, cultural_bias, 0.0);
+  SALSA_OPTION_LE(CeiParams, cultural_bias, 2.0);
+  SALSA_OPTION_GE(CeiParams, ego_effect_weight, 0.0);
+  SALSA_OPTION_GE(CeiParams, heading_weight, 0.0);
+  SALSA_OPTION_GT(CeiParams, side_risk_steepness, 0.0);
+  SALSA_OPTION_GE(CeiParams, side_risk_margin_m, 0.0);
+  SALSA_OPTION_GT(CeiParams, perception_gain, 0.0);
+  SALSA_OPTION_LE(CeiParams, perception_gain, 1.0);
+  SALSA_OPTION_GE(CeiParams, perception_noise_scale, 0.0);
+  SALSA_OPTION_GT(CeiParams, initial_replan_bound, 0.0);
+  SALSA_OPTION_GT(CeiParams, replan_bound_factor, 0.0);
+  SALSA_OPTION_GT(CeiParams, failed_replan_bound_factor, 0.0);
+  SALSA_OPTION_GE(CeiParams, braking_rows, 0);
+  SALSA_OPTION_GE(CeiParams, braking_gain, 0.0);
+  SALSA_OPTION_GE(CeiParams, strategy_threshold_m, 0.0);
+  if (std::abs(time_horizon_s * planning_frequency_hz - belief_points()) > 1e-9)
+    return detail::option_fails(error, "CeiParams::time_horizon_s", time_horizon_s,
+                                "a whole number of planning steps (T * f integral)");
+  if (!limits.is_valid(error)) return false;
+  return planner.is_valid(error);
+}
+
+int CeiParams::belief_points() const {
+  return static_cast<int>(std::lround(time_horizon_s * planning_frequency_hz));
+}
+
+int CeiParams::steps_per_plan_point(double dt_s) const {
+  return static_cast<int>(std::lround(1.0 / (planning_frequency_hz * dt_s)));
+}
+
+int CeiParams::plan_rows(double dt_s) const {
+  return belief_points() * steps_per_plan_point(dt_s);
+}
+
+}  // namespace salsa
