@@ -1,0 +1,70 @@
+// The CEI pedestrian's replanning: a constrained trajectory optimisation over
+// N planning steps of h = 1/f, solved with NLopt (MODEL 3.4).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "salsa/agents/cei_belief.hpp"
+#include "salsa/agents/cei_params.hpp"
+#include "salsa/agents/cei_risk.hpp"
+
+namespace salsa {
+
+// The planner's problem data: everything the NLP depends on besides the controls.
+struct PlannerProblem {
+  const CeiParams* params = nullptr;             // the pedestrian's parameters
+  double width_m = 2.5;                          // [m] sidewalk width W
+  PedestrianState start;                         // current true state
+  const std::vector<BeliefPoint>* belief = nullptr;  // N belief points
+  double bound = 1.0;                            // [-] risk bound of every constraint
+};
+
+// The NLP at one control sequence (the golden `planner_nlp` quantities).
+struct NlpEvaluation {
+  std::vector<PedestrianState> states;  // (N+1) states, row 0 the start
+  std::vector<double> step_costs;       // (N) cost of step i (state i+1, input i)
+  double cost = 0.0;                    // sum of step costs: the objective
+  std::vector<double> collision;        // (N) P_i at state i+1
+  std::vector<double> side;             // (N) S at state i+1, t = (i+1) h
+  std::vector<double> risk;             // (N) collision + side: constraint i is risk[i] <= bound
+};
+
+// Evaluates the NLP at controls z = (u_lon_0, u_lat_0, u_omega_0, u_lon_1, ...)
+// (3N numbers). When given, fills grad_cost (3N) and jac (N x 3N, row-major:
+// jac[i*3N + j] = d risk_i / d z_j), both exact (forward sensitivities).
+void evaluate_nlp(const PlannerProblem& problem, const double* z, NlpEvaluation& out,
+                  double* grad_cost = nullptr, double* jac = nullptr);
+
+// How a replan ended.
+enum class ReplanTermination {
+  converged,        // NLopt reported success and the constraints hold
+  accepted,         // NLopt stopped early (roundoff, evaluation/time limit) at a feasible point
+  infeasible,       // the best point violates a constraint by more than the tolerance
+  solver_error,     // NLopt threw or returned an error code
+};
+std::string_view to_string(ReplanTermination t);
+
+// What one replan did.
+struct ReplanSummary {
+  ReplanTermination termination = ReplanTermination::solver_error;
+  int nlopt_result = 0;          // [-] nlopt::result code; 0: not run
+  int evaluations = 0;           // [-] objective evaluations
+  double cost = 0.0;             // [-] objective at the returned point
+  double max_violation = 0.0;    // [-] max_i (risk_i - bound), clipped at 0
+  double wall_us = 0.0;          // [us] wall time of the solve
+  std::string message;           // NLopt's exception text, if any
+  bool success() const {
+    return termination == ReplanTermination::converged || termination == ReplanTermination::accepted;
+  }
+};
+
+// Solves the replan from `warm_start` (the current action plan; rows 0, R, 2R,
+// ... start the solver). On success writes each u_i R times into `plan`; on
+// failure leaves `plan` untouched. Never throws for solver trouble.
+ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPlan& warm_start,
+                     ActionPlan& plan);
+
+}  // namespace salsa

@@ -1,0 +1,219 @@
+// The replanning NLP: golden values, exact gradients against finite
+// differences, and solves that satisfy their constraints.
+#include "salsa/agents/cei_planner.hpp"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "golden.hpp"
+#include "salsa/agents/cei_pedestrian.hpp"
+
+using namespace salsa;
+using nlohmann::json;
+
+namespace {
+
+BeliefPoint belief_from(const json& v) {
+  BeliefPoint b;
+  for (int j = 0; j < 3; ++j) {
+    b.mu[j] = v[3 * j];
+    b.sigma[j] = v[3 * j + 1];
+    b.weight[j] = v[3 * j + 2];
+  }
+  b.y = v[9];
+  return b;
+}
+
+PedestrianState state_from_row(const json& r) {
+  // planner layout [x, y, v_long, v_lat, v_angular, heading]
+  PedestrianState s;
+  s.x = r[0];
+  s.y = r[1];
+  s.v_lon = r[2];
+  s.v_lat = r[3];
+  s.omega = r[4];
+  s.psi = r[5];
+  return s;
+}
+
+// A belief at the start of the symmetric scenario, seen by pedestrian 0.
+std::vector<BeliefPoint> scenario_belief(const CeiParams& p, double other_x, double other_y = 15.0) {
+  Observation o;
+  o.x = other_x;
+  o.y = other_y;
+  o.v_lon = 1.3;
+  o.heading = -M_PI / 2;
+  std::vector<BeliefPoint> belief;
+  update_belief(p, 2.5, 0.0, 0.0, o, belief);
+  return belief;
+}
+
+}  // namespace
+
+TEST_CASE("planner_nlp matches every golden case") {
+  for (const auto& c : test::golden_cases("planner_nlp")) {
+    const auto& in = c.at("inputs");
+    const auto& ex = c.at("expected");
+    CeiParams p;
+    p.preferred_speed_mps = in.at("preferred_velocity");
+    p.preferred_heading_rad = in.at("preferred_heading");
+    REQUIRE(in.at("planning_dt_s").get<double>() == doctest::Approx(1.0 / p.planning_frequency_hz));
+    p.comfortable_range_m = in.at("comfortable_range");
+    p.time_horizon_s = in.at("time_horizon_s");
+    p.limits.max_lon_acc_mps2 = in.at("max_long_acceleration");
+    p.limits.max_lat_acc_mps2 = in.at("max_lat_acceleration");
+    p.limits.max_angular_acc_radps2 = in.at("max_angular_acceleration");
+    std::vector<BeliefPoint> belief;
+    for (const auto& b : in.at("belief")) belief.push_back(belief_from(b));
+    std::vector<double> z;
+    for (const auto& u : in.at("controls"))
+      for (int k = 0; k < 3; ++k) z.push_back(u[k]);
+    PlannerProblem pb;
+    pb.params = &p;
+    pb.width_m = in.at("track_width");
+    pb.start = state_from_row(in.at("initial_state"));
+    pb.belief = &belief;
+    NlpEvaluation e;
+    evaluate_nlp(pb, z.data(), e);
+    const std::string name = c.at("name");
+    const double rel = 1e-10, abs = 1e-12;
+    for (size_t i = 0; i < e.states.size(); ++i) {
+      const PedestrianState g = state_from_row(ex.at("states")[i]);
+      CHECK_GOLDEN(e.states[i].x, g.x, rel, abs, name << " state " << i << " x");
+      CHECK_GOLDEN(e.states[i].y, g.y, rel, abs, name << " state " << i << " y");
+      CHECK_GOLDEN(e.states[i].v_lon, g.v_lon, rel, abs, name << " state " << i << " v_lon");
+      CHECK_GOLDEN(e.states[i].v_lat, g.v_lat, rel, abs, name << " state " << i << " v_lat");
+      CHECK_GOLDEN(e.states[i].omega, g.omega, rel, abs, name << " state " << i << " omega");
+      CHECK_GOLDEN(e.states[i].psi, g.psi, rel, abs, name << " state " << i << " psi");
+    }
+    for (size_t i = 0; i < e.risk.size(); ++i) {
+      CHECK_GOLDEN(e.step_costs[i], ex.at("step_costs")[i], rel, abs, name << " cost " << i);
+      CHECK_GOLDEN(e.collision[i], ex.at("collision_risks")[i], rel, abs, name << " P " << i);
+      CHECK_GOLDEN(e.side[i], ex.at("side_risks")[i], rel, abs, name << " S " << i);
+      CHECK_GOLDEN(e.risk[i], ex.at("total_risks")[i], rel, abs, name << " risk " << i);
+    }
+    CHECK_GOLDEN(e.cost, ex.at("total_cost"), rel, abs, name << " total cost");
+  }
+}
+
+TEST_CASE("NLP gradients match central finite differences") {
+  CeiParams p;
+  for (double other_x : {0.0, 0.35, -0.6}) {
+    const std::vector<BeliefPoint> belief = scenario_belief(p, other_x);
+    PlannerProblem pb;
+    pb.params = &p;
+    pb.start.v_lon = 1.2;
+    pb.start.v_lat = 0.05;
+    pb.start.omega = 0.1;
+    pb.start.psi = M_PI / 2 + 0.05;
+    pb.start.x = 0.1;
+    pb.start.y = 3.0;
+    pb.belief = &belief;
+    const int n = 3 * p.belief_points();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-0.6, 0.6);
+    std::vector<double> z(n);
+    for (double& v : z) v = u(rng);
+    std::vector<double> grad(n), jac(static_cast<size_t>(n) * p.belief_points());
+    NlpEvaluation e, ep, em;
+    evaluate_nlp(pb, z.data(), e, grad.data(), jac.data());
+    const double h = 1e-6;
+    double worst_cost = 0.0, worst_jac = 0.0;
+    for (int j = 0; j < n; ++j) {
+      std::vector<double> zp = z, zm = z;
+      zp[j] += h;
+      zm[j] -= h;
+      evaluate_nlp(pb, zp.data(), ep);
+      evaluate_nlp(pb, zm.data(), em);
+      const double fd = (ep.cost - em.cost) / (2 * h);
+      worst_cost = std::max(worst_cost, std::abs(fd - grad[j]) / (1.0 + std::abs(fd)));
+      for (int i = 0; i < p.belief_points(); ++i) {
+        const double fdi = (ep.risk[i] - em.risk[i]) / (2 * h);
+        worst_jac = std::max(worst_jac, std::abs(fdi - jac[static_cast<size_t>(i) * n + j]));
+      }
+    }
+    INFO("other_x " << other_x << " worst cost error " << worst_cost << " worst jac error "
+                    << worst_jac);
+    CHECK(worst_cost < 1e-6);
+    CHECK(worst_jac < 1e-6);
+  }
+}
+
+TEST_CASE("a replan of a head-on encounter meets its bound and leaves the straight line") {
+  CeiParams p;
+  SidewalkParams world;
+  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0, 6.0);
+  PlannerProblem pb;
+  pb.params = &p;
+  pb.start.v_lon = 1.3;
+  pb.start.psi = M_PI / 2;
+  pb.belief = &belief;
+  pb.bound = 0.75 * p.risk_threshold;
+  {
+    // The straight plan violates the bound: this replan has work to do.
+    NlpEvaluation straight;
+    std::vector<double> zero(3 * p.belief_points(), 0.0);
+    evaluate_nlp(pb, zero.data(), straight);
+    REQUIRE(*std::max_element(straight.risk.begin(), straight.risk.end()) > pb.bound + 0.1);
+  }
+  ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
+  ActionPlan plan = warm;
+  const ReplanSummary s = replan(pb, world.dt_s, warm, plan);
+  INFO("termination " << to_string(s.termination) << " nlopt " << s.nlopt_result << " evals "
+                      << s.evaluations << " " << s.message);
+  REQUIRE(s.success());
+  CHECK(s.max_violation <= p.planner.constraint_tolerance);
+  CHECK(plan.cwiseAbs().maxCoeff() <= 1.0);
+  // Every row of a planning step repeats its input (R = 5).
+  CHECK(plan.row(0) == plan.row(4));
+  PlanRollout r;
+  roll_out_plan(pb.start, plan, p.limits, world.dt_s, r);
+  CHECK(std::abs(r.position.col(0).mean()) > 0.1);  // it steps aside
+}
+
+TEST_CASE("an impossible bound is a counted failure, not an abort") {
+  CeiParams p;
+  SidewalkParams world;
+  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0);
+  PlannerProblem pb;
+  pb.params = &p;
+  pb.start.v_lon = 1.3;
+  pb.start.psi = M_PI / 2;
+  pb.belief = &belief;
+  pb.bound = 0.01;  // below the side risk of the sidewalk centre at t = 0.25 s
+  ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
+  ActionPlan plan = warm;
+  const ReplanSummary s = replan(pb, world.dt_s, warm, plan);
+  CHECK_FALSE(s.success());
+  CHECK(plan == warm);  // untouched on failure
+}
+
+TEST_CASE("the first decision plans, later ones shift and replan above the threshold") {
+  CeiParams p;
+  p.perception_noise = false;
+  SidewalkParams world;
+  PedestrianState start;
+  start.v_lon = 1.3;
+  start.psi = M_PI / 2;
+  CeiState st = make_cei_state(p, world, start);
+  Body other;
+  other.y = 15.0;
+  other.heading = -M_PI / 2;
+  other.v_lon = 1.3;
+  std::mt19937_64 rng(1);
+  decide_cei(p, world, st, other, rng);
+  CHECK(st.initialised);
+  CHECK(st.replans == 0);
+  CHECK(st.risk_before.risk == st.risk_after.risk);
+  CHECK(st.risk_after.risk <= p.initial_replan_bound + p.planner.constraint_tolerance);
+  const ActionPlan first = st.plan;
+  decide_cei(p, world, st, other, rng);
+  if (!st.replanned) {
+    CHECK(st.plan.row(0) == first.row(1));  // shifted by one row
+    CHECK(st.risk_before.risk <= p.risk_threshold);
+  }
+}
