@@ -1,0 +1,376 @@
+// Ask/tell interface shared by the gradient-free search strategies (CMA-ES,
+// sep-CMA-ES, OpenAI-ES, NLopt), plus the bookkeeping and state (de)serialisation
+// helpers they all use. A strategy is a pure optimiser: it proposes candidates and
+// receives their fitness; it never runs an episode (DESIGN "Ask/tell for search").
+//
+// Convention: MINIMISATION. The caller passes, e.g., minus the mean return.
+//
+// Protocol:
+//   while (!s.stop()) {
+//     Eigen::MatrixXd X = s.ask();       // dimension() x population(): one candidate per COLUMN
+//     Eigen::VectorXd f(X.cols());       // f(k) = fitness of X.col(k)
+//     ...
+//     s.tell(f);
+//   }
+//   deploy s.mean() (or s.best()).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace salsa {
+
+// Why a search stopped; `running` while it has not.
+enum class SearchTermination {
+  running,          // not stopped
+  max_evaluations,  // evaluation budget used up (options' max_evaluations)
+  max_generations,  // generation budget used up (options' max_generations)
+  target_fitness,   // best fitness <= options' target_fitness
+  tol_fun,          // CMA: range of recent fitness values < tol_fun (Hansen 2016, B.3)
+  tol_x,            // CMA: all coordinate standard deviations and sigma*p_c < tol_x*sigma0
+  tol_x_up,         // CMA: sigma*max(D) grew by more than tol_x_up (sigma0 far too small)
+  condition_cov,    // CMA: condition number of C above tol_condition
+  no_effect_axis,   // CMA: a 0.1-sigma step along a principal axis leaves the mean unchanged
+  no_effect_coord,  // CMA: a 0.2-sigma step in a coordinate leaves the mean unchanged
+  stagnation,       // CMA: median best and median fitness no longer improve
+  solver_converged, // NLopt returned success (ftol/xtol/stopval reached)
+  solver_failure,   // NLopt failed (exception or negative result); see stop_reason()
+};
+
+// "running", "max_evaluations", ... (the enumerator's name).
+std::string_view to_string(SearchTermination t);
+
+// One row of the per-generation log (pagmo2's Gen/Fevals/Best/sigma, DESIGN curve.csv).
+struct SearchLogRow {
+  long generation = 0;        // [-] generations completed, this one included (1-based)
+  long evaluations = 0;       // [-] candidates evaluated so far, this generation included
+  double best_fitness = 0.0;  // [-] lowest fitness in this generation
+  double mean_fitness = 0.0;  // [-] mean fitness of this generation
+  double best_ever = 0.0;     // [-] lowest fitness seen so far (all generations, all restarts)
+  double sigma = 0.0;         // [-] step size used to sample this generation (NaN: none, NLopt)
+  double grad_norm = std::numeric_limits<double>::quiet_NaN();  // [-] OpenAI-ES gradient norm; NaN: n/a
+};
+
+// Header of the text log, pagmo2-style (printed every 50 rows by callers).
+std::string format_log_header();
+// One log row as fixed-width text, same columns as format_log_header().
+std::string format_log_row(const SearchLogRow& row);
+
+// Counters, best point and log, kept by every strategy (composition, not inheritance).
+struct SearchProgress {
+  long evaluations = 0;                                              // [-] candidates told so far
+  long generations = 0;                                              // [-] tell() calls so far
+  Eigen::VectorXd best_x;                                            // (n) best candidate so far; x0 before the first tell
+  double best_fitness = std::numeric_limits<double>::infinity();     // [-] its fitness; +inf before the first tell
+  std::vector<SearchLogRow> log;                                     // one row per generation
+};
+
+// Abstract ask/tell search strategy. Not thread-safe: call from one thread.
+class SearchStrategy {
+ public:
+  virtual ~SearchStrategy() = default;
+
+  // Short name: "cmaes", "sep-cmaes", "openai-es", "nlopt:LN_BOBYQA".
+  virtual std::string name() const = 0;
+  // Dimension n of the search space (rows of ask()).
+  virtual int dimension() const = 0;
+  // Number of candidates the next ask() returns (columns); the resolved "0: auto" value.
+  virtual int population() const = 0;
+
+  // The candidates to evaluate, ONE CANDIDATE PER COLUMN: a dimension() x population()
+  // matrix. Calling ask() again before tell() returns the same pending candidates.
+  // Throws std::logic_error once stop() is true.
+  virtual Eigen::MatrixXd ask() = 0;
+  // The fitness (to MINIMISE) of each column of the last ask(), in column order.
+  // Throws std::invalid_argument when fitness.size() != columns of that ask() or a
+  // value is NaN (+/-inf are accepted), std::logic_error when no ask() is pending.
+  virtual void tell(const Eigen::VectorXd& fitness) = 0;
+  // True once a termination criterion holds; ask() must not be called then.
+  virtual bool stop() const = 0;
+  // Which criterion stopped the search (`running` while none has).
+  virtual SearchTermination termination() const = 0;
+  // Human-readable reason of the stop ("" while running).
+  virtual std::string stop_reason() const = 0;
+
+  // The point to deploy: the distribution mean (CMA-ES, sep-CMA-ES, OpenAI-ES) or
+  // the best point found (NLopt). Size n.
+  virtual const Eigen::VectorXd& mean() const = 0;
+  // Current step size (CMA sigma, OpenAI-ES noise sigma; NaN for NLopt).
+  virtual double sigma() const = 0;
+  // Counters, best candidate and log.
+  virtual const SearchProgress& progress() const = 0;
+
+  // Writes the complete state, so that read_state() on a strategy constructed with
+  // the same options continues bit-identically (pending ask() included).
+  virtual void write_state(std::ostream& out) const = 0;
+  // Restores a state written by write_state(). Throws std::runtime_error when the
+  // stream is truncated, of another strategy, dimension or options.
+  virtual void read_state(std::istream& in) = 0;
+
+  // Best candidate evaluated so far (x0 before the first tell()).
+  const Eigen::VectorXd& best() const { return progress().best_x; }
+  // Its fitness (+inf before the first tell()).
+  double best_fitness() const { return progress().best_fitness; }
+  // Candidates evaluated so far.
+  long evaluations() const { return progress().evaluations; }
+  // Generations (tell() calls) so far.
+  long generations() const { return progress().generations; }
+  // The per-generation log.
+  const std::vector<SearchLogRow>& log() const { return progress().log; }
+  // write_state() into a byte buffer.
+  std::string save_state() const {
+    std::ostringstream out(std::ios::binary);
+    write_state(out);
+    return std::move(out).str();
+  }
+  // read_state() from a byte buffer made by save_state().
+  void load_state(const std::string& bytes) {
+    std::istringstream in(bytes, std::ios::binary);
+    read_state(in);
+  }
+};
+
+// ---------------------------------------------------------------------------
+// Helpers for the implementations (inline: shared by the strategy sources).
+namespace search_detail {
+
+// Throws unless fitness has `expected` finite-or-infinite values (no NaN).
+inline void check_fitness(const char* who, const Eigen::VectorXd& fitness, Eigen::Index expected) {
+  if (fitness.size() != expected) {
+    std::ostringstream m;
+    m << who << "::tell: fitness has " << fitness.size() << " values but the last ask() returned "
+      << expected << " candidates (one per column); pass one fitness value per column";
+    throw std::invalid_argument(m.str());
+  }
+  for (Eigen::Index k = 0; k < fitness.size(); ++k) {
+    if (std::isnan(fitness(k))) {
+      std::ostringstream m;
+      m << who << "::tell: fitness(" << k << ") is NaN; score failed candidates with a large "
+        << "finite value or +inf instead";
+      throw std::invalid_argument(m.str());
+    }
+  }
+}
+
+// Updates counters, best and log for one told generation. Returns the column of
+// the generation's best when it improves the best-ever (caller copies it), else -1.
+inline Eigen::Index record_generation(SearchProgress& p, const Eigen::VectorXd& fitness, double sigma,
+                                      double grad_norm = std::numeric_limits<double>::quiet_NaN()) {
+  Eigen::Index k_best = 0;
+  const double gen_best = fitness.minCoeff(&k_best);
+  p.evaluations += fitness.size();
+  p.generations += 1;
+  const bool improved = gen_best < p.best_fitness;
+  if (improved) p.best_fitness = gen_best;
+  SearchLogRow row;
+  row.generation = p.generations;
+  row.evaluations = p.evaluations;
+  row.best_fitness = gen_best;
+  row.mean_fitness = fitness.mean();
+  row.best_ever = p.best_fitness;
+  row.sigma = sigma;
+  row.grad_norm = grad_norm;
+  p.log.push_back(row);
+  return improved ? k_best : -1;
+}
+
+// Throws std::logic_error for ask() after stop().
+inline void throw_stopped(const std::string& who, const std::string& reason) {
+  throw std::logic_error(who + "::ask: the search has stopped (" + reason +
+                         "); check stop() before ask(), or construct a new strategy");
+}
+
+// ---- binary state streams: raw bytes of doubles, so a resume is bit-exact ----
+
+// Writes one trivially copyable value.
+template <typename T>
+void put(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+// Reads one trivially copyable value; throws on a truncated stream.
+template <typename T>
+T get(std::istream& in, const char* field) {
+  T v{};
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw std::runtime_error(std::string("search state truncated while reading ") + field);
+  return v;
+}
+// Writes a length-prefixed string.
+inline void put_string(std::ostream& out, const std::string& s) {
+  put<std::uint64_t>(out, s.size());
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+// Reads a length-prefixed string (at most 1 GiB).
+inline std::string get_string(std::istream& in, const char* field) {
+  const auto size = get<std::uint64_t>(in, field);
+  if (size > (std::uint64_t{1} << 30))
+    throw std::runtime_error(std::string("search state corrupt: implausible length of ") + field);
+  std::string s(size, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(size));
+  if (!in) throw std::runtime_error(std::string("search state truncated while reading ") + field);
+  return s;
+}
+// Writes a dense matrix or vector with its shape.
+template <typename Derived>
+void put_matrix(std::ostream& out, const Eigen::PlainObjectBase<Derived>& m) {
+  put<std::int64_t>(out, m.rows());
+  put<std::int64_t>(out, m.cols());
+  out.write(reinterpret_cast<const char*>(m.data()),
+            static_cast<std::streamsize>(sizeof(double) * m.size()));
+}
+// Reads a dense matrix or vector written by put_matrix.
+template <typename M>
+M get_matrix(std::istream& in, const char* field) {
+  const auto rows = get<std::int64_t>(in, field);
+  const auto cols = get<std::int64_t>(in, field);
+  if (rows < 0 || cols < 0 || (M::ColsAtCompileTime == 1 && cols != 1) ||
+      static_cast<double>(rows) * static_cast<double>(cols) > 1e10)
+    throw std::runtime_error(std::string("search state corrupt: bad shape of ") + field);
+  M m(rows, cols);
+  in.read(reinterpret_cast<char*>(m.data()), static_cast<std::streamsize>(sizeof(double) * m.size()));
+  if (!in) throw std::runtime_error(std::string("search state truncated while reading ") + field);
+  return m;
+}
+// Writes a std::vector<double>.
+inline void put_doubles(std::ostream& out, const std::vector<double>& v) {
+  put<std::uint64_t>(out, v.size());
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(sizeof(double) * v.size()));
+}
+// Reads a std::vector<double>.
+inline std::vector<double> get_doubles(std::istream& in, const char* field) {
+  const auto size = get<std::uint64_t>(in, field);
+  if (size > (std::uint64_t{1} << 32))
+    throw std::runtime_error(std::string("search state corrupt: implausible length of ") + field);
+  std::vector<double> v(size);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(sizeof(double) * size));
+  if (!in) throw std::runtime_error(std::string("search state truncated while reading ") + field);
+  return v;
+}
+// Writes the generator's full state (its standard text form).
+inline void put_rng(std::ostream& out, const std::mt19937_64& rng) {
+  std::ostringstream text;
+  text << rng;
+  put_string(out, text.str());
+}
+// Reads a generator written by put_rng.
+inline std::mt19937_64 get_rng(std::istream& in) {
+  std::istringstream text(get_string(in, "rng"));
+  std::mt19937_64 rng;
+  text >> rng;
+  if (!text) throw std::runtime_error("search state corrupt: unreadable rng state");
+  return rng;
+}
+// Writes counters, best and log.
+inline void put_progress(std::ostream& out, const SearchProgress& p) {
+  put(out, p.evaluations);
+  put(out, p.generations);
+  put_matrix(out, p.best_x);
+  put(out, p.best_fitness);
+  put<std::uint64_t>(out, p.log.size());
+  for (const SearchLogRow& r : p.log) put(out, r);
+}
+// Reads what put_progress wrote.
+inline SearchProgress get_progress(std::istream& in) {
+  SearchProgress p;
+  p.evaluations = get<long>(in, "evaluations");
+  p.generations = get<long>(in, "generations");
+  p.best_x = get_matrix<Eigen::VectorXd>(in, "best_x");
+  p.best_fitness = get<double>(in, "best_fitness");
+  const auto rows = get<std::uint64_t>(in, "log size");
+  if (rows > (std::uint64_t{1} << 32)) throw std::runtime_error("search state corrupt: log size");
+  p.log.resize(rows);
+  for (SearchLogRow& r : p.log) r = get<SearchLogRow>(in, "log row");
+  return p;
+}
+
+// Magic, format version, strategy name, dimension and options fingerprint.
+inline void put_header(std::ostream& out, const std::string& name, int n, const std::string& options) {
+  put_string(out, "salsa-search-state");
+  put<std::int32_t>(out, 1);
+  put_string(out, name);
+  put<std::int64_t>(out, n);
+  put_string(out, options);
+}
+// Checks the header against this strategy; throws std::runtime_error naming the mismatch.
+inline void check_header(std::istream& in, const std::string& name, int n, const std::string& options) {
+  if (get_string(in, "magic") != "salsa-search-state")
+    throw std::runtime_error("not a salsa search state (bad magic); pass a buffer made by save_state()");
+  const auto version = get<std::int32_t>(in, "version");
+  if (version != 1)
+    throw std::runtime_error("search state format version " + std::to_string(version) +
+                             " is not supported (this build reads version 1)");
+  const std::string saved_name = get_string(in, "name");
+  if (saved_name != name)
+    throw std::runtime_error("search state is of strategy '" + saved_name + "', not '" + name +
+                             "'; load it into the strategy that saved it");
+  const auto saved_n = get<std::int64_t>(in, "dimension");
+  if (saved_n != n)
+    throw std::runtime_error("search state has dimension " + std::to_string(saved_n) +
+                             " but this strategy has " + std::to_string(n));
+  const std::string saved_options = get_string(in, "options");
+  if (saved_options != options)
+    throw std::runtime_error("search state was saved with options {" + saved_options +
+                             "} but this strategy has {" + options +
+                             "}; construct it with the same options to resume");
+}
+
+// "name=value;" with hexfloat doubles, for option fingerprints.
+inline void fingerprint(std::ostringstream& out, const char* name, double v) {
+  out << name << '=' << std::hexfloat << v << std::defaultfloat << ';';
+}
+// Integer and string fields of option fingerprints.
+template <typename T>
+void fingerprint_plain(std::ostringstream& out, const char* name, const T& v) {
+  out << name << '=' << v << ';';
+}
+
+}  // namespace search_detail
+
+// Inline definitions of the free functions above (no search_strategy.cpp).
+inline std::string_view to_string(SearchTermination t) {
+  switch (t) {
+    case SearchTermination::running: return "running";
+    case SearchTermination::max_evaluations: return "max_evaluations";
+    case SearchTermination::max_generations: return "max_generations";
+    case SearchTermination::target_fitness: return "target_fitness";
+    case SearchTermination::tol_fun: return "tol_fun";
+    case SearchTermination::tol_x: return "tol_x";
+    case SearchTermination::tol_x_up: return "tol_x_up";
+    case SearchTermination::condition_cov: return "condition_cov";
+    case SearchTermination::no_effect_axis: return "no_effect_axis";
+    case SearchTermination::no_effect_coord: return "no_effect_coord";
+    case SearchTermination::stagnation: return "stagnation";
+    case SearchTermination::solver_converged: return "solver_converged";
+    case SearchTermination::solver_failure: return "solver_failure";
+  }
+  return "unknown";
+}
+
+inline std::string format_log_header() {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%8s %10s %14s %14s %14s %11s %11s", "gen", "evals", "best",
+                "mean", "best_ever", "sigma", "grad_norm");
+  return buf;
+}
+
+inline std::string format_log_row(const SearchLogRow& r) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%8ld %10ld %14.7g %14.7g %14.7g %11.4g %11.4g", r.generation,
+                r.evaluations, r.best_fitness, r.mean_fitness, r.best_ever, r.sigma, r.grad_norm);
+  return buf;
+}
+
+}  // namespace salsa
