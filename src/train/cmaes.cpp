@@ -188,10 +188,8 @@ Eigen::MatrixXd CmaEs::ask() {
   if (run_generation_ - eigen_generation_ >= params_.eigen_interval) update_eigensystem();
   const Eigen::Index n = x0_.size();
   // z ~ N(0, I), drawn column by column so the stream order is fixed.
-  std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::MatrixXd z(n, params_.lambda);
-  for (Eigen::Index k = 0; k < z.cols(); ++k)
-    for (Eigen::Index i = 0; i < n; ++i) z(i, k) = normal(rng_);
+  search_detail::fill_standard_normal(z, rng_);
   // x_k = m + sigma B D z_k.
   const Eigen::MatrixXd y = basis_ * (axis_.asDiagonal() * z);
   candidates_ = (sigma_ * y).colwise() + mean_;

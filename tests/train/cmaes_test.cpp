@@ -161,7 +161,7 @@ TEST_CASE("CmaEs refuses what it cannot do") {
 }
 
 TEST_CASE("CmaEs solves sphere to 1e-10 in n = 2, 5, 10") {
-  // Measured (seed 1): 282, 880, 1640 evaluations; the limits leave ~35% margin.
+  // Measured (seed 1): 312, 904, 1560 evaluations; the limits leave >= 25% margin.
   const int dims[] = {2, 5, 10};
   const long limits[] = {400, 1200, 2200};
   for (int c = 0; c < 3; ++c) {
@@ -177,7 +177,7 @@ TEST_CASE("CmaEs solves sphere to 1e-10 in n = 2, 5, 10") {
 }
 
 TEST_CASE("CmaEs solves Rosenbrock to 1e-10 in n = 2, 5, 10") {
-  // Measured (seed 1): 678, 2440, 6630 evaluations.
+  // Measured (seed 1): 660, 2344, 6840 evaluations.
   const int dims[] = {2, 5, 10};
   const long limits[] = {1000, 3500, 9000};
   for (int c = 0; c < 3; ++c) {
@@ -200,7 +200,7 @@ TEST_CASE("CmaEs learns a rotated ellipsoid (n = 10, condition 1e6)") {
   const long evals = run_until(s, f, 1e-10);
   MESSAGE("rotated ellipsoid n=10: " << evals << " evaluations");
   CHECK(s.best_fitness() <= 1e-10);
-  CHECK(evals <= 8000);  // measured (seed 1): 5950
+  CHECK(evals <= 8000);  // measured (seed 1): 5600
   // The learned C is ill-conditioned like the Hessian: condition close to 1e6.
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(s.covariance());
   const double cond = eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
