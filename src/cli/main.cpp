@@ -1,3 +1,58 @@
 // `salsa <command> [options]`: dispatches to the commands; no model logic here.
-#include <iostream>
-int main() { std::cout << "salsa\n"; return 0; }
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int, char**);
+};
+
+const Command kCommands[] = {
+    {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate},
+};
+
+void print_usage(std::FILE* to) {
+  std::fprintf(to, "salsa %s: teach a robot to pass a CEI pedestrian without the sidewalk salsa\n\n"
+                   "usage: salsa <command> [options]   (salsa <command> --help for its options)\n\n"
+                   "commands:\n", SALSA_VERSION);
+  for (const auto& c : kCommands) std::fprintf(to, "  %-10s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    print_usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("salsa %s\n", SALSA_VERSION);
+    return 0;
+  }
+  const std::string name = argv[1];
+  for (const auto& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const salsa::cli::UsageError& e) {
+      std::fprintf(stderr, "salsa %s: error: %s\n", c.name, e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "salsa %s: failed: %s\n", c.name, e.what());
+      return 1;
+    }
+  }
+  std::string valid;
+  for (const auto& c : kCommands) valid += std::string(valid.empty() ? "" : ", ") + c.name;
+  std::fprintf(stderr, "salsa: error: unknown command '%s'; valid: %s (see 'salsa --help')\n",
+               name.c_str(), valid.c_str());
+  return 2;
+}

@@ -1,0 +1,58 @@
+// Pieces every `salsa` command shares: common options, the output folder,
+// progress on stderr, and how errors reach the user.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include <cxxopts.hpp>
+
+namespace salsa::cli {
+
+// A user error: printed as one line on stderr, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// --seed, --threads, --out, --help.
+struct CommonArgs {
+  std::uint64_t seed = 1;          // [-] run seed
+  int threads = 0;                 // [-] OpenMP threads; 0: all cores
+  std::filesystem::path out;       // output folder (created)
+};
+
+// Adds the common options; `default_out` is the --out default.
+void add_common_options(cxxopts::Options& options, const std::string& default_out);
+
+// Parses argv, turning cxxopts errors into UsageError that name the command.
+cxxopts::ParseResult parse_or_throw(cxxopts::Options& options, int argc, char** argv);
+
+// Reads the common options (validated).
+CommonArgs read_common(const cxxopts::ParseResult& args);
+
+// Creates the folder (and parents) and checks that a file can be written in
+// it, before any work starts; throws UsageError naming the folder otherwise.
+void prepare_out_dir(const std::filesystem::path& dir);
+
+// A live progress line on stderr: done/total, rate, ETA. On a terminal it
+// redraws in place (at most 5 times a second); otherwise it prints a line
+// every 10 % so that logs stay short.
+class Progress {
+ public:
+  Progress(std::string label, int total);
+  void update(int done, const std::string& extra = "");
+  void finish(const std::string& extra = "");
+
+ private:
+  void print(int done, const std::string& extra, bool final_line);
+  std::string label_;
+  int total_;
+  bool tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+}  // namespace salsa::cli

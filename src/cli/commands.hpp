@@ -1,0 +1,9 @@
+// The commands of the `salsa` binary; each returns the process exit code and
+// throws UsageError for bad input.
+#pragma once
+
+namespace salsa::cli {
+
+int run_simulate(int argc, char** argv);
+
+}  // namespace salsa::cli

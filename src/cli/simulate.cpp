@@ -1,0 +1,137 @@
+// `salsa simulate`: the pedestrian-pedestrian scenarios of MODEL 4.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "salsa/eval/result_files.hpp"
+#include "salsa/eval/statistics.hpp"
+#include "salsa/rl/parallel.hpp"
+#include "salsa/rl/pedestrian_scenarios.hpp"
+
+namespace salsa::cli {
+
+namespace {
+
+PlannerAlgorithm parse_planner(const std::string& name) {
+  if (name == "slsqp") return PlannerAlgorithm::slsqp;
+  if (name == "mma") return PlannerAlgorithm::mma;
+  if (name == "ccsaq") return PlannerAlgorithm::ccsaq;
+  throw UsageError("--planner '" + name + "': unknown; valid: slsqp, mma, ccsaq");
+}
+
+// The per-scenario summary table of MODEL 4 on stdout.
+void print_summary(const std::vector<PedestrianScenario>& scenarios,
+                   const std::vector<EpisodeRecord>& records) {
+  std::printf("| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
+              "switches per pedestrian (0/1/2/3+) | median replans | median solver failures | "
+              "median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& sc : scenarios) {
+    std::map<EndState, int> ends;
+    int salsa_count = 0, n = 0;
+    int switch_hist[4] = {0, 0, 0, 0};
+    std::vector<double> replans, failures, wall_ms;
+    for (const auto& r : records) {
+      if (r.scenario != sc.name) continue;
+      ++n;
+      ++ends[r.end_state];
+      const int s0 = r.cei[0]->switches, s1 = r.cei[1]->switches;
+      salsa_count += (s0 >= 2 && s1 >= 2) ? 1 : 0;
+      ++switch_hist[std::min(s0, 3)];
+      ++switch_hist[std::min(s1, 3)];
+      replans.push_back(r.cei[0]->replans + r.cei[1]->replans);
+      failures.push_back(r.cei[0]->solver_failures + r.cei[1]->solver_failures);
+      wall_ms.push_back(r.wall_s * 1e3);
+    }
+    if (n == 0) continue;
+    std::printf("| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %.1f |\n",
+                sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
+                ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count,
+                switch_hist[0], switch_hist[1], switch_hist[2], switch_hist[3], median(replans),
+                median(failures), median(wall_ms));
+  }
+}
+
+}  // namespace
+
+int run_simulate(int argc, char** argv) {
+  cxxopts::Options options("salsa simulate",
+                           "Two CEI pedestrians meet on the sidewalk (MODEL 4). Writes episodes.csv, "
+                           "traces.csv and config.json to --out.");
+  options.add_options()
+      ("scenario", "symmetric, different_belief_bias, same_belief_bias, different_sides, "
+                   "different_risk_thresholds, or all", cxxopts::value<std::string>()->default_value("all"))
+      ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("100"))
+      ("planner", "replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))
+      ("no-perception-noise", "switch the CEI perception noise off")
+      ("no-traces", "do not write traces.csv")
+      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+  add_common_options(options, "out/simulate");
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  const CommonArgs common = read_common(args);
+  const int episodes = args["episodes"].as<int>();
+  if (episodes <= 0)
+    throw UsageError("--episodes " + std::to_string(episodes) + ": must be a positive number");
+  const std::string scenario = args["scenario"].as<std::string>();
+  std::vector<PedestrianScenario> scenarios;
+  try {
+    if (scenario == "all") scenarios = pedestrian_scenarios();
+    else scenarios.push_back(find_pedestrian_scenario(scenario));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--scenario: ") + e.what());
+  }
+  SidewalkParams world;
+  CeiParams cei;
+  cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
+  cei.perception_noise = args.count("no-perception-noise") == 0;
+  std::string error;
+  if (!world.is_valid(&error) || !cei.is_valid(&error)) throw UsageError(error);
+  prepare_out_dir(common.out);
+  const bool traces = args.count("no-traces") == 0;
+
+  nlohmann::json config = {{"command", "simulate"},
+                           {"scenario", scenario},
+                           {"episodes", episodes},
+                           {"seed", common.seed},
+                           {"threads_given", common.threads},
+                           {"threads_used", resolve_threads(common.threads)},
+                           {"world", to_json(world)},
+                           {"cei", to_json(cei)}};
+  write_json(common.out / "config.json", config);
+
+  const int total = episodes * static_cast<int>(scenarios.size());
+  std::vector<EpisodeRecord> records(total);
+  std::vector<std::vector<TraceRow>> trace_slots(traces ? total : 0);
+  Progress progress("simulate", total);
+  const ParallelSummary run = parallel_for(
+      total, common.threads,
+      [&](int k) {
+        const PedestrianScenario& sc = scenarios[k / episodes];
+        records[k] = run_pedestrian_episode(world, cei, sc, common.seed, k % episodes,
+                                            traces ? &trace_slots[k] : nullptr);
+      },
+      [&](int done) { progress.update(done); });
+  progress.finish();
+
+  ResultFileOptions file_options;
+  file_options.wall_time = args.count("no-wall-time") == 0;
+  write_episodes_csv(common.out / "episodes.csv", records, file_options);
+  if (traces) {
+    std::vector<TraceRow> all;
+    for (auto& slot : trace_slots) all.insert(all.end(), slot.begin(), slot.end());
+    write_traces_csv(common.out / "traces.csv", all);
+  }
+  print_summary(scenarios, records);
+  std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
+              (common.out / "episodes.csv").string().c_str());
+  return 0;
+}
+
+}  // namespace salsa::cli
