@@ -1,0 +1,96 @@
+// OpenAI-ES, ask/tell: T. Salimans, J. Ho, X. Chen, S. Sidor, I. Sutskever,
+// "Evolution Strategies as a Scalable Alternative to Reinforcement Learning",
+// arXiv:1703.03864 (2017), as in their evolution-strategies-starter code:
+// antithetic (mirrored) Gaussian perturbations, centred-rank fitness shaping, Adam
+// (Kingma & Ba 2015) on the search gradient, L2 weight decay. sigma is fixed.
+// Cost per generation O(n lambda); memory O(n lambda / 2) for the pending noise.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "salsa/train/search_strategy.hpp"
+
+namespace salsa {
+
+// Options of OpenAiEs. Defaults: Salimans et al. (2017) and their starter code.
+struct OpenAiEsOptions {
+  int population = 0;            // [-] candidates per generation, even (antithetic pairs); 0: auto = max(8, 4 + floor(3 ln n) rounded up to even)
+  double sigma = 0.02;           // [-] perturbation standard deviation, in parameter units (Salimans 2017, MuJoCo: 0.02)
+  double learning_rate = 0.01;   // [-] Adam step size alpha (starter code: stepsize 0.01)
+  double weight_decay = 0.005;   // [-] L2 coefficient: the gradient given to Adam is -g + weight_decay * theta (starter code: l2coeff 0.005); 0: off
+  double adam_beta1 = 0.9;       // [-] Adam first-moment decay (Kingma & Ba 2015)
+  double adam_beta2 = 0.999;     // [-] Adam second-moment decay (Kingma & Ba 2015)
+  double adam_epsilon = 1e-8;    // [-] Adam denominator guard (Kingma & Ba 2015)
+  long max_evaluations = 0;      // [-] stop after the generation that reaches this many evaluations; 0: no limit
+  long max_generations = 0;      // [-] stop after this many generations; 0: no limit
+  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best candidate's fitness <= this; -inf: never
+  std::uint64_t seed = 1;        // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
+
+  // Ceres-style validation: false and a message naming OpenAiEsOptions::field, value and rule.
+  bool is_valid(std::string* error) const;
+};
+
+// Default population: max(8, 4 + floor(3 ln n) rounded up to an even number).
+int default_openai_es_population(int n);
+
+// Centred-rank utilities of fitness values to MINIMISE (Salimans 2017, sec. 2.2):
+// rank r = 0 for the lowest fitness, utility (N-1-r)/(N-1) - 0.5 in [-0.5, 0.5];
+// tied values share their average rank (the starter code breaks ties by index,
+// which biases the gradient when many rollouts score the same). N = 1 gives 0.
+Eigen::VectorXd centred_rank_utilities(const Eigen::VectorXd& fitness);
+
+// OpenAI-ES (MINIMISATION). ask() returns theta +/- sigma eps_k as column pairs.
+class OpenAiEs final : public SearchStrategy {
+ public:
+  // Starts at theta = x0. Throws std::invalid_argument when options are invalid or
+  // x0 is empty or not finite.
+  explicit OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options = {});
+
+  std::string name() const override { return "openai-es"; }
+  int dimension() const override { return static_cast<int>(theta_.size()); }
+  int population() const override { return population_; }
+  // n x population, one candidate per column, in mirrored pairs:
+  // column 2k = theta + sigma eps_k, column 2k+1 = theta - sigma eps_k, eps_k ~ N(0, I).
+  Eigen::MatrixXd ask() override;
+  void tell(const Eigen::VectorXd& fitness) override;
+  bool stop() const override { return termination_ != SearchTermination::running; }
+  SearchTermination termination() const override { return termination_; }
+  std::string stop_reason() const override { return stop_reason_; }
+  // theta, the unperturbed parameters (never evaluated by the strategy itself).
+  const Eigen::VectorXd& mean() const override { return theta_; }
+  double sigma() const override { return options_.sigma; }
+  const SearchProgress& progress() const override { return progress_; }
+  void write_state(std::ostream& out) const override;
+  void read_state(std::istream& in) override;
+
+  // The options given at construction.
+  const OpenAiEsOptions& options() const { return options_; }
+  // Norm of the last gradient handed to Adam (-g + weight_decay theta); NaN before the first tell.
+  double last_gradient_norm() const { return last_gradient_norm_; }
+
+ private:
+  // The body of read_state(), on a copy.
+  void read_fields(std::istream& in);
+  // Fingerprint of options_ for the state header.
+  std::string options_fingerprint() const;
+
+  OpenAiEsOptions options_;
+  int population_ = 0;            // [-] resolved population (even)
+  std::mt19937_64 rng_;           // the only random source
+  Eigen::VectorXd theta_;         // (n) current parameters
+  Eigen::VectorXd adam_m_;        // (n) Adam first moment
+  Eigen::VectorXd adam_v_;        // (n) Adam second moment
+  long adam_steps_ = 0;           // [-] Adam step counter t
+  Eigen::MatrixXd noise_;         // (n x population/2) eps of the pending ask()
+  bool pending_ = false;          // an ask() awaits its tell()
+  double last_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
+  SearchProgress progress_;
+  SearchTermination termination_ = SearchTermination::running;
+  std::string stop_reason_;
+};
+
+}  // namespace salsa

@@ -1,0 +1,207 @@
+// OpenAI-ES (Salimans et al. 2017): mirrored sampling, centred ranks, Adam, L2.
+// Reads top to bottom: 1. options, 2. fitness shaping, 3. construction, 4. ask,
+// 5. tell (gradient estimate and Adam step), 6. state (de)serialisation.
+#include "salsa/train/openai_es.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "salsa/world/validate.hpp"
+
+namespace salsa {
+
+// ---- 1. options ------------------------------------------------------------
+
+bool OpenAiEsOptions::is_valid(std::string* error) const {
+  if (population != 0 && (population < 2 || population % 2 != 0))
+    return detail::option_fails(error, "OpenAiEsOptions::population", population,
+                                "0 (auto) or even and >= 2 (antithetic pairs)");
+  SALSA_OPTION_GT(OpenAiEsOptions, sigma, 0.0);
+  SALSA_OPTION_GT(OpenAiEsOptions, learning_rate, 0.0);
+  SALSA_OPTION_GE(OpenAiEsOptions, weight_decay, 0.0);
+  SALSA_OPTION_GE(OpenAiEsOptions, adam_beta1, 0.0);
+  if (!(adam_beta1 < 1.0))
+    return detail::option_fails(error, "OpenAiEsOptions::adam_beta1", adam_beta1, "< 1");
+  SALSA_OPTION_GE(OpenAiEsOptions, adam_beta2, 0.0);
+  if (!(adam_beta2 < 1.0))
+    return detail::option_fails(error, "OpenAiEsOptions::adam_beta2", adam_beta2, "< 1");
+  SALSA_OPTION_GT(OpenAiEsOptions, adam_epsilon, 0.0);
+  SALSA_OPTION_GE(OpenAiEsOptions, max_evaluations, 0);
+  SALSA_OPTION_GE(OpenAiEsOptions, max_generations, 0);
+  if (std::isnan(target_fitness))
+    return detail::option_fails(error, "OpenAiEsOptions::target_fitness", target_fitness, "a number or -inf");
+  return true;
+}
+
+int default_openai_es_population(int n) {
+  const int base = 4 + static_cast<int>(std::floor(3.0 * std::log(static_cast<double>(n))));
+  return std::max(8, base + base % 2);
+}
+
+// ---- 2. fitness shaping (Salimans 2017, sec. 2.2) --------------------------
+
+Eigen::VectorXd centred_rank_utilities(const Eigen::VectorXd& fitness) {
+  const Eigen::Index count = fitness.size();
+  Eigen::VectorXd utility = Eigen::VectorXd::Zero(count);
+  if (count < 2) return utility;
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(count));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return fitness(a) < fitness(b); });
+  // Walk tie groups [first, last) of equal fitness; each gets the mean rank.
+  for (std::size_t first = 0; first < order.size();) {
+    std::size_t last = first + 1;
+    while (last < order.size() && fitness(order[last]) == fitness(order[first])) ++last;
+    const double mean_rank = 0.5 * static_cast<double>(first + last - 1);
+    const double u = (static_cast<double>(count - 1) - mean_rank) / static_cast<double>(count - 1) - 0.5;
+    for (std::size_t j = first; j < last; ++j) utility(order[j]) = u;
+    first = last;
+  }
+  return utility;
+}
+
+// ---- 3. construction -------------------------------------------------------
+
+OpenAiEs::OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options)
+    : options_(options), rng_(options.seed), theta_(x0) {
+  std::string error;
+  if (!options_.is_valid(&error)) throw std::invalid_argument("OpenAiEs: " + error);
+  if (theta_.size() < 1) throw std::invalid_argument("OpenAiEs: x0 is empty; pass the initial parameters (n >= 1)");
+  if (!theta_.allFinite())
+    throw std::invalid_argument("OpenAiEs: x0 has a non-finite entry; pass finite initial parameters");
+  const int n = static_cast<int>(theta_.size());
+  population_ = options_.population == 0 ? default_openai_es_population(n) : options_.population;
+  adam_m_ = Eigen::VectorXd::Zero(n);
+  adam_v_ = Eigen::VectorXd::Zero(n);
+  progress_.best_x = theta_;
+}
+
+// ---- 4. ask ----------------------------------------------------------------
+
+Eigen::MatrixXd OpenAiEs::ask() {
+  if (stop()) search_detail::throw_stopped("OpenAiEs", stop_reason_);
+  const Eigen::Index n = theta_.size(), pairs = population_ / 2;
+  if (!pending_) {
+    if (noise_.rows() != n || noise_.cols() != pairs) noise_.resize(n, pairs);
+    search_detail::fill_standard_normal(noise_, rng_);  // eps_k, column by column
+    pending_ = true;
+  }
+  Eigen::MatrixXd candidates(n, population_);
+  for (Eigen::Index k = 0; k < pairs; ++k) {
+    candidates.col(2 * k) = theta_ + options_.sigma * noise_.col(k);
+    candidates.col(2 * k + 1) = theta_ - options_.sigma * noise_.col(k);
+  }
+  return candidates;
+}
+
+// ---- 5. tell: gradient estimate and Adam step -------------------------------
+
+void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
+  if (!pending_) throw std::logic_error("OpenAiEs::tell: no pending ask(); call ask() first");
+  search_detail::check_fitness("OpenAiEs", fitness, population_);
+  const Eigen::Index pairs = population_ / 2;
+  // 1. best candidate, rebuilt from its noise column and sign.
+  const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, options_.sigma);
+  if (k_best >= 0)
+    progress_.best_x = theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.sigma * noise_.col(k_best / 2);
+  // 2. search gradient of the utility: g = 1/N sum_k (u_k+ - u_k-) eps_k (starter code).
+  const Eigen::VectorXd u = centred_rank_utilities(fitness);
+  Eigen::VectorXd pair_weight(pairs);
+  for (Eigen::Index k = 0; k < pairs; ++k) pair_weight(k) = u(2 * k) - u(2 * k + 1);
+  const Eigen::VectorXd ascent = noise_ * pair_weight / static_cast<double>(population_);
+  // 3. Adam on the loss gradient -g + weight_decay theta.
+  const Eigen::VectorXd grad = -ascent + options_.weight_decay * theta_;
+  last_gradient_norm_ = grad.norm();
+  progress_.log.back().grad_norm = last_gradient_norm_;
+  ++adam_steps_;
+  const double b1 = options_.adam_beta1, b2 = options_.adam_beta2;
+  adam_m_ = b1 * adam_m_ + (1.0 - b1) * grad;
+  adam_v_ = b2 * adam_v_ + (1.0 - b2) * grad.cwiseAbs2();
+  const double t = static_cast<double>(adam_steps_);
+  const double step = options_.learning_rate * std::sqrt(1.0 - std::pow(b2, t)) / (1.0 - std::pow(b1, t));
+  theta_ -= step * (adam_m_.array() / (adam_v_.array().sqrt() + options_.adam_epsilon)).matrix();
+  pending_ = false;
+  // 4. stopping: budgets and target only (sigma is fixed, so no convergence test).
+  if (!theta_.allFinite()) {
+    termination_ = SearchTermination::solver_failure;
+    stop_reason_ = "theta became non-finite at generation " + std::to_string(progress_.generations);
+  } else if (options_.max_evaluations > 0 && progress_.evaluations >= options_.max_evaluations) {
+    termination_ = SearchTermination::max_evaluations;
+  } else if (options_.max_generations > 0 && progress_.generations >= options_.max_generations) {
+    termination_ = SearchTermination::max_generations;
+  } else if (progress_.best_fitness <= options_.target_fitness) {
+    termination_ = SearchTermination::target_fitness;
+  }
+  if (stop() && stop_reason_.empty())
+    stop_reason_ = std::string(to_string(termination_)) + " after " + std::to_string(progress_.evaluations) +
+                   " evaluations";
+}
+
+// ---- 6. state (de)serialisation --------------------------------------------
+
+std::string OpenAiEs::options_fingerprint() const {
+  using namespace search_detail;
+  std::ostringstream f;
+  const OpenAiEsOptions& o = options_;
+  fingerprint_plain(f, "population", o.population);
+  fingerprint(f, "sigma", o.sigma);
+  fingerprint(f, "learning_rate", o.learning_rate);
+  fingerprint(f, "weight_decay", o.weight_decay);
+  fingerprint(f, "adam_beta1", o.adam_beta1);
+  fingerprint(f, "adam_beta2", o.adam_beta2);
+  fingerprint(f, "adam_epsilon", o.adam_epsilon);
+  fingerprint_plain(f, "max_evaluations", o.max_evaluations);
+  fingerprint_plain(f, "max_generations", o.max_generations);
+  fingerprint(f, "target_fitness", o.target_fitness);
+  fingerprint_plain(f, "seed", o.seed);
+  return f.str();
+}
+
+void OpenAiEs::write_state(std::ostream& out) const {
+  using namespace search_detail;
+  put_header(out, name(), dimension(), options_fingerprint());
+  put_rng(out, rng_);
+  put_matrix(out, theta_);
+  put_matrix(out, adam_m_);
+  put_matrix(out, adam_v_);
+  put(out, adam_steps_);
+  put(out, pending_);
+  if (pending_) put_matrix(out, noise_);  // the noise is state only while an ask() is pending
+  put(out, last_gradient_norm_);
+  put_progress(out, progress_);
+  put<std::int32_t>(out, static_cast<std::int32_t>(termination_));
+  put_string(out, stop_reason_);
+  if (!out) throw std::runtime_error("OpenAiEs::write_state: the output stream failed");
+}
+
+void OpenAiEs::read_state(std::istream& in) {
+  OpenAiEs next = *this;  // all or nothing: *this is untouched when the stream is bad
+  next.read_fields(in);
+  *this = std::move(next);
+}
+
+void OpenAiEs::read_fields(std::istream& in) {
+  using namespace search_detail;
+  check_header(in, name(), dimension(), options_fingerprint());
+  rng_ = get_rng(in);
+  theta_ = get_matrix<Eigen::VectorXd>(in, "theta");
+  adam_m_ = get_matrix<Eigen::VectorXd>(in, "adam_m");
+  adam_v_ = get_matrix<Eigen::VectorXd>(in, "adam_v");
+  adam_steps_ = get<long>(in, "adam_steps");
+  pending_ = get<bool>(in, "pending");
+  if (pending_) {
+    noise_ = get_matrix<Eigen::MatrixXd>(in, "noise");
+    if (noise_.rows() != theta_.size() || noise_.cols() != population_ / 2)
+      throw std::runtime_error("search state corrupt: pending noise has the wrong shape");
+  }
+  last_gradient_norm_ = get<double>(in, "last_gradient_norm");
+  progress_ = get_progress(in);
+  termination_ = static_cast<SearchTermination>(get<std::int32_t>(in, "termination"));
+  stop_reason_ = get_string(in, "stop_reason");
+}
+
+}  // namespace salsa
