@@ -11,14 +11,18 @@ namespace salsa {
 
 template <typename S>
 void linear_forward(ConstMatRef<S> w, ConstVecRef<S> b, ConstMatRef<S> x, MatRef<S> z) {
-  z.noalias() = w * x;
-  z.colwise() += b;
+  z.colwise() = b;  // then accumulate: saves Eigen's zero fill and a second pass
+  z.noalias() += w * x;
 }
 
 template <typename S>
 void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatRef<S> dw,
                      VecRef<S> db, MatRef<S> dx) {
-  dw.noalias() = dz * x.transpose();
+  if (dz.cols() == 1) {
+    dw.noalias() = dz.col(0) * x.col(0).transpose();  // outer product, not a depth-1 GEMM
+  } else {
+    dw.noalias() = dz * x.transpose();
+  }
   db.setZero();
   for (Eigen::Index i = 0; i < dz.cols(); ++i) db += dz.col(i);
   if (dx.cols() > 0) dx.noalias() = w.transpose() * dz;
