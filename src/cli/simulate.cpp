@@ -123,11 +123,7 @@ int run_simulate(int argc, char** argv) {
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
-  if (traces) {
-    std::vector<TraceRow> all;
-    for (auto& slot : trace_slots) all.insert(all.end(), slot.begin(), slot.end());
-    write_traces_csv(common.out / "traces.csv", all);
-  }
+  if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
   print_summary(scenarios, records);
   std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());

@@ -35,26 +35,51 @@ void append_cei(std::vector<CsvField>& row, const std::optional<CeiMetrics>& m) 
 
 const char* algorithm_name(PlannerAlgorithm a) {
   switch (a) {
-    case PlannerAlgorithm::slsqp: return "slsqp";
-    case PlannerAlgorithm::mma: return "mma";
-    case PlannerAlgorithm::ccsaq: return "ccsaq";
-    default: return "other";
+    case PlannerAlgorithm::slsqp:
+      return "slsqp";
+    case PlannerAlgorithm::mma:
+      return "mma";
+    case PlannerAlgorithm::ccsaq:
+      return "ccsaq";
+    default:
+      return "other";
   }
 }
 
 }  // namespace
 
 const std::vector<std::string>& episode_columns() {
-  static const std::vector<std::string> columns = {
-      "episode", "seed", "robot", "scenario", "end_state", "failed_agent", "duration_s",
-      "threshold_0", "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
-      "solver_failures_0", "threshold_1", "max_norm_risk_1", "steer_input_1", "sidestep_input_1",
-      "replans_1", "solver_failures_1", "switches_0", "switches_1", "min_distance",
-      "lateral_distance_at_pass", "lateral_difference_at_pass", "robot_finish_s", "wall_s"};
+  static const std::vector<std::string> columns = {"episode",
+                                                   "seed",
+                                                   "robot",
+                                                   "scenario",
+                                                   "end_state",
+                                                   "failed_agent",
+                                                   "duration_s",
+                                                   "threshold_0",
+                                                   "max_norm_risk_0",
+                                                   "steer_input_0",
+                                                   "sidestep_input_0",
+                                                   "replans_0",
+                                                   "solver_failures_0",
+                                                   "threshold_1",
+                                                   "max_norm_risk_1",
+                                                   "steer_input_1",
+                                                   "sidestep_input_1",
+                                                   "replans_1",
+                                                   "solver_failures_1",
+                                                   "switches_0",
+                                                   "switches_1",
+                                                   "min_distance",
+                                                   "lateral_distance_at_pass",
+                                                   "lateral_difference_at_pass",
+                                                   "robot_finish_s",
+                                                   "wall_s"};
   return columns;
 }
 
-void write_episodes_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
+void write_episodes_csv(const std::filesystem::path& path,
+                        const std::vector<EpisodeRecord>& records,
                         const ResultFileOptions& options) {
   CsvWriter out(path, episode_columns());
   for (const EpisodeRecord& r : records) {
@@ -81,15 +106,23 @@ void write_episodes_csv(const std::filesystem::path& path, const std::vector<Epi
   out.commit();
 }
 
-void write_traces_csv(const std::filesystem::path& path, const std::vector<TraceRow>& rows) {
-  CsvWriter out(path, {"episode", "step", "t", "agent", "x", "y", "heading", "v_lon", "v_lat",
-                       "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"});
-  for (const TraceRow& r : rows) {
-    out.write_row({r.episode, r.step, rounded(r.t_s), r.agent, rounded(r.x), rounded(r.y),
-                   rounded(r.heading), rounded(r.v_lon), rounded(r.v_lat), rounded(r.u0),
-                   rounded(r.u1), rounded(r.u2), rounded(r.risk_before), rounded(r.risk_after),
-                   r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
-                   rounded(r.plan_mean_x)});
+void write_traces_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
+                      const std::vector<std::vector<TraceRow>>& traces) {
+  if (records.size() != traces.size())
+    throw std::invalid_argument("write_traces_csv: " + std::to_string(traces.size()) +
+                                " traces for " + std::to_string(records.size()) + " episodes");
+  CsvWriter out(
+      path, {"scenario", "robot", "episode", "step", "t", "agent", "x", "y", "heading", "v_lon",
+             "v_lat", "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"});
+  for (size_t k = 0; k < records.size(); ++k) {
+    for (const TraceRow& r : traces[k]) {
+      out.write_row({records[k].scenario, records[k].robot, r.episode, r.step, rounded(r.t_s),
+                     r.agent, rounded(r.x), rounded(r.y), rounded(r.heading), rounded(r.v_lon),
+                     rounded(r.v_lat), rounded(r.u0), rounded(r.u1), rounded(r.u2),
+                     rounded(r.risk_before), rounded(r.risk_after),
+                     r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
+                     rounded(r.plan_mean_x)});
+    }
   }
   out.commit();
 }

@@ -22,8 +22,10 @@ struct ResultFileOptions {
 void write_episodes_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                         const ResultFileOptions& options = {});
 
-// Writes one row per agent and step, atomically. Values are rounded to 1e-5.
-void write_traces_csv(const std::filesystem::path& path, const std::vector<TraceRow>& rows);
+// Writes one row per agent and step, atomically; traces[k] belongs to
+// records[k] (its scenario and robot name the rows). Values are rounded to 1e-5.
+void write_traces_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
+                      const std::vector<std::vector<TraceRow>>& traces);
 
 // Column names of episodes.csv, in order.
 const std::vector<std::string>& episode_columns();

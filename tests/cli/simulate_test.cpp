@@ -1,0 +1,102 @@
+// End-to-end tests of `salsa simulate` on tiny runs, and its bad-input messages.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "cli_run.hpp"
+#include "salsa/eval/csv.hpp"
+#include "salsa/eval/result_files.hpp"
+
+using namespace salsa;
+namespace fs = std::filesystem;
+
+TEST_CASE("simulate writes episodes.csv, traces.csv and config.json with the contract's columns") {
+  const fs::path dir = test::scratch_dir("simulate_tiny");
+  const auto r = test::run_salsa("simulate --scenario different_sides --episodes 2 --threads 2 --out '" +
+                                     (dir / "out").string() + "'",
+                                 dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("| different_sides | 2 |") != std::string::npos);
+  const CsvTable episodes = CsvTable::read(dir / "out" / "episodes.csv");
+  CHECK(episodes.columns() == episode_columns());
+  REQUIRE(episodes.row_count() == 2);
+  for (const auto& e : episodes.column("end_state"))
+    CHECK((e == "finished" || e == "collision" || e == "out_of_bounds" || e == "timeout"));
+  for (const auto& v : episodes.numeric_column("max_norm_risk_0")) CHECK(v.has_value());
+  const CsvTable traces = CsvTable::read(dir / "out" / "traces.csv");
+  for (const char* c : {"t", "agent", "x", "y", "heading", "v_lon", "v_lat", "u0", "u1", "u2",
+                        "risk_before", "risk_after", "replanned", "plan_mean_x"})
+    CHECK(traces.has_column(c));
+  CHECK(traces.row_count() > 400);
+  CHECK(fs::exists(dir / "out" / "config.json"));
+}
+
+TEST_CASE("simulate with 1 and 2 threads gives byte-identical episodes.csv") {
+  const fs::path dir = test::scratch_dir("simulate_threads");
+  const std::string common = "simulate --scenario different_sides --episodes 6 --seed 5 --no-traces --no-wall-time ";
+  const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);
+  const auto b = test::run_salsa(common + "--threads 2 --out '" + (dir / "t2").string() + "'", dir);
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(b.exit_code == 0);
+  const std::string e1 = test::read_file(dir / "t1" / "episodes.csv");
+  CHECK(e1.size() > 100);
+  CHECK(e1 == test::read_file(dir / "t2" / "episodes.csv"));
+  // A different seed gives different episodes (the check above can fail).
+  const auto c = test::run_salsa(
+      "simulate --scenario different_sides --episodes 6 --seed 6 --no-traces --no-wall-time --out '" +
+          (dir / "s6").string() + "'",
+      dir);
+  REQUIRE(c.exit_code == 0);
+  CHECK(e1 != test::read_file(dir / "s6" / "episodes.csv"));
+}
+
+TEST_CASE("simulate refuses bad input with one line naming the problem and writes nothing") {
+  const fs::path dir = test::scratch_dir("simulate_bad");
+  struct Case {
+    std::string args;
+    std::string expected;
+  };
+  fs::create_directories(dir / "a_file_parent");
+  { std::ofstream(dir / "a_file") << "x"; }
+  const Case cases[] = {
+      {"--scenario sideways", "unknown scenario 'sideways'; valid: symmetric"},
+      {"--episodes 0", "--episodes 0: must be a positive number"},
+      {"--episodes -3", "--episodes -3: must be a positive number"},
+      {"--frobnicate", "frobnicate"},
+      {"--threads -1", "--threads -1: must be >= 0"},
+      {"--planner ipopt", "--planner 'ipopt': unknown; valid: slsqp, mma, ccsaq"},
+  };
+  for (const auto& c : cases) {
+    const fs::path out = dir / "out";
+    fs::remove_all(out);
+    const auto r = test::run_salsa("simulate " + c.args + " --out '" + out.string() + "'", dir);
+    INFO(c.args << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(test::line_count(r.err) == 1);
+    CHECK(r.err.find(c.expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(out / "episodes.csv"));
+    CHECK_FALSE(fs::exists(out / "config.json"));
+  }
+  // An --out below a regular file cannot be created.
+  const auto r = test::run_salsa(
+      "simulate --episodes 1 --out '" + (dir / "a_file" / "sub").string() + "'", dir);
+  INFO(r.err);
+  CHECK(r.exit_code == 2);
+  CHECK(test::line_count(r.err) == 1);
+  CHECK(r.err.find("cannot create the folder") != std::string::npos);
+}
+
+TEST_CASE("salsa without a command or with an unknown one explains itself") {
+  const fs::path dir = test::scratch_dir("salsa_usage");
+  const auto none = test::run_salsa("", dir);
+  CHECK(none.exit_code == 2);
+  CHECK(none.err.find("usage: salsa <command>") != std::string::npos);
+  const auto unknown = test::run_salsa("dance", dir);
+  CHECK(unknown.exit_code == 2);
+  CHECK(unknown.err.find("unknown command 'dance'; valid: simulate") != std::string::npos);
+  const auto help = test::run_salsa("simulate --help", dir);
+  CHECK(help.exit_code == 0);
+  CHECK(help.out.find("--scenario") != std::string::npos);
+}
