@@ -255,6 +255,14 @@ void forward_policy(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> 
 }
 
 template <typename S>
+void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
+                 PolicyWorkspace<S>& ws, VecRef<S> action) {
+  require_size(action.size(), policy.action_size(), "action vector", policy);
+  forward_policy<S>(policy, params, obs, ws);
+  action = ws.mean.col(0);
+}
+
+template <typename S>
 void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
                    ConstVecRef<S> noise, PolicyWorkspace<S>& ws, VecRef<S> action) {
   require_size(noise.size(), policy.action_size(), "noise vector", policy);
@@ -319,6 +327,8 @@ S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> ob
                                   PolicyWorkspace<S>&);                                         \
   template void forward_policy_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>,          \
                                         PolicyWorkspace<S>&);                                   \
+  template void mean_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>,                   \
+                               PolicyWorkspace<S>&, VecRef<S>);                                 \
   template void sample_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>, \
                                  PolicyWorkspace<S>&, VecRef<S>);                               \
   template S log_prob<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>,         \

@@ -200,7 +200,7 @@ TEST_CASE("batch forward equals single forward, column by column") {
   }
 }
 
-TEST_CASE("sample_action and log_prob follow the Gaussian of the forward") {
+TEST_CASE("mean_action, sample_action and log_prob follow the Gaussian of the forward") {
   const Policy policy(small_options(MeanSquash::tanh, StdSquash::softplus));
   const VectorXd p = generic_params(policy, 4);
   const MatrixXd obs = random_batch(5, 6, 12, 2.0);
@@ -212,6 +212,9 @@ TEST_CASE("sample_action and log_prob follow the Gaussian of the forward") {
     VectorXd action(2);
     sample_action(policy, p, obs.col(i), noise.col(i), ws, action);
     CHECK((action - (ws.mean.col(0) + ws.stddev.col(0).cwiseProduct(noise.col(i)))).norm() == 0.0);
+    VectorXd mean(2);
+    mean_action(policy, p, obs.col(i), ws, mean);
+    CHECK(mean == ws.mean.col(0));
     actions.col(i) = action;
     single_logp(i) = log_prob(policy, p, obs.col(i), action, ws);
     const double expected = (-0.5 * noise.col(i).array().square() - ws.stddev.col(0).array().log() -
@@ -357,6 +360,7 @@ TEST_CASE("hot path: forward, sampling and gradient do not allocate once the wor
   for (int rep = 0; rep < 10; ++rep) {
     forward_policy(policy, p, obs, ws);
     sample_action(policy, p, obs, noise, ws, action);
+    mean_action(policy, p, obs, ws, action);
     (void)log_prob(policy, p, obs, action, ws);
     (void)policy_gradient(policy, p, obs_batch, act_batch, weights, 0.0f, ws, grad);
   }

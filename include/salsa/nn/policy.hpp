@@ -116,6 +116,11 @@ template <typename S>
 void forward_policy_batch(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs,
                           PolicyWorkspace<S>& ws);
 
+// Forward, then action = mean (the evaluation action, MODEL 7).
+template <typename S>
+void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
+                 PolicyWorkspace<S>& ws, VecRef<S> action);
+
 // Forward, then action = mean + std .* noise (noise: A standard normal draws).
 template <typename S>
 void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
