@@ -72,6 +72,18 @@ TEST_CASE("PolicyOptions rules name the field") {
     o.min_std = 0.6;
     CHECK(error_of(o).find("PolicyOptions::init_std = 0.55: must be finite and > min_std") == 0);
   }
+  SUBCASE("hidden_init_gain") {
+    o.hidden_init_gain = 0.0;
+    CHECK(error_of(o).find("PolicyOptions::hidden_init_gain") == 0);
+  }
+  SUBCASE("head_init_gain") {
+    o.head_init_gain = -1.0;
+    CHECK(error_of(o).find("PolicyOptions::head_init_gain") == 0);
+  }
+}
+
+TEST_CASE("PolicyOptions exp_clamped rules name the field") {
+  PolicyOptions o;
   SUBCASE("log_std_min finite (exp_clamped)") {
     o.std_squash = StdSquash::exp_clamped;
     o.log_std_min = -INFINITY;
@@ -86,14 +98,6 @@ TEST_CASE("PolicyOptions rules name the field") {
     o.std_squash = StdSquash::exp_clamped;
     o.init_std = 5.0;
     CHECK(error_of(o).find("PolicyOptions::init_std = 5") == 0);
-  }
-  SUBCASE("hidden_init_gain") {
-    o.hidden_init_gain = 0.0;
-    CHECK(error_of(o).find("PolicyOptions::hidden_init_gain") == 0);
-  }
-  SUBCASE("head_init_gain") {
-    o.head_init_gain = -1.0;
-    CHECK(error_of(o).find("PolicyOptions::head_init_gain") == 0);
   }
 }
 
