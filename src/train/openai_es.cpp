@@ -200,7 +200,7 @@ void OpenAiEs::read_fields(std::istream& in) {
   }
   last_gradient_norm_ = get<double>(in, "last_gradient_norm");
   progress_ = get_progress(in);
-  termination_ = static_cast<SearchTermination>(get<std::int32_t>(in, "termination"));
+  termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
 }
 

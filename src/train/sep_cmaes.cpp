@@ -288,8 +288,8 @@ void SepCmaEs::read_fields(std::istream& in) {
   if (restarts > 1000) throw std::runtime_error("search state corrupt: restart count");
   restart_causes_.clear();
   for (std::uint64_t i = 0; i < restarts; ++i)
-    restart_causes_.push_back(static_cast<SearchTermination>(get<std::int32_t>(in, "restart cause")));
-  termination_ = static_cast<SearchTermination>(get<std::int32_t>(in, "termination"));
+    restart_causes_.push_back(get_termination(in, "restart cause"));
+  termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
 }
 

@@ -316,6 +316,14 @@ inline SearchProgress get_progress(std::istream& in) {
   return p;
 }
 
+// Reads a SearchTermination written as int32; throws when out of range.
+inline SearchTermination get_termination(std::istream& in, const char* field) {
+  const auto v = get<std::int32_t>(in, field);
+  if (v < 0 || v > static_cast<std::int32_t>(SearchTermination::solver_failure))
+    throw std::runtime_error(std::string("search state corrupt: bad value of ") + field);
+  return static_cast<SearchTermination>(v);
+}
+
 // Magic, format version, strategy name, dimension and options fingerprint.
 inline void put_header(std::ostream& out, const std::string& name, int n, const std::string& options) {
   put_string(out, "salsa-search-state");
