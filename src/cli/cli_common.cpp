@@ -38,6 +38,13 @@ CommonArgs read_common(const cxxopts::ParseResult& args) {
   return c;
 }
 
+PlannerAlgorithm parse_planner(const std::string& name) {
+  if (name == "slsqp") return PlannerAlgorithm::slsqp;
+  if (name == "mma") return PlannerAlgorithm::mma;
+  if (name == "ccsaq") return PlannerAlgorithm::ccsaq;
+  throw UsageError("--planner '" + name + "': unknown; valid: slsqp, mma, ccsaq");
+}
+
 void prepare_out_dir(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

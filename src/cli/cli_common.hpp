@@ -10,6 +10,8 @@
 
 #include <cxxopts.hpp>
 
+#include "salsa/agents/cei_params.hpp"
+
 namespace salsa::cli {
 
 // A user error: printed as one line on stderr, exit code 2.
@@ -32,6 +34,9 @@ cxxopts::ParseResult parse_or_throw(cxxopts::Options& options, int argc, char** 
 
 // Reads the common options (validated).
 CommonArgs read_common(const cxxopts::ParseResult& args);
+
+// The replan solver named by --planner; UsageError listing the valid names.
+PlannerAlgorithm parse_planner(const std::string& name);
 
 // Creates the folder (and parents) and checks that a file can be written in
 // it, before any work starts; throws UsageError naming the folder otherwise.

@@ -16,13 +16,6 @@ namespace salsa::cli {
 
 namespace {
 
-PlannerAlgorithm parse_planner(const std::string& name) {
-  if (name == "slsqp") return PlannerAlgorithm::slsqp;
-  if (name == "mma") return PlannerAlgorithm::mma;
-  if (name == "ccsaq") return PlannerAlgorithm::ccsaq;
-  throw UsageError("--planner '" + name + "': unknown; valid: slsqp, mma, ccsaq");
-}
-
 // The per-scenario summary table of MODEL 4 on stdout.
 void print_summary(const std::vector<PedestrianScenario>& scenarios,
                    const std::vector<EpisodeRecord>& records) {

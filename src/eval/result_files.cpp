@@ -49,32 +49,17 @@ const char* algorithm_name(PlannerAlgorithm a) {
 }  // namespace
 
 const std::vector<std::string>& episode_columns() {
-  static const std::vector<std::string> columns = {"episode",
-                                                   "seed",
-                                                   "robot",
-                                                   "scenario",
-                                                   "end_state",
-                                                   "failed_agent",
-                                                   "duration_s",
-                                                   "threshold_0",
-                                                   "max_norm_risk_0",
-                                                   "steer_input_0",
-                                                   "sidestep_input_0",
-                                                   "replans_0",
-                                                   "solver_failures_0",
-                                                   "threshold_1",
-                                                   "max_norm_risk_1",
-                                                   "steer_input_1",
-                                                   "sidestep_input_1",
-                                                   "replans_1",
-                                                   "solver_failures_1",
-                                                   "switches_0",
-                                                   "switches_1",
-                                                   "min_distance",
-                                                   "lateral_distance_at_pass",
-                                                   "lateral_difference_at_pass",
-                                                   "robot_finish_s",
-                                                   "wall_s"};
+  // clang-format off
+  static const std::vector<std::string> columns = {
+      "episode", "seed", "robot", "scenario", "end_state", "failed_agent", "duration_s",
+      "threshold_0", "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
+      "solver_failures_0", "threshold_1", "max_norm_risk_1", "steer_input_1", "sidestep_input_1",
+      "replans_1", "solver_failures_1", "switches_0", "switches_1", "min_distance",
+      "lateral_distance_at_pass", "lateral_difference_at_pass", "robot_finish_s", "wall_s",
+      "return", "reward_progress", "reward_speed", "reward_heading", "reward_input",
+      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
+      "reward_timeout", "reward_perceived_risk"};
+  // clang-format on
   return columns;
 }
 
@@ -101,6 +86,14 @@ void write_episodes_csv(const std::filesystem::path& path,
     row.push_back(number_or_empty(r.lateral_difference_at_pass_m));
     row.push_back(number_or_empty(r.robot_finish_s));
     row.push_back(options.wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt));
+    if (r.rewards) {
+      const RewardTotals& t = *r.rewards;
+      for (double v : {t.total(), t.progress, t.speed, t.heading, t.input, t.input_change,
+                       t.collision, t.out_of_bounds, t.finish, t.timeout, t.perceived_risk})
+        row.emplace_back(v);
+    } else {
+      row.insert(row.end(), 11, CsvField(std::nullopt));
+    }
     out.write_row(row);
   }
   out.commit();

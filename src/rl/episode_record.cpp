@@ -5,6 +5,11 @@
 
 namespace salsa {
 
+double RewardTotals::total() const {
+  return progress + speed + heading + input + input_change + collision + out_of_bounds + finish +
+         timeout + perceived_risk;
+}
+
 void InteractionTracker::observe(const Body& a, const Body& b, bool both_walking) {
   if (both_walking) min_distance_m = std::min(min_distance_m, std::hypot(a.x - b.x, a.y - b.y));
   if (!passed && a.y > b.y) {

@@ -28,6 +28,13 @@ struct CeiMetrics {
   int switches = 0;             // [-] strategy switches until the agents pass
 };
 
+// Per-term reward totals of an episode (MODEL 6; an ablation reads these).
+struct RewardTotals {
+  double progress = 0, speed = 0, heading = 0, input = 0, input_change = 0;
+  double collision = 0, out_of_bounds = 0, finish = 0, timeout = 0, perceived_risk = 0;
+  double total() const;
+};
+
 // One row of episodes.csv (DESIGN: the file contract).
 struct EpisodeRecord {
   int episode = 0;                 // [-] episode index in the run
@@ -43,6 +50,7 @@ struct EpisodeRecord {
   double lateral_difference_at_pass_m = kNotApplicable;  // [m] x0 - x1 at that moment
   double robot_finish_s = kNotApplicable;            // [s] agent 1's finish time
   double wall_s = 0.0;             // [s] wall time of the episode
+  std::optional<RewardTotals> rewards;  // robot episodes: the return by term
   std::vector<float> replan_wall_us;  // [us] every solve of every CEI agent (not in the CSV)
   std::vector<float> step_wall_us;    // [us] every CEI decision without a solve (not in the CSV)
 };

@@ -1,0 +1,89 @@
+// `salsa evaluate`: the evaluation protocol of MODEL 7 for one robot.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "salsa/eval/evaluation_summary.hpp"
+#include "salsa/eval/result_files.hpp"
+#include "salsa/rl/robot_registry.hpp"
+
+namespace salsa::cli {
+
+int run_evaluate(int argc, char** argv) {
+  cxxopts::Options options("salsa evaluate",
+                           "The evaluation protocol (MODEL 7): a robot meets the CEI pedestrian "
+                           "(theta ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m) until both finish "
+                           "or fail. Writes episodes.csv, traces.csv, summary.md and config.json.");
+  options.add_options()
+      ("robot", "robot to evaluate: social-forces", cxxopts::value<std::string>()->default_value("social-forces"))
+      ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
+      ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"))
+      ("planner", "CEI replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))
+      ("no-traces", "do not write traces.csv")
+      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+  add_common_options(options, "out/evaluate");
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  const CommonArgs common = read_common(args);
+  const int episodes = args["episodes"].as<int>();
+  if (episodes <= 0)
+    throw UsageError("--episodes " + std::to_string(episodes) + ": must be a positive number");
+  RobotOptions robot_options;
+  robot_options.policy_path = args["policy"].as<std::string>();
+  RobotDriver driver;
+  try {
+    driver = make_robot_driver(args["robot"].as<std::string>(), robot_options);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--robot: ") + e.what());
+  }
+  EnvParams env = evaluation_env_params();
+  env.cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
+  std::string error;
+  if (!env.is_valid(&error)) throw UsageError(error);
+  prepare_out_dir(common.out);
+  const bool traces = args.count("no-traces") == 0;
+  write_json(common.out / "config.json",
+             {{"command", "evaluate"},
+              {"robot", driver.name},
+              {"policy", robot_options.policy_path},
+              {"episodes", episodes},
+              {"seed", common.seed},
+              {"threads_given", common.threads},
+              {"threads_used", resolve_threads(common.threads)},
+              {"world", to_json(env.world)},
+              {"cei", to_json(env.cei)},
+              {"threshold", {env.threshold.min, env.threshold.max}},
+              {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
+              {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}});
+
+  std::vector<std::vector<TraceRow>> trace_slots;
+  Progress progress("evaluate " + driver.name, episodes);
+  ParallelSummary run;
+  const std::vector<EpisodeRecord> records = run_robot_episodes(
+      env, driver, Opponent::cei, common.seed, 0, episodes, common.threads, "evaluation",
+      traces ? &trace_slots : nullptr, [&](int done) { progress.update(done); }, &run);
+  progress.finish();
+
+  ResultFileOptions file_options;
+  file_options.wall_time = args.count("no-wall-time") == 0;
+  write_episodes_csv(common.out / "episodes.csv", records, file_options);
+  if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
+  const EvaluationSummary summary = summarise_evaluation(records);
+  {
+    std::ofstream md(common.out / "summary.md.tmp");
+    md << "# Evaluation of " << driver.name << "\n\n" << summary.brief_report() << "\n\n"
+       << summary.markdown();
+  }
+  std::filesystem::rename(common.out / "summary.md.tmp", common.out / "summary.md");
+  std::printf("%s\n\n%s\n%d episodes in %.1f s on %d threads; wrote %s\n",
+              summary.brief_report().c_str(), summary.markdown().c_str(), episodes, run.wall_s,
+              run.threads_used, (common.out / "episodes.csv").string().c_str());
+  return 0;
+}
+
+}  // namespace salsa::cli

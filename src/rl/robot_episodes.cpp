@@ -1,0 +1,54 @@
+#include "salsa/rl/robot_episodes.hpp"
+
+#include <chrono>
+
+namespace salsa {
+
+
+EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec,
+                                const RobotDriver& driver, const std::string& scenario,
+                                std::vector<TraceRow>* trace) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EnvState s = reset_env(params, spec);
+  const RobotPolicy policy = driver.make_policy ? driver.make_policy() : RobotPolicy();
+  float obs[kObservationSize];
+  const int max_steps = params.world.max_steps();
+  bool done = false;
+  while (!done && s.step < max_steps) {
+    BicycleInput u;
+    if (policy) {
+      observe(params, s, obs);
+      u = policy(obs);
+    }
+    done = step_env(params, s, u, trace).done;
+  }
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return episode_record(params, s, driver.name, scenario);
+}
+
+std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const RobotDriver& driver,
+                                              Opponent opponent, std::uint64_t run_seed,
+                                              int first_index, int count, int threads,
+                                              const std::string& scenario,
+                                              std::vector<std::vector<TraceRow>>* traces,
+                                              const std::function<void(int)>& progress,
+                                              ParallelSummary* summary) {
+  std::vector<EpisodeRecord> records(count);
+  if (traces != nullptr) traces->assign(count, {});
+  const ParallelSummary s = parallel_for(
+      count, threads,
+      [&](int k) {
+        EpisodeSpec spec;
+        spec.run_seed = run_seed;
+        spec.index = first_index + k;
+        spec.opponent = opponent;
+        spec.robot = driver.kind;
+        records[k] = run_robot_episode(params, spec, driver, scenario,
+                                       traces != nullptr ? &(*traces)[k] : nullptr);
+      },
+      progress);
+  if (summary != nullptr) *summary = s;
+  return records;
+}
+
+}  // namespace salsa
