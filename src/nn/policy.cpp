@@ -128,6 +128,14 @@ ConstMatRef<S> input_of(std::size_t l, ConstMatRef<S> obs, const PolicyWorkspace
   return ws.act[l - 1].leftCols(obs.cols());
 }
 
+// Where a Linear layer writes dL/dx (rows x n); rows 0 (the observation's
+// gradient) gives an empty view, which linear_backward skips.
+template <typename S>
+Eigen::Block<Eigen::MatrixX<S>> input_gradient(PolicyWorkspace<S>& ws, Eigen::Index rows,
+                                               Eigen::Index n) {
+  return ws.grad_a.block(0, 0, rows, rows > 0 ? n : 0);
+}
+
 // Backward through hidden layer l: ws.grad_a holds dL/dh_l on entry and
 // dL/dh_{l-1} on exit (unless l == 0); writes the layer's parameter gradient.
 template <typename S>
@@ -143,9 +151,8 @@ void backward_hidden(const Policy& policy, const S* p, std::size_t l, ConstMatRe
                          vector_at(p, s.gain, s), dz, dgain, dshift);
   Eigen::Map<Eigen::MatrixX<S>> dw(g + s.weight, s.out, s.in);
   Eigen::Map<Eigen::VectorX<S>> db(g + s.bias, s.out);
-  const Eigen::Index dx_cols = l > 0 ? n : 0;
   linear_backward<S>(weight_of(p, s), input_of<S>(l, obs, ws), dz, dw, db,
-                     ws.grad_a.topRows(s.in).leftCols(dx_cols));
+                     input_gradient(ws, l > 0 ? s.in : 0, n));
 }
 
 }  // namespace
@@ -313,9 +320,8 @@ S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> ob
   Eigen::Map<Eigen::MatrixX<S>> dw(g + h.weight, h.out, h.in);
   Eigen::Map<Eigen::VectorX<S>> db(g + h.bias, h.out);
   const std::size_t layers = policy.hidden().size();
-  const Eigen::Index dx_cols = layers > 0 ? n : 0;
   linear_backward<S>(weight_of(p, h), input_of<S>(layers, obs, ws), ws.d_head.leftCols(n), dw, db,
-                     ws.grad_a.topRows(h.in).leftCols(dx_cols));
+                     input_gradient(ws, layers > 0 ? h.in : 0, n));
   for (std::size_t l = layers; l-- > 0;) backward_hidden<S>(policy, p, l, obs, ws, g);
   return objective;
 }
