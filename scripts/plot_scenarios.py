@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
-"""Position traces of the pedestrian-pedestrian scenarios (MODEL 4).
+"""Position traces of episodes: the pedestrian-pedestrian scenarios (MODEL 4)
+and robot evaluations (MODEL 7).
 
-usage: plot_scenarios.py DIR   reads DIR/traces.csv (from `salsa simulate`) and
-writes DIR/figures/<scenario>.png and .svg: every episode's two paths, lateral
-position against position along the sidewalk, coloured until the pedestrians
+usage: plot_scenarios.py DIR   reads DIR/traces.csv (from `salsa simulate` or
+`salsa evaluate`) and writes DIR/figures/<scenario>.png and .svg (for a robot
+evaluation: <robot>.png): every episode's two paths, lateral position against
+position along the sidewalk (both axes to scale), coloured until the agents
 pass each other and grey after, with the sidewalk edges drawn.
 Run it with the interpreter scripts/find_python.sh prints.
 """
@@ -25,11 +27,11 @@ COLOURS = {0: "#1f77b4", 1: "#d62728"}  # agent 0 walks +y, agent 1 walks -y
 
 
 def read_traces(path):
-    """{scenario: {episode: {agent: (y array, x array)}}}"""
+    """{(robot, scenario): {episode: {agent: array of (step, x, y)}}}"""
     rows = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
-            rows[r["scenario"]][int(r["episode"])][int(r["agent"])].append(
+            rows[(r["robot"], r["scenario"])][int(r["episode"])][int(r["agent"])].append(
                 (int(r["step"]), float(r["x"]), float(r["y"])))
     out = {}
     for sc, eps in rows.items():
@@ -49,7 +51,7 @@ def passing_step(agents):
     return int(a[passed[0], 0]) if len(passed) else None
 
 
-def plot_scenario(name, episodes, out_dir):
+def plot_scenario(robot, name, episodes, out_dir):
     fig, ax = plt.subplots(figsize=(10, 2.6))
     for agents in episodes.values():
         k = passing_step(agents)
@@ -62,18 +64,21 @@ def plot_scenario(name, episodes, out_dir):
     for edge in (-WIDTH / 2, WIDTH / 2):
         ax.axhline(edge, color="k", lw=1.5)
     ax.plot([], [], color=COLOURS[0], label="pedestrian 0 (walks +y)")
-    ax.plot([], [], color=COLOURS[1], label="pedestrian 1 (walks -y)")
+    other = "pedestrian 1" if robot == "cei" else f"robot: {robot}"
+    ax.plot([], [], color=COLOURS[1], label=f"{other} (walks -y)")
     ax.plot([], [], color="0.7", label="after passing")
     ax.set_xlim(0, LENGTH)
     ax.set_ylim(-WIDTH / 2 - 0.1, WIDTH / 2 + 0.1)
     ax.set_aspect("equal")
     ax.set_xlabel("position along the sidewalk y [m]")
     ax.set_ylabel("lateral x [m]")
-    ax.set_title(f"{name}: {len(episodes)} episodes")
+    title = name if robot == "cei" else f"{robot} vs the CEI pedestrian"
+    ax.set_title(f"{title}: {len(episodes)} episodes")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.35), ncol=3, fontsize=8, frameon=False)
     fig.tight_layout()
+    stem = name if robot == "cei" else robot
     for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out_dir, f"{name}.{ext}"), dpi=150, bbox_inches="tight")
+        fig.savefig(os.path.join(out_dir, f"{stem}.{ext}"), dpi=150, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -85,9 +90,9 @@ def main():
         sys.exit(f"plot_scenarios: {src} not found; run `salsa simulate --out {sys.argv[1]}` first")
     out_dir = os.path.join(sys.argv[1], "figures")
     os.makedirs(out_dir, exist_ok=True)
-    for name, episodes in read_traces(src).items():
-        plot_scenario(name, episodes, out_dir)
-        print(f"wrote {out_dir}/{name}.png")
+    for (robot, name), episodes in read_traces(src).items():
+        plot_scenario(robot, name, episodes, out_dir)
+        print(f"wrote {out_dir}/{name if robot == 'cei' else robot}.png")
 
 
 if __name__ == "__main__":

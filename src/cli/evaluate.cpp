@@ -17,7 +17,7 @@ int run_evaluate(int argc, char** argv) {
                            "(theta ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m) until both finish "
                            "or fail. Writes episodes.csv, traces.csv, summary.md and config.json.");
   options.add_options()
-      ("robot", "robot to evaluate: social-forces", cxxopts::value<std::string>()->default_value("social-forces"))
+      ("robot", "robot to evaluate: social-forces, policy", cxxopts::value<std::string>()->default_value("social-forces"))
       ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
       ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"))
       ("planner", "CEI replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))

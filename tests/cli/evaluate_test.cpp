@@ -5,6 +5,7 @@
 
 #include "cli_run.hpp"
 #include "salsa/eval/csv.hpp"
+#include "salsa/nn/checkpoint.hpp"
 
 using namespace salsa;
 namespace fs = std::filesystem;
@@ -31,7 +32,9 @@ TEST_CASE("evaluate social-forces writes the contract's files; thread count chan
 TEST_CASE("evaluate refuses an unknown robot and bad counts with one line") {
   const fs::path dir = test::scratch_dir("evaluate_bad");
   const std::pair<std::string, std::string> cases[] = {
-      {"--robot roomba", "unknown robot 'roomba'; valid: social-forces"},
+      {"--robot roomba", "unknown robot 'roomba'; valid: social-forces, policy"},
+      {"--robot policy", "robot 'policy' needs --policy FILE"},
+      {"--robot policy --policy /nonexistent/p.bin", "policy file '/nonexistent/p.bin' does not exist"},
       {"--episodes 0", "--episodes 0: must be a positive number"},
   };
   for (const auto& [args, expected] : cases) {
@@ -42,4 +45,27 @@ TEST_CASE("evaluate refuses an unknown robot and bad counts with one line") {
     CHECK(r.err.find(expected) != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "o" / "episodes.csv"));
   }
+}
+
+TEST_CASE("evaluate runs a saved policy and refuses one of the wrong shape") {
+  const fs::path dir = test::scratch_dir("evaluate_policy");
+  PolicyOptions small;
+  small.hidden_sizes = {16, 16};
+  const Policy good(small);
+  save_policy((dir / "good.bin").string(), good, init_params<float>(good, 3));
+  small.obs_size = 5;
+  const Policy bad(small);
+  save_policy((dir / "bad.bin").string(), bad, init_params<float>(bad, 3));
+  const auto r = test::run_salsa("evaluate --robot policy --policy '" + (dir / "good.bin").string() +
+                                     "' --episodes 2 --no-traces --out '" + (dir / "o").string() + "'",
+                                 dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const CsvTable t = CsvTable::read(dir / "o" / "episodes.csv");
+  for (const auto& v : t.column("robot")) CHECK(v == "policy");
+  const auto w = test::run_salsa("evaluate --robot policy --policy '" + (dir / "bad.bin").string() +
+                                     "' --episodes 2 --out '" + (dir / "o2").string() + "'",
+                                 dir);
+  CHECK(w.exit_code == 2);
+  CHECK(w.err.find("maps 5 observations to 2 actions; the robot needs 13 -> 2") != std::string::npos);
 }

@@ -117,7 +117,7 @@ TEST_CASE("social forces passes the CEI pedestrian in evaluation; 1 and 2 thread
 
 TEST_CASE("unknown robots and bad ranges are refused with a message") {
   CHECK_THROWS_WITH_AS(make_robot_driver("roomba", {}),
-                       doctest::Contains("unknown robot 'roomba'; valid: social-forces"),
+                       doctest::Contains("unknown robot 'roomba'; valid: social-forces, policy"),
                        std::invalid_argument);
   EnvParams p = training_env_params();
   p.offset_x_m = {0.4, -0.4};
