@@ -289,7 +289,7 @@ SearchTermination CmaEs::check_budget() const {
     return SearchTermination::max_evaluations;
   if (options_.max_generations > 0 && progress_.generations >= options_.max_generations)
     return SearchTermination::max_generations;
-  if (progress_.best_fitness <= options_.target_fitness) return SearchTermination::target_fitness;
+  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) return SearchTermination::target_fitness;
   return SearchTermination::running;
 }
 

@@ -133,7 +133,7 @@ void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
     termination_ = SearchTermination::max_evaluations;
   } else if (options_.max_generations > 0 && progress_.generations >= options_.max_generations) {
     termination_ = SearchTermination::max_generations;
-  } else if (progress_.best_fitness <= options_.target_fitness) {
+  } else if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) {
     termination_ = SearchTermination::target_fitness;
   }
   if (stop() && stop_reason_.empty())

@@ -176,7 +176,7 @@ SearchTermination SepCmaEs::check_budget() const {
     return SearchTermination::max_evaluations;
   if (options_.max_generations > 0 && progress_.generations >= options_.max_generations)
     return SearchTermination::max_generations;
-  if (progress_.best_fitness <= options_.target_fitness) return SearchTermination::target_fitness;
+  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) return SearchTermination::target_fitness;
   return SearchTermination::running;
 }
 

@@ -104,3 +104,16 @@ TEST_CASE("termination names and the text log") {
   CHECK(row.find("-1.5") != std::string::npos);
   CHECK(format_log_header().find("sigma") != std::string::npos);
 }
+
+TEST_CASE("a -inf fitness does not count as reaching the default (-inf: never) target") {
+  auto all = make_all(3);
+  all.pop_back();  // NLopt hands values to C code; -inf there is NLopt's business
+  for (auto& s : all) {
+    CAPTURE(s->name());
+    Eigen::VectorXd f = score(s->ask());
+    f(0) = -std::numeric_limits<double>::infinity();
+    s->tell(f);
+    CHECK_FALSE(s->stop());
+    CHECK(s->best_fitness() == -std::numeric_limits<double>::infinity());
+  }
+}

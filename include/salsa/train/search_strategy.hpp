@@ -207,6 +207,12 @@ inline void fill_standard_normal(Eigen::MatrixXd& m, std::mt19937_64& rng) {
   }
 }
 
+// True when a target is set (> -inf) and the best fitness reached it; with the
+// default -inf a fitness of -inf does not count as reaching it.
+inline bool reached_target(double best_fitness, double target) {
+  return target > -std::numeric_limits<double>::infinity() && best_fitness <= target;
+}
+
 // Throws std::logic_error for ask() after stop().
 inline void throw_stopped(const std::string& who, const std::string& reason) {
   throw std::logic_error(who + "::ask: the search has stopped (" + reason +
