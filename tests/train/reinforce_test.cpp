@@ -1,0 +1,256 @@
+// REINFORCE and the curriculum: returns-to-go, options, learning on the `none`
+// stage, determinism over threads, exact resume, the NaN stop, state files.
+#include "salsa/train/reinforce.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "salsa/nn/checkpoint.hpp"
+
+using namespace salsa;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small, fast run on the `none` stage only.
+ReinforceOptions tiny_options(long episodes) {
+  ReinforceOptions o;
+  o.policy.hidden_sizes = {16, 16};
+  o.episodes = episodes;
+  o.batch_episodes = 10;
+  o.curriculum.none_episodes = 1000000;
+  return o;
+}
+
+// A scratch file path for one test.
+std::string scratch_file(const std::string& name) {
+  const fs::path dir = fs::path(SALSA_TEST_TMP) / "reinforce";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+// Mean of `field` over log rows [first, last).
+double mean_return_of(const std::vector<ReinforceLogRow>& log, std::size_t first, std::size_t last) {
+  double s = 0.0;
+  for (std::size_t i = first; i < last; ++i) s += log[i].mean_return;
+  return s / static_cast<double>(last - first);
+}
+
+}  // namespace
+
+TEST_CASE("returns-to-go are discounted sums of the later rewards") {
+  Eigen::VectorXd r(4);
+  r << 1.0, 0.0, -2.0, 4.0;
+  const Eigen::VectorXd g = returns_to_go(r, 0.5);
+  CHECK(g(3) == 4.0);
+  CHECK(g(2) == -2.0 + 0.5 * 4.0);
+  CHECK(g(1) == 0.0 + 0.5 * g(2));
+  CHECK(g(0) == 1.0 + 0.5 * g(1));
+  CHECK(returns_to_go(r, 1.0)(0) == 3.0);
+  CHECK(returns_to_go(r, 0.0) == r);
+  CHECK(returns_to_go(Eigen::VectorXd(0), 0.99).size() == 0);
+}
+
+TEST_CASE("the curriculum: 1-1000 none, 1001-2000 stationary, then CEI (0-based indices)") {
+  const CurriculumOptions c;
+  CHECK(curriculum_opponent(c, 0) == Opponent::none);
+  CHECK(curriculum_opponent(c, 999) == Opponent::none);
+  CHECK(curriculum_opponent(c, 1000) == Opponent::stationary);
+  CHECK(curriculum_opponent(c, 1999) == Opponent::stationary);
+  CHECK(curriculum_opponent(c, 2000) == Opponent::cei);
+  CHECK(curriculum_opponent(c, 11999) == Opponent::cei);
+  CHECK(curriculum_opponent({0, 0}, 0) == Opponent::cei);
+  CHECK(curriculum_opponent({0, 5}, 4) == Opponent::stationary);
+  CHECK_THROWS_WITH_AS(curriculum_opponent(c, -1), doctest::Contains("index -1 is negative"),
+                       std::invalid_argument);
+  std::string error;
+  CHECK_FALSE(CurriculumOptions{-1, 0}.is_valid(&error));
+  CHECK(error.find("CurriculumOptions::none_episodes") != std::string::npos);
+  CHECK_FALSE(CurriculumOptions{0, -3}.is_valid(&error));
+  CHECK(error.find("CurriculumOptions::stationary_episodes") != std::string::npos);
+}
+
+TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its field") {
+  const ReinforceOptions d;
+  CHECK(d.gamma == 0.99);
+  CHECK(d.batch_episodes == 20);
+  CHECK(d.episodes == 12000);
+  CHECK(d.adamw.lr == 1e-3);
+  CHECK(d.adamw.maximize);
+  CHECK(d.policy.hidden_sizes == std::vector<int>{256, 256, 256});
+  CHECK(d.variance_reduction == VarianceReduction::batch_normalisation);
+  CHECK(d.entropy_coef == 0.0);
+  CHECK(d.max_grad_norm == 0.0);
+  std::string error;
+  CHECK(d.is_valid(&error));
+  const std::pair<void (*)(ReinforceOptions&), const char*> rules[] = {
+      {[](ReinforceOptions& o) { o.episodes = 0; }, "ReinforceOptions::episodes"},
+      {[](ReinforceOptions& o) { o.batch_episodes = 0; }, "ReinforceOptions::batch_episodes"},
+      {[](ReinforceOptions& o) { o.gamma = 1.5; }, "ReinforceOptions::gamma"},
+      {[](ReinforceOptions& o) { o.gamma = -0.1; }, "ReinforceOptions::gamma"},
+      {[](ReinforceOptions& o) { o.normalisation_eps = 0; }, "ReinforceOptions::normalisation_eps"},
+      {[](ReinforceOptions& o) { o.baseline_decay = 1.0; }, "ReinforceOptions::baseline_decay"},
+      {[](ReinforceOptions& o) { o.max_grad_norm = -1; }, "ReinforceOptions::max_grad_norm"},
+      {[](ReinforceOptions& o) { o.entropy_coef = std::nan(""); }, "ReinforceOptions::entropy_coef"},
+      {[](ReinforceOptions& o) { o.adamw.maximize = false; }, "ReinforceOptions::adamw.maximize"},
+      {[](ReinforceOptions& o) { o.adamw.lr = 0; }, "AdamWOptions::lr"},
+      {[](ReinforceOptions& o) { o.policy.obs_size = 5; }, "ReinforceOptions::policy"},
+      {[](ReinforceOptions& o) { o.policy.init_std = -1; }, "PolicyOptions::init_std"},
+      {[](ReinforceOptions& o) { o.curriculum.none_episodes = -1; }, "CurriculumOptions::none_episodes"},
+  };
+  for (const auto& [breaks, field] : rules) {
+    ReinforceOptions o;
+    breaks(o);
+    INFO(field);
+    CHECK_FALSE(o.is_valid(&error));
+    CHECK(error.find(field) != std::string::npos);
+  }
+  CHECK(parse_variance_reduction("baseline") == VarianceReduction::running_baseline);
+  CHECK(parse_variance_reduction("batch_normalisation") == VarianceReduction::batch_normalisation);
+  CHECK_THROWS_WITH_AS(parse_variance_reduction("pca"), doctest::Contains("valid: batch_normalisation"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("REINFORCE learns to drive alone: the mean return rises clearly within 600 episodes") {
+  // Seeds 1-6 all gain more than 60 from the first 3 batches to the last 3
+  // (about -55 -> +12..27; success 5-15 % -> 65-100 %), so a gain of 40 and a
+  // success rate of 60 % cannot be reached by chance: a broken gradient sign
+  // or update stays near -50 (out of bounds almost every episode).
+  ReinforceOptions o = tiny_options(600);
+  o.policy.hidden_sizes = {32, 32};
+  o.batch_episodes = 20;
+  o.adamw.lr = 3e-3;
+  ReinforceState s = initial_reinforce_state(o, 1);
+  const ReinforceSummary sum = train_reinforce(o, training_env_params(), 1, 0, s);
+  REQUIRE(sum.termination == ReinforceTermination::budget_reached);
+  REQUIRE(s.log.size() == 30);
+  const double first = mean_return_of(s.log, 0, 3), last = mean_return_of(s.log, 27, 30);
+  double success = 0.0;
+  for (std::size_t i = 27; i < 30; ++i) success += s.log[i].success_rate / 3;
+  MESSAGE("mean return of the first 3 batches " << first << ", of the last 3 " << last
+          << ", their success rate " << success);
+  CHECK(last > first + 40.0);
+  CHECK(success >= 0.6);
+  CHECK(s.log.back().mean_std < s.log.front().mean_std);
+  CHECK(s.episodes == 600);
+  CHECK(sum.episodes == 600);
+  CHECK(sum.brief_report().find("budget_reached after 30 updates") != std::string::npos);
+}
+
+TEST_CASE("training is bitwise identical on 1 and 2 threads") {
+  const ReinforceOptions o = tiny_options(30);
+  ReinforceState a = initial_reinforce_state(o, 3), b = a;
+  train_reinforce(o, training_env_params(), 3, 1, a);
+  const ReinforceSummary sb = train_reinforce(o, training_env_params(), 3, 2, b);
+  CHECK(sb.threads_used == 2);
+  CHECK(a.params == b.params);
+  CHECK(a.optimiser.m == b.optimiser.m);
+  REQUIRE(a.log.size() == 3);
+  for (std::size_t i = 0; i < a.log.size(); ++i) CHECK(a.log[i].mean_return == b.log[i].mean_return);
+  CHECK(a.params != initial_reinforce_state(o, 3).params);
+}
+
+TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted run") {
+  for (const VarianceReduction vr : {VarianceReduction::batch_normalisation, VarianceReduction::running_baseline}) {
+    ReinforceOptions o = tiny_options(40);
+    o.variance_reduction = vr;
+    o.max_grad_norm = 0.5;
+    o.entropy_coef = 0.01;
+    ReinforceState straight = initial_reinforce_state(o, 4);
+    train_reinforce(o, training_env_params(), 4, 0, straight);
+    ReinforceState part = initial_reinforce_state(o, 4);
+    ReinforceHooks hooks;
+    hooks.stop_requested = [&part] { return part.updates == 2; };
+    const ReinforceSummary s1 = train_reinforce(o, training_env_params(), 4, 0, part, hooks);
+    CHECK(s1.termination == ReinforceTermination::stop_requested);
+    CHECK(part.episodes == 20);
+    const std::string path = scratch_file("state.bin");
+    save_reinforce_state(path, o, 4, part);
+    ReinforceState resumed = load_reinforce_state(path, o, 4);
+    CHECK(resumed.episodes == 20);
+    CHECK(resumed.log.size() == 2);
+    train_reinforce(o, training_env_params(), 4, 0, resumed);
+    INFO(to_string(vr));
+    CHECK(resumed.params == straight.params);
+    CHECK(resumed.optimiser.v == straight.optimiser.v);
+    CHECK(resumed.optimiser.steps == 4);
+    CHECK(resumed.env_steps == straight.env_steps);
+    if (vr == VarianceReduction::running_baseline) CHECK(resumed.baseline == straight.baseline);
+    REQUIRE(resumed.log.size() == 4);
+    for (std::size_t i = 0; i < 4; ++i) {
+      CHECK(resumed.log[i].grad_norm == straight.log[i].grad_norm);
+      CHECK(resumed.log[i].mean_rewards.input_change == straight.log[i].mean_rewards.input_change);
+      CHECK(resumed.log[i].update == static_cast<long>(i + 1));
+    }
+  }
+}
+
+TEST_CASE("an absurd learning rate stops training with a message naming the update; the state stays good") {
+  ReinforceOptions o = tiny_options(200);
+  o.adamw.lr = 1e37;
+  o.adamw.weight_decay = 0.0;
+  ReinforceState s = initial_reinforce_state(o, 5);
+  const ReinforceSummary sum = train_reinforce(o, training_env_params(), 5, 0, s);
+  REQUIRE(sum.termination == ReinforceTermination::non_finite);
+  MESSAGE(sum.message);
+  const std::string label = "update " + std::to_string(s.updates + 1) + ": ";
+  CHECK(sum.message.rfind(label, 0) == 0);
+  CHECK(sum.message.find("the state keeps update " + std::to_string(s.updates)) != std::string::npos);
+  CHECK(s.params.allFinite());
+  CHECK(s.log.size() == static_cast<std::size_t>(s.updates));
+  CHECK(s.episodes == 10 * s.updates);
+  CHECK(sum.brief_report().find("non_finite") != std::string::npos);
+}
+
+TEST_CASE("the running baseline and clipping change the update as documented") {
+  ReinforceOptions o = tiny_options(20);
+  o.variance_reduction = VarianceReduction::running_baseline;
+  ReinforceState s = initial_reinforce_state(o, 6);
+  train_reinforce(o, training_env_params(), 6, 0, s);
+  // b starts at batch 1's mean G and moves 10 % towards batch 2's.
+  CHECK(std::isfinite(s.baseline));
+  ReinforceOptions c = tiny_options(10);
+  c.max_grad_norm = 1e-12;  // far below AdamW's eps: the step shrinks to almost nothing
+  ReinforceState clipped = initial_reinforce_state(c, 6), free = clipped;
+  const PolicyVector start = clipped.params;
+  train_reinforce(c, training_env_params(), 6, 0, clipped);
+  train_reinforce(tiny_options(10), training_env_params(), 6, 0, free);
+  CHECK(clipped.log[0].grad_norm == free.log[0].grad_norm);  // logged before clipping
+  CHECK((clipped.params - start).norm() < 0.01 * (free.params - start).norm());
+}
+
+TEST_CASE("state files refuse another seed, another network, other AdamW options, damage") {
+  const ReinforceOptions o = tiny_options(10);
+  ReinforceState s = initial_reinforce_state(o, 7);
+  train_reinforce(o, training_env_params(), 7, 0, s);
+  const std::string path = scratch_file("checked.bin");
+  save_reinforce_state(path, o, 7, s);
+  CHECK(load_reinforce_state(path, o, 7).params == s.params);
+  CHECK_THROWS_WITH_AS(load_reinforce_state(path, o, 8), doctest::Contains("seed 7, not 8"), std::runtime_error);
+  ReinforceOptions wide = o;
+  wide.policy.hidden_sizes = {32, 16};
+  CHECK_THROWS_WITH_AS(load_reinforce_state(path, wide, 7), doctest::Contains("13-[16,16]-2"), std::runtime_error);
+  ReinforceOptions lr = o;
+  lr.adamw.lr = 2e-3;
+  CHECK_THROWS_WITH_AS(load_reinforce_state(path, lr, 7), doctest::Contains("AdamW lr is 0.001"), std::runtime_error);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string cut = scratch_file("cut.bin");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, 40);
+  CHECK_THROWS_WITH_AS(load_reinforce_state(cut, o, 7), doctest::Contains("truncated"), std::runtime_error);
+  std::string flipped = bytes;
+  flipped[55] = static_cast<char>(flipped[55] ^ 0x40);  // inside wall_s
+  const std::string bad = scratch_file("bad.bin");
+  std::ofstream(bad, std::ios::binary) << flipped;
+  CHECK_THROWS_WITH_AS(load_reinforce_state(bad, o, 7), doctest::Contains("checksum"), std::runtime_error);
+  ReinforceState wrong = s;
+  wrong.params.conservativeResize(5);
+  CHECK_THROWS_WITH_AS(train_reinforce(o, training_env_params(), 7, 0, wrong),
+                       doctest::Contains("the state holds 5 parameters"), std::invalid_argument);
+}
