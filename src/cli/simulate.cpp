@@ -1,5 +1,6 @@
 // `salsa simulate`: the pedestrian-pedestrian scenarios of MODEL 4.
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -16,12 +17,15 @@ namespace salsa::cli {
 
 namespace {
 
-// The per-scenario summary table of MODEL 4 on stdout.
-void print_summary(const std::vector<PedestrianScenario>& scenarios,
-                   const std::vector<EpisodeRecord>& records) {
-  std::printf("| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
+// The per-scenario summary table of MODEL 4 (markdown).
+std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
+                          const std::vector<EpisodeRecord>& records) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
               "switches per pedestrian (0/1/2/3+) | median replans | median solver failures | "
               "median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  out += line;
   for (const auto& sc : scenarios) {
     std::map<EndState, int> ends;
     int salsa_count = 0, n = 0;
@@ -40,12 +44,14 @@ void print_summary(const std::vector<PedestrianScenario>& scenarios,
       wall_ms.push_back(r.wall_s * 1e3);
     }
     if (n == 0) continue;
-    std::printf("| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %.1f |\n",
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %.1f |\n",
                 sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
                 ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count,
                 switch_hist[0], switch_hist[1], switch_hist[2], switch_hist[3], median(replans),
                 median(failures), median(wall_ms));
+    out += line;
   }
+  return out;
 }
 
 }  // namespace
@@ -117,7 +123,14 @@ int run_simulate(int argc, char** argv) {
   file_options.wall_time = args.count("no-wall-time") == 0;
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
-  print_summary(scenarios, records);
+  const std::string table = summary_table(scenarios, records);
+  {
+    std::ofstream md(common.out / "summary.md.tmp");
+    md << "# salsa simulate: " << scenario << ", " << episodes << " episodes per scenario, seed "
+       << common.seed << "\n\n" << table;
+  }
+  std::filesystem::rename(common.out / "summary.md.tmp", common.out / "summary.md");
+  std::fputs(table.c_str(), stdout);
   std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());
   return 0;
