@@ -6,5 +6,6 @@ namespace salsa::cli {
 
 int run_simulate(int argc, char** argv);
 int run_evaluate(int argc, char** argv);
+int run_train(int argc, char** argv);
 
 }  // namespace salsa::cli

@@ -18,6 +18,7 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate},
     {"evaluate", "a robot meets the CEI pedestrian: the evaluation protocol (MODEL 7)", salsa::cli::run_evaluate},
+    {"train", "trains a robot policy: REINFORCE on the MODEL 7 curriculum", salsa::cli::run_train},
 };
 
 void print_usage(std::FILE* to) {

@@ -1,0 +1,358 @@
+// `salsa train --trainer reinforce --reward basic|risk-averse`: trains a robot
+// policy (MODEL 7) and writes config.json (first), curve.csv, policy.bin and
+// train_state.bin (everything --resume needs). No model logic here.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "salsa/eval/csv.hpp"
+#include "salsa/eval/result_files.hpp"
+#include "salsa/nn/checkpoint.hpp"
+#include "salsa/rl/parallel.hpp"
+#include "salsa/train/reinforce.hpp"
+
+namespace salsa::cli {
+
+namespace {
+
+// The one flag a signal handler may set. It is the only non-const static of
+// src/: a POSIX signal handler can reach nothing else (STYLE rule 1 exception).
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT flag must be lock-free");
+
+// SIGINT: ask the trainer to stop between updates; a second SIGINT kills as usual.
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);
+}
+
+// The trainers `salsa train` knows.
+const char* const kTrainers[] = {"reinforce"};
+
+// Everything the command resolved from its arguments.
+struct TrainArgs {
+  CommonArgs common;
+  std::string trainer;
+  bool risk_averse = false;
+  ReinforceOptions reinforce;
+  EnvParams env = training_env_params();
+  int checkpoint_every = 10;  // [-] updates between checkpoints
+  bool resume = false;
+  bool wall_time = true;
+};
+
+void add_train_options(cxxopts::Options& options) {
+  const ReinforceOptions d;
+  options.add_options()
+      ("trainer", "trainer: reinforce", cxxopts::value<std::string>()->default_value("reinforce"))
+      ("reward", "reward: basic or risk-averse (adds the CEI perceived-risk term, MODEL 6)", cxxopts::value<std::string>()->default_value("basic"))
+      ("episodes", "training budget in episodes (MODEL 7: 12000)", cxxopts::value<long>()->default_value(std::to_string(d.episodes)))
+      ("batch", "episodes per update (MODEL 7: 20)", cxxopts::value<int>()->default_value(std::to_string(d.batch_episodes)))
+      ("hidden", "hidden layer widths, comma-separated (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
+      ("lr", "AdamW learning rate (MODEL 7: 1e-3)", cxxopts::value<double>()->default_value("0.001"))
+      ("weight-decay", "AdamW decoupled weight decay", cxxopts::value<double>()->default_value("0.01"))
+      ("gamma", "discount of the returns-to-go (MODEL 7: 0.99)", cxxopts::value<double>()->default_value("0.99"))
+      ("variance-reduction", "normalise (batch return normalisation) or baseline (running average)", cxxopts::value<std::string>()->default_value("normalise"))
+      ("baseline-decay", "running baseline: b <- decay b + (1 - decay) mean G", cxxopts::value<double>()->default_value("0.9"))
+      ("max-grad-norm", "clip the gradient to this L2 norm (0: no clipping)", cxxopts::value<double>()->default_value("0"))
+      ("entropy-coef", "weight of the per-step entropy bonus", cxxopts::value<double>()->default_value("0"))
+      ("init-std", "policy std at initialisation", cxxopts::value<double>()->default_value("0.55"))
+      ("curriculum-none", "first episodes without a pedestrian (MODEL 7: 1000)", cxxopts::value<long>()->default_value("1000"))
+      ("curriculum-stationary", "then episodes with a standing pedestrian (MODEL 7: 1000); CEI after", cxxopts::value<long>()->default_value("1000"))
+      ("planner", "CEI replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))
+      ("checkpoint-every", "updates between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
+      ("resume", "continue the run in --out from its train_state.bin (same options)")
+      ("no-wall-time", "leave curve.csv's wall_s empty so that runs compare byte for byte");
+  add_common_options(options, "out/train");
+}
+
+// "64,64" -> {64, 64}; UsageError for anything else.
+std::vector<int> parse_hidden(const std::string& text) {
+  std::vector<int> widths;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    std::size_t used = 0;
+    int w = 0;
+    try {
+      w = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || w <= 0)
+      throw UsageError("--hidden '" + text + "': expected comma-separated positive widths such as 64,64");
+    widths.push_back(w);
+  }
+  if (widths.empty() || text.back() == ',')
+    throw UsageError("--hidden '" + text + "': expected comma-separated positive widths such as 64,64");
+  return widths;
+}
+
+// The trainer name, checked against kTrainers.
+std::string parse_trainer(const std::string& name) {
+  std::string valid;
+  for (const char* t : kTrainers) {
+    if (name == t) return name;
+    valid += std::string(valid.empty() ? "" : ", ") + t;
+  }
+  throw UsageError("--trainer '" + name + "': unknown; valid: " + valid);
+}
+
+// Reads and validates every option; throws UsageError before any file exists.
+TrainArgs read_train_args(const cxxopts::ParseResult& args) {
+  TrainArgs a;
+  a.common = read_common(args);
+  a.trainer = parse_trainer(args["trainer"].as<std::string>());
+  const std::string reward = args["reward"].as<std::string>();
+  if (reward != "basic" && reward != "risk-averse")
+    throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
+  a.risk_averse = reward == "risk-averse";
+  ReinforceOptions& r = a.reinforce;
+  r.episodes = args["episodes"].as<long>();
+  r.batch_episodes = args["batch"].as<int>();
+  r.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
+  r.policy.init_std = args["init-std"].as<double>();
+  r.adamw.lr = args["lr"].as<double>();
+  r.adamw.weight_decay = args["weight-decay"].as<double>();
+  r.gamma = args["gamma"].as<double>();
+  try {
+    r.variance_reduction = parse_variance_reduction(args["variance-reduction"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--variance-reduction: ") + e.what());
+  }
+  r.baseline_decay = args["baseline-decay"].as<double>();
+  r.max_grad_norm = args["max-grad-norm"].as<double>();
+  r.entropy_coef = args["entropy-coef"].as<double>();
+  r.curriculum.none_episodes = args["curriculum-none"].as<long>();
+  r.curriculum.stationary_episodes = args["curriculum-stationary"].as<long>();
+  r.init_seed = reinforce_init_seed(r, a.common.seed);
+  a.env.reward.risk_averse = a.risk_averse;
+  a.env.cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
+  a.checkpoint_every = args["checkpoint-every"].as<int>();
+  if (a.checkpoint_every <= 0)
+    throw UsageError("--checkpoint-every " + std::to_string(a.checkpoint_every) + ": must be >= 1 (updates)");
+  a.resume = args.count("resume") > 0;
+  a.wall_time = args.count("no-wall-time") == 0;
+  std::string error;
+  if (!r.is_valid(&error) || !a.env.is_valid(&error)) throw UsageError(error);
+  return a;
+}
+
+nlohmann::json to_json(const PolicyOptions& p) {
+  return {{"obs_size", p.obs_size}, {"hidden_sizes", p.hidden_sizes}, {"action_size", p.action_size},
+          {"leaky_slope", p.leaky_slope}, {"layer_norm_eps", p.layer_norm_eps},
+          {"mean_squash", to_string(p.mean_squash)}, {"std_squash", to_string(p.std_squash)},
+          {"min_std", p.min_std}, {"log_std_min", p.log_std_min}, {"log_std_max", p.log_std_max},
+          {"init_std", p.init_std}, {"hidden_init_gain", p.hidden_init_gain},
+          {"head_init_gain", p.head_init_gain}, {"num_params", Policy(p).num_params()}};
+}
+
+nlohmann::json to_json(const ReinforceOptions& r) {
+  const AdamWOptions& o = r.adamw;
+  return {{"gamma", r.gamma}, {"batch_episodes", r.batch_episodes},
+          {"variance_reduction", to_string(r.variance_reduction)},
+          {"normalisation_eps", r.normalisation_eps}, {"baseline_decay", r.baseline_decay},
+          {"max_grad_norm", r.max_grad_norm}, {"entropy_coef", r.entropy_coef}, {"init_seed", r.init_seed},
+          {"adamw", {{"lr", o.lr}, {"beta1", o.beta1}, {"beta2", o.beta2}, {"eps", o.eps},
+                     {"weight_decay", o.weight_decay}, {"maximize", o.maximize}}},
+          {"curriculum", {{"none_episodes", r.curriculum.none_episodes},
+                          {"stationary_episodes", r.curriculum.stationary_episodes}}}};
+}
+
+nlohmann::json to_json(const EnvParams& e) {
+  const RewardWeights& w = e.reward;
+  const BicycleParams& b = e.bicycle;
+  return {{"world", salsa::to_json(e.world)}, {"cei", salsa::to_json(e.cei)},
+          {"bicycle", {{"wheelbase_m", b.wheelbase_m}, {"max_acc_mps2", b.max_acc_mps2},
+                       {"max_steering_rad", b.max_steering_rad}, {"initial_speed_mps", b.initial_speed_mps}}},
+          {"reward", {{"progress_per_m", w.progress_per_m}, {"speed_deviation", w.speed_deviation},
+                      {"heading_deviation", w.heading_deviation}, {"input_magnitude", w.input_magnitude},
+                      {"input_change", w.input_change}, {"collision", w.collision},
+                      {"out_of_bounds", w.out_of_bounds}, {"finish", w.finish}, {"timeout", w.timeout},
+                      {"perceived_risk", w.perceived_risk}, {"risk_averse", w.risk_averse},
+                      {"target_speed_mps", w.target_speed_mps}}},
+          {"threshold", {e.threshold.min, e.threshold.max}},
+          {"offset_x_m", {e.offset_x_m.min, e.offset_x_m.max}},
+          {"offset_y_m", {e.offset_y_m.min, e.offset_y_m.max}},
+          {"end_when_robot_finishes", e.end_when_robot_finishes}};
+}
+
+// config.json: every resolved option. The keys under "run" must match on --resume.
+nlohmann::json train_config(const TrainArgs& a) {
+  nlohmann::json run = {{"trainer", a.trainer}, {"reward", a.risk_averse ? "risk-averse" : "basic"},
+                        {"seed", a.common.seed}, {"reinforce", to_json(a.reinforce)},
+                        {"policy", to_json(a.reinforce.policy)}, {"env", to_json(a.env)}};
+  return {{"command", "train"}, {"run", run}, {"episodes", a.reinforce.episodes},
+          {"threads_given", a.common.threads}, {"threads_used", resolve_threads(a.common.threads)},
+          {"checkpoint_every", a.checkpoint_every}, {"resume", a.resume}, {"wall_time", a.wall_time}};
+}
+
+// "" when equal; else the path of the first difference with both values.
+std::string json_difference(const nlohmann::json& saved, const nlohmann::json& now, const std::string& path) {
+  if (saved.is_object() && now.is_object()) {
+    for (const auto& [key, value] : now.items()) {
+      const std::string p = path.empty() ? key : path + "." + key;
+      if (!saved.contains(key)) return p + " is missing in the saved config";
+      const std::string d = json_difference(saved[key], value, p);
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (saved == now) return "";
+  return path + " is " + saved.dump() + " in the saved run but " + now.dump() + " now";
+}
+
+// ---- files ------------------------------------------------------------------
+
+// Column names of curve.csv: DESIGN's five first, then REINFORCE's own.
+const std::vector<std::string>& curve_columns() {
+  static const std::vector<std::string> columns = {
+      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", "update", "stage",
+      "mean_steps", "reward_progress", "reward_speed", "reward_heading", "reward_input",
+      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
+      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk",
+      "grad_norm", "objective", "mean_std"};
+  return columns;
+}
+
+// An empty field for NaN (not applicable).
+CsvField value_or_empty(double v) { return std::isfinite(v) ? CsvField(v) : CsvField(std::nullopt); }
+
+// Writes curve.csv from the log, one row per update (atomically).
+void write_curve(const std::filesystem::path& path, const std::vector<ReinforceLogRow>& log, bool wall_time) {
+  CsvWriter out(path, curve_columns());
+  for (const ReinforceLogRow& r : log) {
+    const RewardTotals& t = r.mean_rewards;
+    std::string stage(to_string(r.stage_first));
+    if (r.stage_last != r.stage_first) stage += "+" + std::string(to_string(r.stage_last));
+    out.write_row({r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
+                   r.mean_return, r.success_rate, r.update, stage, r.mean_steps, t.progress, t.speed,
+                   t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
+                   t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk),
+                   r.grad_norm, r.objective, r.mean_std});
+  }
+  out.commit();
+}
+
+// Writes train_state.bin (for --resume), then policy.bin (for evaluate), then curve.csv.
+void write_checkpoint(const TrainArgs& a, const ReinforceState& state) {
+  const std::filesystem::path& out = a.common.out;
+  save_reinforce_state((out / "train_state.bin").string(), a.reinforce, a.common.seed, state);
+  save_policy((out / "policy.bin").string(), Policy(a.reinforce.policy), state.params);
+  write_curve(out / "curve.csv", state.log, a.wall_time);
+}
+
+// The starting state: fresh, or --resume's after checking that the options match.
+ReinforceState starting_state(const TrainArgs& a, const nlohmann::json& config) {
+  const std::filesystem::path state_path = a.common.out / "train_state.bin";
+  if (!a.resume) {
+    if (std::filesystem::exists(state_path))
+      throw UsageError("--out " + a.common.out.string() + " already holds a training run (train_state.bin); "
+                       "pass --resume to continue it or choose another --out");
+    return initial_reinforce_state(a.reinforce, a.common.seed);
+  }
+  if (!std::filesystem::exists(state_path))
+    throw UsageError("--resume: " + state_path.string() + " does not exist; start without --resume");
+  nlohmann::json saved;
+  try {
+    std::ifstream in(a.common.out / "config.json");
+    saved = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw UsageError("--resume: cannot read " + (a.common.out / "config.json").string() + ": " + e.what());
+  }
+  const std::string diff = json_difference(saved.value("run", nlohmann::json::object()), config["run"], "");
+  if (!diff.empty())
+    throw UsageError("--resume: option " + diff + "; pass the options of the original run");
+  try {
+    return load_reinforce_state(state_path.string(), a.reinforce, a.common.seed);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  }
+}
+
+// "update 12  return -3.21  success 45%" for the progress line.
+std::string progress_extra(const ReinforceState& s) {
+  if (s.log.empty()) return "";
+  const ReinforceLogRow& r = s.log.back();
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "update %ld  return %.2f  success %.0f%%", r.update, r.mean_return,
+                100.0 * r.success_rate);
+  return buf;
+}
+
+// Trains with progress, periodic checkpoints and the SIGINT flag.
+// `last_checkpoint` tracks the update of the newest checkpoint on disk.
+ReinforceSummary run_training(const TrainArgs& a, ReinforceState& state, long& last_checkpoint) {
+  const long start = state.episodes;
+  const long todo = std::max(0L, a.reinforce.episodes - start);
+  Progress progress("train " + a.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : ""),
+                    static_cast<int>(todo));
+  std::string extra = progress_extra(state);
+  ReinforceHooks hooks;
+  hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
+  hooks.on_update = [&](const ReinforceState& s) {
+    extra = progress_extra(s);
+    if (s.updates % a.checkpoint_every != 0) return;
+    write_checkpoint(a, s);
+    last_checkpoint = s.updates;
+  };
+  hooks.stop_requested = [] { return g_interrupted.load(); };
+  g_interrupted.store(false);
+  std::signal(SIGINT, on_sigint);
+  ReinforceSummary summary;
+  try {
+    summary = train_reinforce(a.reinforce, a.env, a.common.seed, a.common.threads, state, hooks);
+  } catch (...) {
+    std::signal(SIGINT, SIG_DFL);
+    throw;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  progress.finish(extra);
+  return summary;
+}
+
+}  // namespace
+
+int run_train(int argc, char** argv) {
+  cxxopts::Options options("salsa train",
+                           "Trains a robot policy against the curriculum of MODEL 7 (none, stationary, "
+                           "then the CEI pedestrian; training randomisation). Writes config.json, "
+                           "curve.csv, policy.bin and train_state.bin (for --resume).");
+  add_train_options(options);
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  const TrainArgs a = read_train_args(args);
+  const nlohmann::json config = train_config(a);
+  if (a.resume && !std::filesystem::is_directory(a.common.out))
+    throw UsageError("--resume: --out " + a.common.out.string() + " is not a folder of an earlier run");
+  prepare_out_dir(a.common.out);
+  ReinforceState state = starting_state(a, config);
+  write_json(a.common.out / "config.json", config);
+  write_checkpoint(a, state);
+  long last_checkpoint = state.updates;
+  const ReinforceSummary summary = run_training(a, state, last_checkpoint);
+  if (summary.termination == ReinforceTermination::non_finite) {
+    write_curve(a.common.out / "curve.csv", state.log, a.wall_time);
+    throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
+                             " keeps the last good checkpoint (update " + std::to_string(last_checkpoint) + ")");
+  }
+  write_checkpoint(a, state);
+  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
+  if (summary.termination == ReinforceTermination::stop_requested) {
+    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at update %ld (%ld episodes); "
+                         "continue with --resume\n", state.updates, state.episodes);
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace salsa::cli
