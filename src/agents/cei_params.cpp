@@ -6,13 +6,37 @@
 
 namespace salsa {
 
+bool SqpOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GE(SqpOptions, max_iterations, 1);
+  SALSA_OPTION_GT(SqpOptions, feasibility_fraction, 0.0);
+  SALSA_OPTION_LE(SqpOptions, feasibility_fraction, 1.0);
+  SALSA_OPTION_GT(SqpOptions, step_tolerance, 0.0);
+  SALSA_OPTION_GE(SqpOptions, reduction_tolerance, 0.0);
+  SALSA_OPTION_GT(SqpOptions, initial_penalty, 0.0);
+  SALSA_OPTION_GE(SqpOptions, max_penalty, initial_penalty);
+  SALSA_OPTION_GT(SqpOptions, penalty_increase, 1.0);
+  SALSA_OPTION_GT(SqpOptions, slack_hessian, 0.0);
+  SALSA_OPTION_GT(SqpOptions, armijo, 0.0);
+  SALSA_OPTION_LE(SqpOptions, armijo, 0.5);
+  SALSA_OPTION_GT(SqpOptions, backtrack, 0.0);
+  SALSA_OPTION_LE(SqpOptions, backtrack, 0.9);
+  SALSA_OPTION_GT(SqpOptions, min_step, 0.0);
+  SALSA_OPTION_LE(SqpOptions, min_step, 1.0);
+  SALSA_OPTION_GE(SqpOptions, qp_max_iterations, 1);
+  SALSA_OPTION_GE(SqpOptions, stall_iterations, 1);
+  SALSA_OPTION_GE(SqpOptions, restarts, 0);
+  SALSA_OPTION_LE(SqpOptions, restarts, 4);
+  SALSA_OPTION_GE(SqpOptions, restart_steps, 1);
+  return true;
+}
+
 bool PlannerOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GE(PlannerOptions, constraint_tolerance, 0.0);
   SALSA_OPTION_GE(PlannerOptions, ftol_rel, 0.0);
   SALSA_OPTION_GE(PlannerOptions, xtol_rel, 0.0);
   SALSA_OPTION_GE(PlannerOptions, max_evaluations, 1);
   SALSA_OPTION_GE(PlannerOptions, max_time_ms, 0.0);
-  return true;
+  return sqp.is_valid(error);
 }
 
 bool CeiParams::is_valid(std::string* error) const {

@@ -8,6 +8,8 @@
 
 #include <nlopt.hpp>
 
+#include "salsa/agents/cei_sqp.hpp"
+
 namespace salsa {
 
 namespace {
@@ -76,6 +78,7 @@ nlopt::algorithm nlopt_algorithm(PlannerAlgorithm a) {
     case PlannerAlgorithm::slsqp: return nlopt::LD_SLSQP;
     case PlannerAlgorithm::mma: return nlopt::LD_MMA;
     case PlannerAlgorithm::ccsaq: return nlopt::LD_CCSAQ;
+    case PlannerAlgorithm::sqp: break;  // not NLopt: replan() calls run_sqp
   }
   return nlopt::LD_SLSQP;
 }
@@ -110,6 +113,26 @@ int run_nlopt(const PlannerOptions& o, SolveContext& ctx, std::vector<double>& x
   } catch (const std::exception& e) {
     message = e.what();
     return static_cast<int>(nlopt::FAILURE);
+  }
+}
+
+// Runs the SQP backend from x (PlannerAlgorithm::sqp); never throws. Returns
+// false when it threw (x is then the warm start); `clean` when it converged,
+// `broke` when its QP failed.
+bool run_sqp(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary,
+             bool& clean, bool& broke) {
+  try {
+    const SqpSummary s = solve_replan_sqp(problem, problem.params->planner, x);
+    summary.evaluations = s.evaluations;
+    summary.message = s.brief_report();
+    clean = s.termination == SqpTermination::converged;
+    broke = s.termination == SqpTermination::qp_failure;
+    return true;
+  } catch (const std::exception& e) {
+    summary.message = e.what();
+    clean = false;
+    broke = true;
+    return false;
   }
 }
 
@@ -219,19 +242,27 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   ctx.n = 3 * n;
   ctx.m = n;
   ctx.tolerance = p.planner.constraint_tolerance;
-  ctx.x.resize(ctx.n);
-  ctx.grad.resize(ctx.n);
-  ctx.jac.resize(static_cast<size_t>(ctx.n) * ctx.m);
+  if (p.planner.algorithm != PlannerAlgorithm::sqp) {  // the NLopt callbacks' buffers
+    ctx.x.resize(ctx.n);
+    ctx.grad.resize(ctx.n);
+    ctx.jac.resize(static_cast<size_t>(ctx.n) * ctx.m);
+  }
   // Warm start: the current plan's rows 0, R, 2R, ... clipped to the bounds.
   std::vector<double> x(ctx.n);
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) x[3 * i + k] = std::clamp(warm_start(i * ratio, k), -1.0, 1.0);
 
   ReplanSummary summary;
-  double fx = 0.0;
-  summary.nlopt_result = run_nlopt(p.planner, ctx, x, fx, summary.message);
-  if (!ctx.error.empty()) summary.message = ctx.error;
-  summary.evaluations = ctx.evaluations;
+  const bool sqp = p.planner.algorithm == PlannerAlgorithm::sqp;
+  bool sqp_ok = true, sqp_clean = false, sqp_broke = false;
+  if (sqp) {
+    sqp_ok = run_sqp(problem, x, summary, sqp_clean, sqp_broke);
+  } else {
+    double fx = 0.0;
+    summary.nlopt_result = run_nlopt(p.planner, ctx, x, fx, summary.message);
+    if (!ctx.error.empty()) summary.message = ctx.error;
+    summary.evaluations = ctx.evaluations;
+  }
 
   // Re-check the constraints at the returned point ourselves (NLopt < 2.9's
   // SLSQP can report success at an infeasible point).
@@ -239,17 +270,19 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   evaluate_nlp(problem, x.data(), final_eval);
   double violation = 0.0;
   for (int i = 0; i < n; ++i) violation = std::max(violation, final_eval.risk[i] - problem.bound);
-  const bool hard_error = summary.nlopt_result < 0 &&
-                          summary.nlopt_result != static_cast<int>(nlopt::ROUNDOFF_LIMITED) &&
-                          summary.nlopt_result != static_cast<int>(nlopt::FORCED_STOP);
+  const bool hard_error = sqp ? !sqp_ok
+                              : summary.nlopt_result < 0 &&
+                                    summary.nlopt_result != static_cast<int>(nlopt::ROUNDOFF_LIMITED) &&
+                                    summary.nlopt_result != static_cast<int>(nlopt::FORCED_STOP);
   const std::vector<double>* chosen = nullptr;
   if (!hard_error && std::isfinite(final_eval.cost) && violation <= ctx.tolerance) {
     chosen = &x;
     summary.cost = final_eval.cost;
     summary.max_violation = violation;
-    const bool clean = summary.nlopt_result > 0 &&
-                       summary.nlopt_result != static_cast<int>(nlopt::MAXEVAL_REACHED) &&
-                       summary.nlopt_result != static_cast<int>(nlopt::MAXTIME_REACHED);
+    const bool clean = sqp ? sqp_clean
+                           : summary.nlopt_result > 0 &&
+                                 summary.nlopt_result != static_cast<int>(nlopt::MAXEVAL_REACHED) &&
+                                 summary.nlopt_result != static_cast<int>(nlopt::MAXTIME_REACHED);
     summary.termination = clean ? ReplanTermination::converged : ReplanTermination::accepted;
   } else if (!ctx.best_x.empty()) {
     chosen = &ctx.best_x;  // best feasible point seen before the solver stopped
@@ -258,7 +291,8 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   } else {
     summary.cost = final_eval.cost;
     summary.max_violation = violation;
-    summary.termination = hard_error ? ReplanTermination::solver_error : ReplanTermination::infeasible;
+    summary.termination = hard_error || sqp_broke ? ReplanTermination::solver_error
+                                                  : ReplanTermination::infeasible;
   }
   if (chosen != nullptr) {
     plan.resize(static_cast<Eigen::Index>(n) * ratio, 3);

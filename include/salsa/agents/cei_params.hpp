@@ -7,8 +7,33 @@
 
 namespace salsa {
 
-// NLopt algorithms the replan may use (all gradient-based, constrained).
-enum class PlannerAlgorithm { slsqp, mma, ccsaq };
+// Algorithms the replan may use (all gradient-based, constrained): NLopt's
+// LD_SLSQP, LD_MMA, LD_CCSAQ, or salsa's own SQP (docs/planner.md).
+enum class PlannerAlgorithm { slsqp, mma, ccsaq, sqp };
+
+// The SQP backend of the replan (PlannerAlgorithm::sqp, docs/planner.md).
+struct SqpOptions {
+  int max_iterations = 40;             // [-] SQP iterations (QP solves) per replan
+  double feasibility_fraction = 0.1;   // [-] converged needs max violation <= this * constraint_tolerance
+  double step_tolerance = 1e-3;        // [-] converged when the step's max |du| is below this
+  double reduction_tolerance = 1e-4;   // [-] ... or the predicted merit decrease is below this * (1 + |cost|)
+  double initial_penalty = 100.0;      // [-] rho: weight of the max violation in the merit function
+  double max_penalty = 1e6;            // [-] rho is raised (x penalty_increase) up to this
+  double penalty_increase = 10.0;      // [-] factor on rho when the QP needs its elastic slack
+  double slack_hessian = 1.0;          // [-] quadratic weight of the elastic slack in the QP (> 0)
+  double armijo = 1e-4;                // [-] sufficient-decrease fraction of the predicted reduction
+  double backtrack = 0.5;              // [-] line-search step factor
+  double min_step = 1e-3;              // [-] smallest line-search step before giving up
+  bool second_order_correction = true;  // [-] retry a rejected full step with a corrected QP
+  int qp_max_iterations = 500;         // [-] active-set changes per QP
+  int stall_iterations = 3;            // [-] stop an infeasible solve after this many iterations
+                                       //     at max_penalty without a 1% lower violation
+  int restarts = 4;                    // [-] extra starts when nothing feasible was found (0..4):
+                                       //     zero inputs, brake, sidestep left, sidestep right
+  int restart_steps = 4;               // [-] planning steps of full input of a manoeuvre start
+
+  bool is_valid(std::string* error) const;
+};
 
 // The replanning optimisation (MODEL 3.4).
 struct PlannerOptions {
@@ -18,6 +43,7 @@ struct PlannerOptions {
   double xtol_rel = 1e-6;              // [-] NLopt relative step tolerance; 0: off
   int max_evaluations = 200;           // [-] NLopt evaluation limit per replan
   double max_time_ms = 0.0;            // [ms] wall limit per replan; 0: none
+  SqpOptions sqp;                      // used when algorithm == sqp (ftol/xtol are NLopt's)
 
   bool is_valid(std::string* error) const;
 };
