@@ -276,6 +276,21 @@ void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuf
   optimiser = std::move(next);
 }
 
+// 3.-5. for one batch: returns-to-go, weights, gradient, the checked step
+// (params and optimiser change only when every value is finite).
+UpdateResult update_from_batch(const Policy& policy, const ReinforceOptions& options,
+                               const RolloutBatch& batch, double& baseline, UpdateBuffers& b,
+                               PolicyVector& params, AdamW<float>& optimiser) {
+  UpdateResult r;
+  r.failure = gather_batch(batch, options.gamma, b);
+  if (!r.failure.empty()) return r;
+  const int episodes = static_cast<int>(batch.results.size());
+  compute_weights(options, episodes, baseline, b);
+  r = compute_gradient(policy, options, params, episodes, b);
+  step_parameters(options, r, b, params, optimiser);
+  return r;
+}
+
 // ---- 6. The log row -------------------------------------------------------------
 
 // Adds one episode's per-term totals to `sum`.
@@ -388,15 +403,12 @@ ReinforceSummary train_reinforce(const ReinforceOptions& options, const EnvParam
         hooks.on_episode ? std::function<void(int)>([&](int done) { hooks.on_episode(first + done); })
                          : std::function<void(int)>());
     summary.threads_used = batch.run.threads_used;
+    summary.rollout_wall_s += batch.run.wall_s;
     // 3.-5. Returns, weights, gradient, checked step.
-    UpdateResult r;
-    r.failure = gather_batch(batch, options.gamma, buffers);
+    const auto u0 = std::chrono::steady_clock::now();
     double baseline = state.baseline;
-    if (r.failure.empty()) {
-      compute_weights(options, count, baseline, buffers);
-      r = compute_gradient(policy, options, state.params, count, buffers);
-      step_parameters(options, r, buffers, state.params, optimiser);
-    }
+    const UpdateResult r = update_from_batch(policy, options, batch, baseline, buffers, state.params, optimiser);
+    summary.update_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
     if (!r.failure.empty()) {
       summary.termination = ReinforceTermination::non_finite;
       summary.message = update_label(state.updates + 1) + r.failure +

@@ -117,6 +117,8 @@ struct ReinforceSummary {
   long env_steps = 0;          // [-] environment steps done in this call
   long total_episodes = 0;     // [-] episodes done by the run, earlier sessions included
   double wall_s = 0.0;         // [s] wall time of this call
+  double rollout_wall_s = 0.0; // [s] of which running episodes
+  double update_wall_s = 0.0;  // [s] of which returns, gradient and AdamW steps
   int threads_given = -1;      // [-] requested threads; 0: all cores
   int threads_used = -1;       // [-] threads the rollouts ran on
   double last_mean_return = kNotApplicable;   // [-] mean return of the last batch
