@@ -45,7 +45,9 @@ int main(int argc, char** argv) {
   options.add_options()("episodes", "episodes per scenario for step/replan timing",
                         cxxopts::value<int>()->default_value("40"))(
       "throughput-episodes", "episodes per throughput measurement",
-      cxxopts::value<int>()->default_value("40"))("out", "CSV output file",
+      cxxopts::value<int>()->default_value("40"))(
+      "planner", "replan solver: sqp, slsqp", cxxopts::value<std::string>()->default_value("sqp"))(
+      "out", "CSV output file",
                                                   cxxopts::value<std::string>())("h,help", "help");
   const auto args = options.parse(argc, argv);
   if (args.count("help")) {
@@ -55,6 +57,13 @@ int main(int argc, char** argv) {
   const int episodes = args["episodes"].as<int>();
   SidewalkParams world;
   CeiParams cei;
+  const std::string planner = args["planner"].as<std::string>();
+  if (planner == "slsqp") cei.planner.algorithm = PlannerAlgorithm::slsqp;
+  else if (planner == "sqp") cei.planner.algorithm = PlannerAlgorithm::sqp;
+  else {
+    std::cerr << "bench-cei: --planner '" << planner << "': unknown; valid: sqp, slsqp\n";
+    return 2;
+  }
   std::vector<float> step_us, replan_us, symmetric_ms;
   for (const auto& sc : pedestrian_scenarios()) {
     for (int i = 0; i < episodes; ++i) {
@@ -78,6 +87,8 @@ int main(int argc, char** argv) {
       {"simulate_throughput_2_threads", eps2, "episodes/s", ""},
       {"speedup_2_threads", eps2 / eps1, "x", ">= 1.8"},
   };
+  std::printf("planner %s, %d episodes per scenario (timing), %d symmetric episodes per throughput run\n\n",
+              planner.c_str(), episodes, n_tp);
   std::printf("| quantity | value | unit | target |\n|---|---|---|---|\n");
   for (const auto& r : rows)
     std::printf("| %s | %.4g | %s | %s |\n", r.name.c_str(), r.value, r.unit.c_str(), r.target.c_str());

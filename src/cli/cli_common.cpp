@@ -42,7 +42,8 @@ PlannerAlgorithm parse_planner(const std::string& name) {
   if (name == "slsqp") return PlannerAlgorithm::slsqp;
   if (name == "mma") return PlannerAlgorithm::mma;
   if (name == "ccsaq") return PlannerAlgorithm::ccsaq;
-  throw UsageError("--planner '" + name + "': unknown; valid: slsqp, mma, ccsaq");
+  if (name == "sqp") return PlannerAlgorithm::sqp;
+  throw UsageError("--planner '" + name + "': unknown; valid: sqp, slsqp, mma, ccsaq");
 }
 
 void prepare_out_dir(const std::filesystem::path& dir) {

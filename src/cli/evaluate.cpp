@@ -20,7 +20,7 @@ int run_evaluate(int argc, char** argv) {
       ("robot", "robot to evaluate: social-forces, policy", cxxopts::value<std::string>()->default_value("social-forces"))
       ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
       ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"))
-      ("planner", "CEI replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
       ("no-traces", "do not write traces.csv")
       ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
   add_common_options(options, "out/evaluate");

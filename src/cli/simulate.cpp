@@ -64,7 +64,7 @@ int run_simulate(int argc, char** argv) {
       ("scenario", "symmetric, different_belief_bias, same_belief_bias, different_sides, "
                    "different_risk_thresholds, or all", cxxopts::value<std::string>()->default_value("all"))
       ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("100"))
-      ("planner", "replan solver: slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("slsqp"))
+      ("planner", "replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
       ("no-perception-noise", "switch the CEI perception noise off")
       ("no-traces", "do not write traces.csv")
       ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");

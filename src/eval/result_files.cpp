@@ -35,15 +35,12 @@ void append_cei(std::vector<CsvField>& row, const std::optional<CeiMetrics>& m) 
 
 const char* algorithm_name(PlannerAlgorithm a) {
   switch (a) {
-    case PlannerAlgorithm::slsqp:
-      return "slsqp";
-    case PlannerAlgorithm::mma:
-      return "mma";
-    case PlannerAlgorithm::ccsaq:
-      return "ccsaq";
-    default:
-      return "other";
+    case PlannerAlgorithm::slsqp: return "slsqp";
+    case PlannerAlgorithm::mma: return "mma";
+    case PlannerAlgorithm::ccsaq: return "ccsaq";
+    case PlannerAlgorithm::sqp: return "sqp";
   }
+  return "unknown";
 }
 
 }  // namespace

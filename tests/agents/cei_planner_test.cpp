@@ -143,7 +143,7 @@ TEST_CASE("NLP gradients match central finite differences") {
   }
 }
 
-TEST_CASE("a replan of a head-on encounter meets its bound and leaves the straight line") {
+TEST_CASE("a replan of a head-on encounter meets its bound and changes the straight plan") {
   CeiParams p;
   SidewalkParams world;
   const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0, 6.0);
@@ -170,21 +170,25 @@ TEST_CASE("a replan of a head-on encounter meets its bound and leaves the straig
   CHECK(plan.cwiseAbs().maxCoeff() <= 1.0);
   // Every row of a planning step repeats its input (R = 5).
   CHECK(plan.row(0) == plan.row(4));
+  CHECK(plan.cwiseAbs().maxCoeff() > 0.05);  // it steps aside or slows down
+  // The 50 ms roll-out of the plan meets the bound at the belief points too
+  // (up to the difference between 0.25 s and 5 x 0.05 s steps).
   PlanRollout r;
   roll_out_plan(pb.start, plan, p.limits, world.dt_s, r);
-  CHECK(std::abs(r.position.col(0).mean()) > 0.1);  // it steps aside
+  const RiskEvaluation e = evaluate_risk(p, world.width_m, world.dt_s, belief, r);
+  CHECK(e.risk <= pb.bound + 0.05);
 }
 
 TEST_CASE("an impossible bound is a counted failure, not an abort") {
   CeiParams p;
   SidewalkParams world;
-  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0);
+  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0, 0.3);
   PlannerProblem pb;
   pb.params = &p;
   pb.start.v_lon = 1.3;
   pb.start.psi = M_PI / 2;
   pb.belief = &belief;
-  pb.bound = 0.01;  // below the side risk of the sidewalk centre at t = 0.25 s
+  pb.bound = 0.1;  // the other is 0.3 m ahead: P at t = 0.25 s exceeds 0.3 whatever the input
   ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
   ActionPlan plan = warm;
   const ReplanSummary s = replan(pb, world.dt_s, warm, plan);

@@ -66,7 +66,7 @@ TEST_CASE("simulate refuses bad input with one line naming the problem and write
       {"--episodes -3", "--episodes -3: must be a positive number"},
       {"--frobnicate", "frobnicate"},
       {"--threads -1", "--threads -1: must be >= 0"},
-      {"--planner ipopt", "--planner 'ipopt': unknown; valid: slsqp, mma, ccsaq"},
+      {"--planner ipopt", "--planner 'ipopt': unknown; valid: sqp, slsqp, mma, ccsaq"},
   };
   for (const auto& c : cases) {
     const fs::path out = dir / "out";

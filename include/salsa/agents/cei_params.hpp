@@ -37,7 +37,7 @@ struct SqpOptions {
 
 // The replanning optimisation (MODEL 3.4).
 struct PlannerOptions {
-  PlannerAlgorithm algorithm = PlannerAlgorithm::slsqp;  // [-] NLopt algorithm (LD_SLSQP ...)
+  PlannerAlgorithm algorithm = PlannerAlgorithm::sqp;  // [-] replan solver; sqp: 45x faster than LD_SLSQP and converges (docs/planner.md)
   double constraint_tolerance = 0.01;  // [-] allowed violation of a risk constraint (MODEL 3.4)
   double ftol_rel = 1e-6;              // [-] NLopt relative objective tolerance; 0: off
   double xtol_rel = 1e-6;              // [-] NLopt relative step tolerance; 0: off
