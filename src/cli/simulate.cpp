@@ -1,4 +1,5 @@
 // `salsa simulate`: the pedestrian-pedestrian scenarios of MODEL 4.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -24,13 +25,14 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
   char line[512];
   std::snprintf(line, sizeof line, "| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
               "switches per pedestrian (0/1/2/3+) | median replans | median solver failures | "
-              "median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "solver failures / solves | median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   out += line;
   for (const auto& sc : scenarios) {
     std::map<EndState, int> ends;
     int salsa_count = 0, n = 0;
     int switch_hist[4] = {0, 0, 0, 0};
     std::vector<double> replans, failures, wall_ms;
+    int solves = 0, failed = 0;
     for (const auto& r : records) {
       if (r.scenario != sc.name) continue;
       ++n;
@@ -40,15 +42,18 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
       ++switch_hist[std::min(s0, 3)];
       ++switch_hist[std::min(s1, 3)];
       replans.push_back(r.cei[0]->replans + r.cei[1]->replans);
+      solves += r.cei[0]->replans + r.cei[1]->replans + 2;  // + each agent's first plan
+      failed += r.cei[0]->solver_failures + r.cei[1]->solver_failures;
       failures.push_back(r.cei[0]->solver_failures + r.cei[1]->solver_failures);
       wall_ms.push_back(r.wall_s * 1e3);
     }
     if (n == 0) continue;
-    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %.1f |\n",
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %d/%d (%.1f %%) | %.1f |\n",
                 sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
                 ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count,
                 switch_hist[0], switch_hist[1], switch_hist[2], switch_hist[3], median(replans),
-                median(failures), median(wall_ms));
+                median(failures), failed, solves, 100.0 * failed / std::max(solves, 1),
+                median(wall_ms));
     out += line;
   }
   return out;

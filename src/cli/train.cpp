@@ -56,7 +56,7 @@ void add_train_options(cxxopts::Options& options) {
       ("episodes", "training budget in episodes (MODEL 7: 12000)", cxxopts::value<long>()->default_value(std::to_string(d.episodes)))
       ("batch", "episodes per update (MODEL 7: 20)", cxxopts::value<int>()->default_value(std::to_string(d.batch_episodes)))
       ("hidden", "hidden layer widths, comma-separated (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
-      ("lr", "AdamW learning rate (MODEL 7: 1e-3)", cxxopts::value<double>()->default_value("0.001"))
+      ("lr", "AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)", cxxopts::value<double>()->default_value("0.0003"))
       ("weight-decay", "AdamW decoupled weight decay", cxxopts::value<double>()->default_value("0.01"))
       ("gamma", "discount of the returns-to-go (MODEL 7: 0.99)", cxxopts::value<double>()->default_value("0.99"))
       ("variance-reduction", "normalise (batch return normalisation) or baseline (running average)", cxxopts::value<std::string>()->default_value("normalise"))

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -46,7 +47,7 @@ std::string_view to_string(ReinforceTermination t) {
 
 AdamWOptions reinforce_adamw_defaults() {
   AdamWOptions o;
-  o.lr = 1e-3;  // MODEL 7
+  o.lr = 3e-4;  // MODEL 7 says 1e-3; 3e-4 chosen by measurement (docs/training.md): 1e-3 collapsed to 0 % success late in training
   o.maximize = true;
   return o;
 }
@@ -514,9 +515,15 @@ std::string adamw_mismatch(const AdamWOptions& saved, const AdamWOptions& expect
       {"maximize", {saved.maximize ? 1.0 : 0.0, expected.maximize ? 1.0 : 0.0}}};
   for (const auto& [name, v] : fields) {
     if (v.first == v.second) continue;
+    // Shortest text that reads back to the same double (3e-4 prints as 0.0003).
+    auto shortest = [](double x) {
+      char buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, x);
+      return std::string(buf, r.ptr);
+    };
     std::ostringstream m;
-    m.precision(17);
-    m << "AdamW " << name << " is " << v.first << " in the file but " << v.second << " in the options";
+    m << "AdamW " << name << " is " << shortest(v.first) << " in the file but " << shortest(v.second)
+      << " in the options";
     return m.str();
   }
   return "";

@@ -78,7 +78,7 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
   CHECK(d.gamma == 0.99);
   CHECK(d.batch_episodes == 20);
   CHECK(d.episodes == 12000);
-  CHECK(d.adamw.lr == 1e-3);
+  CHECK(d.adamw.lr == 3e-4);
   CHECK(d.adamw.maximize);
   CHECK(d.policy.hidden_sizes == std::vector<int>{256, 256, 256});
   CHECK(d.variance_reduction == VarianceReduction::batch_normalisation);
@@ -235,7 +235,7 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   CHECK_THROWS_WITH_AS(load_reinforce_state(path, wide, 7), doctest::Contains("13-[16,16]-2"), std::runtime_error);
   ReinforceOptions lr = o;
   lr.adamw.lr = 2e-3;
-  CHECK_THROWS_WITH_AS(load_reinforce_state(path, lr, 7), doctest::Contains("AdamW lr is 0.001"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_reinforce_state(path, lr, 7), doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"), std::runtime_error);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);

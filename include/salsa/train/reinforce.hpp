@@ -3,7 +3,7 @@
 // (gamma 0.99), a variance-reduction choice, the gradient of
 // J = (1/B) sum_episodes sum_t A_t log pi(a_t | o_t) (+ entropy bonus) through
 // nn's policy_gradient, optional gradient-norm clipping, and an AdamW ascent
-// step (lr 1e-3). The curriculum (1000 none, 1000 stationary, then CEI) picks
+// step (lr 3e-4; MODEL 7: 1e-3). The curriculum (1000 none, 1000 stationary, then CEI) picks
 // each episode's opponent by its index. docs/training.md has the details.
 //
 // Files (save_reinforce_state): one record holding everything a run needs to
@@ -43,13 +43,13 @@ std::string_view to_string(VarianceReduction v);
 // std::invalid_argument listing the valid names.
 VarianceReduction parse_variance_reduction(std::string_view name);
 
-// AdamW as REINFORCE uses it: MODEL 7's lr 1e-3, PyTorch's other defaults, ascent.
+// AdamW as REINFORCE uses it: lr 3e-4 (MODEL 7: 1e-3, docs/training.md), PyTorch's other defaults, ascent.
 AdamWOptions reinforce_adamw_defaults();
 
 // Every hyperparameter of a REINFORCE run (CleanRL's Args); defaults: MODEL 7.
 struct ReinforceOptions {
   PolicyOptions policy;                       // [-] the network (MODEL 7: 13-[256,256,256]-2)
-  AdamWOptions adamw = reinforce_adamw_defaults();  // [-] optimiser (MODEL 7: lr 1e-3); maximize must be true
+  AdamWOptions adamw = reinforce_adamw_defaults();  // [-] optimiser (lr 3e-4; MODEL 7: 1e-3); maximize must be true
   CurriculumOptions curriculum;               // [-] opponent by episode index (MODEL 7)
   long episodes = 12000;                      // [-] training budget in episodes (MODEL 7)
   int batch_episodes = 20;                    // [-] episodes per update (MODEL 7); the last batch may be shorter
