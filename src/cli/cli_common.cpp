@@ -15,6 +15,20 @@ void add_common_options(cxxopts::Options& options, const std::string& default_ou
       ("h,help", "show this help");
 }
 
+void add_episode_output_options(cxxopts::Options& options) {
+  options.add_options("output")
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
+      ("no-traces", "do not write traces.csv")
+      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+}
+
+int read_positive(const cxxopts::ParseResult& args, const std::string& name) {
+  const int value = args[name].as<int>();
+  if (value <= 0)
+    throw UsageError("--" + name + " " + std::to_string(value) + ": must be a positive number");
+  return value;
+}
+
 cxxopts::ParseResult parse_or_throw(cxxopts::Options& options, int argc, char** argv) {
   try {
     return options.parse(argc, argv);

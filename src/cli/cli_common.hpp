@@ -29,6 +29,12 @@ struct CommonArgs {
 // Adds the common options; `default_out` is the --out default.
 void add_common_options(cxxopts::Options& options, const std::string& default_out);
 
+// --planner, --no-traces, --no-wall-time: shared by the commands that write episodes.
+void add_episode_output_options(cxxopts::Options& options);
+
+// The integer option `name`, which must be positive; UsageError otherwise.
+int read_positive(const cxxopts::ParseResult& args, const std::string& name);
+
 // Parses argv, turning cxxopts errors into UsageError that name the command.
 cxxopts::ParseResult parse_or_throw(cxxopts::Options& options, int argc, char** argv);
 

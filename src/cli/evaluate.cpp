@@ -19,10 +19,8 @@ int run_evaluate(int argc, char** argv) {
   options.add_options()
       ("robot", "robot to evaluate: social-forces, policy", cxxopts::value<std::string>()->default_value("social-forces"))
       ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
-      ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"))
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
-      ("no-traces", "do not write traces.csv")
-      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+      ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"));
+  add_episode_output_options(options);
   add_common_options(options, "out/evaluate");
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -30,9 +28,7 @@ int run_evaluate(int argc, char** argv) {
     return 0;
   }
   const CommonArgs common = read_common(args);
-  const int episodes = args["episodes"].as<int>();
-  if (episodes <= 0)
-    throw UsageError("--episodes " + std::to_string(episodes) + ": must be a positive number");
+  const int episodes = read_positive(args, "episodes");
   RobotOptions robot_options;
   robot_options.policy_path = args["policy"].as<std::string>();
   RobotDriver driver;

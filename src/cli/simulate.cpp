@@ -69,10 +69,8 @@ int run_simulate(int argc, char** argv) {
       ("scenario", "symmetric, different_belief_bias, same_belief_bias, different_sides, "
                    "different_risk_thresholds, or all", cxxopts::value<std::string>()->default_value("all"))
       ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("100"))
-      ("planner", "replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
-      ("no-perception-noise", "switch the CEI perception noise off")
-      ("no-traces", "do not write traces.csv")
-      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+      ("no-perception-noise", "switch the CEI perception noise off");
+  add_episode_output_options(options);
   add_common_options(options, "out/simulate");
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -80,9 +78,7 @@ int run_simulate(int argc, char** argv) {
     return 0;
   }
   const CommonArgs common = read_common(args);
-  const int episodes = args["episodes"].as<int>();
-  if (episodes <= 0)
-    throw UsageError("--episodes " + std::to_string(episodes) + ": must be a positive number");
+  const int episodes = read_positive(args, "episodes");
   const std::string scenario = args["scenario"].as<std::string>();
   std::vector<PedestrianScenario> scenarios;
   try {
