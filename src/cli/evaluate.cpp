@@ -70,12 +70,8 @@ int run_evaluate(int argc, char** argv) {
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
   const EvaluationSummary summary = summarise_evaluation(records);
-  {
-    std::ofstream md(common.out / "summary.md.tmp");
-    md << "# Evaluation of " << driver.name << "\n\n" << summary.brief_report() << "\n\n"
-       << summary.markdown();
-  }
-  std::filesystem::rename(common.out / "summary.md.tmp", common.out / "summary.md");
+  write_text(common.out / "summary.md", "# Evaluation of " + driver.name + "\n\n" +
+                                             summary.brief_report() + "\n\n" + summary.markdown());
   std::printf("%s\n\n%s\n%d episodes in %.1f s on %d threads; wrote %s\n",
               summary.brief_report().c_str(), summary.markdown().c_str(), episodes, run.wall_s,
               run.threads_used, (common.out / "episodes.csv").string().c_str());

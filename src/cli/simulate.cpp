@@ -125,12 +125,9 @@ int run_simulate(int argc, char** argv) {
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
   const std::string table = summary_table(scenarios, records);
-  {
-    std::ofstream md(common.out / "summary.md.tmp");
-    md << "# salsa simulate: " << scenario << ", " << episodes << " episodes per scenario, seed "
-       << common.seed << "\n\n" << table;
-  }
-  std::filesystem::rename(common.out / "summary.md.tmp", common.out / "summary.md");
+  write_text(common.out / "summary.md", "# salsa simulate: " + scenario + ", " +
+                                             std::to_string(episodes) + " episodes per scenario, seed " +
+                                             std::to_string(common.seed) + "\n\n" + table);
   std::fputs(table.c_str(), stdout);
   std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());

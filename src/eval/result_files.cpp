@@ -170,4 +170,15 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& value) 
   std::filesystem::rename(tmp, path);
 }
 
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out << text;
+    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 }  // namespace salsa

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,5 +37,8 @@ nlohmann::json to_json(const CeiParams& p);
 
 // Writes `value` pretty-printed to `path` atomically.
 void write_json(const std::filesystem::path& path, const nlohmann::json& value);
+
+// Writes `text` to `path` atomically (path.tmp, then rename): summary.md, report.md.
+void write_text(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace salsa

@@ -1,0 +1,539 @@
+// `salsa reproduce [--quick]`: the paper's whole result (MODEL 7) in one
+// command: train the basic and the risk-averse REINFORCE agents, evaluate them
+// and the social forces robot, run the statistics, draw the figures and write
+// report.md. Each stage runs the same code as its own command (salsa train,
+// salsa evaluate, salsa stats, scripts/plot_paper.py) and is skipped when its
+// outputs exist and were made with the same options and inputs (stages.json).
+// No model logic here.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "salsa/eval/csv.hpp"
+#include "salsa/eval/result_files.hpp"
+#include "salsa/rl/parallel.hpp"
+#include "stats.hpp"
+
+namespace salsa::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The paper's protocol (MODEL 7) and the quick smoke version.
+constexpr long kPaperTrainEpisodes = 12000;
+constexpr int kPaperEvalEpisodes = 200;
+constexpr long kQuickTrainEpisodes = 3000;
+constexpr int kQuickEvalEpisodes = 50;
+
+// The paper's reported numbers (MODEL 7 "The paper's result to reproduce").
+constexpr double kPaperRiskH = 427.55;
+
+struct ReproduceArgs {
+  CommonArgs common;
+  bool quick = false;
+  bool force = false;
+  bool figures = true;
+  long train_episodes = kPaperTrainEpisodes;
+  int eval_episodes = kPaperEvalEpisodes;
+  std::string hidden = "256,256,256";
+  std::string planner = "sqp";
+};
+
+// One robot of the comparison: its label, how it is trained (if at all) and evaluated.
+struct Robot {
+  std::string label;   // "social-forces", "basic", "risk-averse"
+  std::string reward;  // "" for social forces (not trained)
+};
+
+const Robot kRobots[] = {{"social-forces", ""}, {"basic", "basic"}, {"risk-averse", "risk-averse"}};
+
+// What a stage did, for the report.
+struct StageRecord {
+  std::string name;
+  std::string command;  // the equivalent command line
+  double wall_s = 0.0;  // [s] of the run that made the outputs
+  bool skipped = false; // outputs were up to date
+  long work = 0;        // [-] episodes it ran (0: not an episode stage)
+};
+
+// FNV-1a over a file's bytes: whether an input changed since the stage ran.
+std::string file_digest(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return "missing";
+  std::uint64_t h = 1469598103934665603ULL;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+// The stage key of a command: its words without --threads (no result depends on it).
+std::string stage_key(const std::vector<std::string>& words) {
+  std::string key = SALSA_VERSION;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    if (words[i] == "--threads") {
+      ++i;
+      continue;
+    }
+    key += ' ' + words[i];
+  }
+  return key;
+}
+
+std::string join(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) {
+    if (!s.empty()) s += ' ';
+    s += w.find(' ') == std::string::npos ? w : "'" + w + "'";
+  }
+  return s;
+}
+
+// Runs a `salsa` command function in-process with the given words (argv[0] first).
+int run_command(int (*command)(int, char**), std::vector<std::string> words) {
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  return command(static_cast<int>(words.size()), argv.data());
+}
+
+// Runs `run` with stdout going to `log` (the stage's own summary), so that
+// the terminal shows the stages' progress (stderr) and reproduce's summary.
+int with_stdout_to(const fs::path& log, const std::function<int()>& run) {
+  fs::create_directories(log.parent_path());
+  std::fflush(stdout);
+  const int saved = dup(STDOUT_FILENO);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (saved < 0 || fd < 0) throw std::runtime_error("cannot write the stage log " + log.string());
+  dup2(fd, STDOUT_FILENO);
+  close(fd);
+  auto restore = [&] {
+    std::fflush(stdout);
+    dup2(saved, STDOUT_FILENO);
+    close(saved);
+  };
+  try {
+    const int code = run();
+    restore();
+    return code;
+  } catch (...) {
+    restore();
+    throw;
+  }
+}
+
+// stages.json: per stage the key (options + input digests) of the run that
+// made its outputs and that run's wall time.
+class StageLedger {
+ public:
+  explicit StageLedger(fs::path path) : path_(std::move(path)) {
+    if (!fs::exists(path_)) return;
+    try {
+      std::ifstream in(path_);
+      json_ = nlohmann::json::parse(in);
+    } catch (const std::exception&) {
+      json_ = nlohmann::json::object();  // unreadable: every stage reruns
+    }
+  }
+  bool up_to_date(const std::string& stage, const std::string& key, const std::vector<fs::path>& outputs) const {
+    if (!json_.contains(stage) || json_[stage].value("key", "") != key) return false;
+    for (const auto& o : outputs)
+      if (!fs::exists(o)) return false;
+    return true;
+  }
+  double wall_s(const std::string& stage) const { return json_.contains(stage) ? json_[stage].value("wall_s", 0.0) : 0.0; }
+  void record(const std::string& stage, const std::string& key, double wall_s) {
+    json_[stage] = {{"key", key}, {"wall_s", wall_s}};
+    write_json(path_, json_);
+  }
+  void forget(const std::string& stage) {
+    if (json_.contains(stage)) json_.erase(stage);
+    write_json(path_, json_);
+  }
+
+ private:
+  fs::path path_;
+  nlohmann::json json_ = nlohmann::json::object();
+};
+
+// Runs one stage unless it is up to date; `run` returns the command's exit code.
+class StageRunner {
+ public:
+  StageRunner(const ReproduceArgs& a, int total) : a_(a), total_(total), ledger_(a.common.out / "stages.json") {}
+
+  // `key` identifies options and inputs; `outputs` must exist afterwards.
+  void stage(const std::string& name, const std::string& command, const std::string& key,
+             const std::vector<fs::path>& outputs, long work, const std::function<int()>& run) {
+    ++index_;
+    StageRecord r{name, command, 0.0, false, work};
+    if (!a_.force && ledger_.up_to_date(name, key, outputs)) {
+      r.skipped = true;
+      r.wall_s = ledger_.wall_s(name);
+      std::fprintf(stderr, "[%d/%d] %s: up to date (made in %.1f s), skipped; --force reruns it\n", index_,
+                   total_, name.c_str(), r.wall_s);
+      records_.push_back(r);
+      return;
+    }
+    std::fprintf(stderr, "[%d/%d] %s: %s\n", index_, total_, name.c_str(), command.c_str());
+    ledger_.forget(name);
+    const auto t0 = std::chrono::steady_clock::now();
+    const int code = with_stdout_to(a_.common.out / "logs" / (name + ".log"), run);
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (code != 0)
+      throw std::runtime_error("stage " + name + " stopped with exit code " + std::to_string(code) +
+                               "; rerun `salsa reproduce` with the same options to continue");
+    for (const auto& o : outputs)
+      if (!fs::exists(o)) throw std::runtime_error("stage " + name + " did not write " + o.string());
+    ledger_.record(name, key, r.wall_s);
+    std::fprintf(stderr, "[%d/%d] %s: done in %.1f s (its output: logs/%s.log)\n", index_, total_, name.c_str(),
+                 r.wall_s, name.c_str());
+    records_.push_back(r);
+  }
+  const std::vector<StageRecord>& records() const { return records_; }
+
+ private:
+  const ReproduceArgs& a_;
+  int total_;
+  int index_ = 0;
+  StageLedger ledger_;
+  std::vector<StageRecord> records_;
+};
+
+ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
+  ReproduceArgs a;
+  a.common = read_common(args);
+  a.quick = args.count("quick") > 0;
+  a.force = args.count("force") > 0;
+  a.figures = args.count("no-figures") == 0;
+  a.train_episodes = a.quick ? kQuickTrainEpisodes : kPaperTrainEpisodes;
+  a.eval_episodes = a.quick ? kQuickEvalEpisodes : kPaperEvalEpisodes;
+  if (args.count("train-episodes")) {
+    a.train_episodes = args["train-episodes"].as<long>();
+    if (a.train_episodes <= 0)
+      throw UsageError("--train-episodes " + std::to_string(a.train_episodes) + ": must be a positive number");
+  }
+  if (args.count("eval-episodes")) a.eval_episodes = read_positive(args, "eval-episodes");
+  a.hidden = args["hidden"].as<std::string>();
+  a.planner = args["planner"].as<std::string>();
+  parse_planner(a.planner);  // validate before any stage runs
+  return a;
+}
+
+// The last row of a curve.csv: the training's final numbers.
+struct TrainingOutcome {
+  long episodes = 0, env_steps = 0;
+  double wall_s = NAN, mean_return = NAN, success_rate = NAN;
+};
+
+TrainingOutcome read_training(const fs::path& curve) {
+  const CsvTable t = CsvTable::read(curve);
+  TrainingOutcome o;
+  if (t.row_count() == 0) return o;
+  const std::size_t last = t.row_count() - 1;
+  auto at = [&](const char* column) {
+    const auto v = t.numeric_column(column)[last];
+    return v ? *v : NAN;
+  };
+  o.episodes = static_cast<long>(at("episodes"));
+  o.env_steps = static_cast<long>(at("env_steps"));
+  o.wall_s = at("wall_s");
+  o.mean_return = at("mean_return");
+  o.success_rate = at("success_rate");
+  return o;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string yes_no(bool b) { return b ? "yes" : "**no**"; }
+
+// report.md: set-up, per-robot table, statistics, figures, paper comparison, stage times.
+std::string report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
+                            const EvaluationComparison& c, const std::vector<TrainingOutcome>& training,
+                            const std::vector<StageRecord>& stages, double total_wall_s) {
+  std::ostringstream md;
+  md << "# salsa reproduce: the paper's evaluation (MODEL 7)\n\n";
+  if (a.quick || a.train_episodes != kPaperTrainEpisodes || a.eval_episodes != kPaperEvalEpisodes)
+    md << "> **Reduced run" << (a.quick ? " (`--quick`)" : "") << ":** " << a.train_episodes
+       << " training episodes per agent (paper: 12,000) and " << a.eval_episodes
+       << " evaluation episodes per robot (paper: 200). A smoke test of the pipeline; its numbers are not the paper's "
+          "protocol.\n\n";
+  md << "Produced by `" << join(argv_words) << "` (salsa " << SALSA_VERSION << "). "
+     << "Every stage below lists the command it is equivalent to; every option used is in the stage's `config.json`.\n\n";
+  md << "## Set-up\n\n"
+     << "- Training (MODEL 7): REINFORCE, AdamW, batches of 20 episodes, gamma 0.99, " << a.train_episodes
+     << " episodes per agent, curriculum 1000 episodes without a pedestrian, 1000 with a stationary one, then the CEI "
+        "pedestrian; threshold ~ U[0.6, 0.9], start offsets ~ U[-0.4, 0.4] m; network 13-[" << a.hidden
+     << "]-2; seed " << a.common.seed << ". The learning rate is 3e-4, not the paper's 1e-3 (docs/training.md).\n"
+     << "- Rewards (MODEL 6): `basic`; `risk-averse` adds -0.1 x the CEI pedestrian's perceived risk per step.\n"
+     << "- Evaluation (MODEL 7): " << a.eval_episodes
+     << " episodes per robot, mean action, threshold ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m, until both "
+        "agents finish or fail; CEI replan solver `" << a.planner << "`; seed " << a.common.seed << ".\n"
+     << "- Statistics: Kruskal-Wallis H (tie corrected, chi-square p) across the three robots, Dunn pairs with "
+        "Bonferroni correction (docs/statistics.md).\n\n";
+
+  md << "## Training\n\n| agent | episodes | env steps | training wall time | last batch: mean return | last batch: success |\n"
+        "|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < training.size(); ++i) {
+    const auto& t = training[i];
+    md << "| " << kRobots[i + 1].label << " | " << t.episodes << " | " << t.env_steps << " | "
+       << (std::isfinite(t.wall_s) ? fmt("%.1f s", t.wall_s) : "") << " | " << fmt("%.2f", t.mean_return) << " | "
+       << fmt("%.0f %%", 100.0 * t.success_rate) << " |\n";
+  }
+  md << "\nLearning curves: `train-basic/curve.csv`, `train-risk-averse/curve.csv`.\n\n";
+
+  md << "## Evaluation per robot\n\nMedian [q25, q75] over the episodes where the metric applies.\n\n"
+        "| robot | finished | collision | out of bounds | timeout | CEI at its threshold |";
+  for (const auto& m : c.metrics) md << " " << m.metric.title << (m.metric.unit == "-" ? "" : " [" + m.metric.unit + "]") << " |";
+  md << "\n|---|---|---|---|---|---|";
+  for (std::size_t k = 0; k < c.metrics.size(); ++k) md << "---|";
+  md << "\n";
+  for (std::size_t g = 0; g < c.samples.size(); ++g) {
+    const auto& s = c.samples[g];
+    md << "| " << s.label << " | " << s.finished << "/" << s.episodes << " | " << s.collision << " | "
+       << s.out_of_bounds << " | " << s.timeout << " | " << s.threshold_reached << "/" << s.episodes << " |";
+    for (const auto& m : c.metrics)
+      md << " " << fmt("%.3g", m.median[g]) << " [" << fmt("%.3g", m.q25[g]) << ", " << fmt("%.3g", m.q75[g]) << "] |";
+    md << "\n";
+  }
+
+  md << "\n## Statistics\n\n| metric | Kruskal-Wallis | ";
+  const auto& pairs0 = c.metrics.front().dunn.pairs;
+  for (const auto& p : pairs0) md << c.samples[p.i].label << " vs " << c.samples[p.j].label << ": z, p (Bonferroni) | ";
+  md << "\n|---|---|";
+  for (std::size_t k = 0; k < pairs0.size(); ++k) md << "---|";
+  md << "\n";
+  for (const auto& m : c.metrics) {
+    const auto& kw = m.kruskal_wallis;
+    md << "| " << m.metric.title << " | "
+       << (kw.defined ? "H(" + std::to_string(kw.df) + ") = " + fmt("%.2f", kw.h) + ", p = " + format_p_value(kw.p_value) +
+                            ", eps^2 = " + fmt("%.3f", kw.epsilon_squared)
+                      : "undefined: " + kw.message)
+       << " | ";
+    for (const auto& p : m.dunn.pairs) md << fmt("%.2f", p.z) << ", " << format_p_value(p.p_adjusted) << " | ";
+    md << "\n";
+  }
+  md << "\nThe full tables (medians, IQRs, median differences) are in `stats.md` and `stats.json`.\n\n";
+
+  md << "## Figures\n\n";
+  if (a.figures) {
+    md << "Drawn by `$(bash scripts/find_python.sh) scripts/plot_paper.py " << a.common.out.string() << "`.\n\n"
+       << "![position traces](figures/traces.png)\n\n*Position traces per robot: the CEI pedestrian and the robot, "
+          "coloured until they pass, grey after.*\n\n"
+       << "![normalised max risk](figures/risk.png)\n\n*Normalised max risk of the CEI pedestrian per robot: every "
+          "episode a dot, the IQR dashed, its threshold at 1.0.*\n\n"
+       << "![CEI effort](figures/effort.png)\n\n*The CEI pedestrian's cumulative steering and sidestepping input "
+          "per robot.*\n\n";
+  } else {
+    md << "Not drawn (`--no-figures`).\n\n";
+  }
+
+  // The paper comparison: each claim checked against our numbers, not asserted.
+  const MetricComparison& risk = c.metric("max_norm_risk_0");
+  const MetricComparison& steer = c.metric("steer_input_0");
+  const MetricComparison& side = c.metric("sidestep_input_0");
+  int finished = 0, episodes = 0, collisions = 0, out_of_bounds = 0;
+  for (const auto& s : c.samples) {
+    finished += s.finished;
+    episodes += s.episodes;
+    collisions += s.collision;
+    out_of_bounds += s.out_of_bounds;
+  }
+  const bool risk_ordered = risk.median[0] > risk.median[1] && risk.median[1] > risk.median[2];
+  bool all_pairs = risk.dunn.defined;
+  std::string pair_ps;
+  for (const auto& p : risk.dunn.pairs) {
+    all_pairs = all_pairs && p.p_adjusted < 1e-3;
+    pair_ps += (pair_ps.empty() ? "" : "; ") + c.samples[p.i].label + " vs " + c.samples[p.j].label + " " +
+               format_p_value(p.p_adjusted);
+  }
+  auto effort_ordered = [&](const MetricComparison& m) {
+    return m.median[0] >= m.median[1] && m.median[0] >= m.median[2] && m.median[0] > 0.0;
+  };
+  md << "## Beside the paper\n\n| claim | paper | here | agrees |\n|---|---|---|---|\n"
+     << "| episodes finished | 600/600 | " << finished << "/" << episodes << " | " << yes_no(finished == episodes) << " |\n"
+     << "| collisions, out of bounds | 0, 0 | " << collisions << ", " << out_of_bounds << " | "
+     << yes_no(collisions == 0 && out_of_bounds == 0) << " |\n"
+     << "| normalised max risk: social forces > basic > risk-averse (medians) | yes | " << fmt("%.3f", risk.median[0])
+     << " > " << fmt("%.3f", risk.median[1]) << " > " << fmt("%.3f", risk.median[2]) << " | " << yes_no(risk_ordered) << " |\n"
+     << "| social forces: almost all at the threshold (1.0) | yes | " << c.samples[0].threshold_reached << "/"
+     << c.samples[0].episodes << " | " << yes_no(c.samples[0].threshold_reached >= 0.9 * c.samples[0].episodes) << " |\n"
+     << "| risk-averse: almost none at the threshold | yes | " << c.samples[2].threshold_reached << "/"
+     << c.samples[2].episodes << " | " << yes_no(c.samples[2].threshold_reached <= 0.1 * c.samples[2].episodes) << " |\n"
+     << "| Kruskal-Wallis on the risk | H(2) = 427.55, p < .001 | "
+     << (risk.kruskal_wallis.defined ? "H(2) = " + fmt("%.2f", risk.kruskal_wallis.h) + ", p = " +
+                                           format_p_value(risk.kruskal_wallis.p_value)
+                                     : "undefined")
+     << " | " << yes_no(risk.kruskal_wallis.defined && risk.kruskal_wallis.p_value < 1e-3) << " (H differs by "
+     << fmt("%.1f", risk.kruskal_wallis.h - kPaperRiskH) << ") |\n"
+     << "| every Dunn pair on the risk p < .001 | yes | " << pair_ps << " | " << yes_no(all_pairs) << " |\n"
+     << "| CEI steering effort highest against social forces | yes | medians " << fmt("%.3g", steer.median[0]) << ", "
+     << fmt("%.3g", steer.median[1]) << ", " << fmt("%.3g", steer.median[2]) << " s | " << yes_no(effort_ordered(steer)) << " |\n"
+     << "| CEI sidestepping effort highest against social forces | yes | medians " << fmt("%.3g", side.median[0]) << ", "
+     << fmt("%.3g", side.median[1]) << ", " << fmt("%.3g", side.median[2]) << " s | " << yes_no(effort_ordered(side)) << " |\n"
+     << "| CEI effort near zero against risk-averse | yes | steering q75 " << fmt("%.3g", steer.q75[2])
+     << " s, sidestepping q75 " << fmt("%.3g", side.q75[2]) << " s | " << yes_no(steer.q75[2] < 0.01 && side.q75[2] < 0.01)
+     << " |\n\n"
+     << "Medians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper quartile "
+        "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n";
+
+  md << "## Wall time\n\nOn " << resolve_threads(a.common.threads) << " threads.\n\n"
+     << "| stage | command | wall time | per episode |\n|---|---|---|---|\n";
+  const StageRecord* dominant = nullptr;
+  for (const auto& s : stages) {
+    md << "| " << s.name << " | `" << s.command << "` | " << fmt("%.1f s", s.wall_s) << (s.skipped ? " (earlier run)" : "")
+       << " | " << (s.work > 0 ? fmt("%.2f ms", 1e3 * s.wall_s / s.work) : "") << " |\n";
+    if (!dominant || s.wall_s > dominant->wall_s) dominant = &s;
+  }
+  double stage_sum = 0.0;
+  for (const auto& s : stages) stage_sum += s.wall_s;
+  md << "\nSum of the stages: " << fmt("%.1f s", stage_sum) << " (" << fmt("%.1f", stage_sum / 60.0)
+     << " min; target: under 10 min for the default run). This invocation took " << fmt("%.1f s", total_wall_s)
+     << " end to end (stages skipped as up to date cost nothing).";
+  if (dominant)
+    md << " The dominant stage is " << dominant->name << " (" << fmt("%.0f %%", 100.0 * dominant->wall_s / std::max(stage_sum, 1e-9))
+       << " of the sum" << (dominant->work > 0 ? ", " + fmt("%.2f ms", 1e3 * dominant->wall_s / dominant->work) + " per episode" : "")
+       << ").";
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace
+
+int run_reproduce(int argc, char** argv) {
+  cxxopts::Options options(
+      "salsa reproduce",
+      "The paper's result (MODEL 7) in one command: trains the basic and the risk-averse REINFORCE agents, "
+      "evaluates them and the social forces robot, runs the statistics, draws the three figures and writes "
+      "report.md. A stage whose outputs exist and were made with the same options and inputs is skipped "
+      "(stages.json); --force reruns everything. --quick: 3000 training and 50 evaluation episodes.");
+  options.add_options()
+      ("quick", "smoke run: 3000 training episodes per agent, 50 evaluation episodes per robot")
+      ("force", "rerun every stage, even those that are up to date")
+      ("train-episodes", "training episodes per agent (default 12000, --quick 3000)", cxxopts::value<long>())
+      ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
+      ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
+      ("no-figures", "skip the figures (no Python needed)");
+  add_common_options(options, "results/paper");
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  const ReproduceArgs a = read_reproduce_args(args);
+  std::vector<std::string> argv_words = {"salsa"};
+  for (int i = 0; i < argc; ++i) argv_words.emplace_back(argv[i]);
+  prepare_out_dir(a.common.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path& out = a.common.out;
+  const std::string seed = std::to_string(a.common.seed), threads = std::to_string(a.common.threads);
+  StageRunner runner(a, a.figures ? 7 : 6);
+  std::vector<fs::path> eval_dirs;
+
+  // Training: the basic and the risk-averse agent.
+  for (const Robot& r : kRobots) {
+    if (r.reward.empty()) continue;
+    const fs::path dir = out / ("train-" + r.label);
+    std::vector<std::string> words = {"train", "--trainer", "reinforce", "--reward", r.reward,
+                                      "--episodes", std::to_string(a.train_episodes), "--hidden", a.hidden,
+                                      "--planner", a.planner, "--seed", seed, "--threads", threads,
+                                      "--out", dir.string()};
+    runner.stage("train-" + r.label, "salsa " + join(words), stage_key(words),
+                 {dir / "policy.bin", dir / "curve.csv"}, a.train_episodes, [&] {
+                   fs::remove_all(dir);  // a stale or partial run: start afresh
+                   return run_command(run_train, words);
+                 });
+  }
+  // Evaluation of the three robots (MODEL 7 protocol).
+  for (const Robot& r : kRobots) {
+    const fs::path dir = out / ("eval-" + r.label);
+    std::vector<std::string> words = {"evaluate"};
+    std::string inputs;
+    if (r.reward.empty()) {
+      words.insert(words.end(), {"--robot", "social-forces"});
+    } else {
+      const fs::path policy = out / ("train-" + r.label) / "policy.bin";
+      words.insert(words.end(), {"--robot", "policy", "--policy", policy.string()});
+      inputs = file_digest(policy);
+    }
+    words.insert(words.end(), {"--episodes", std::to_string(a.eval_episodes), "--planner", a.planner, "--seed",
+                               seed, "--threads", threads, "--out", dir.string()});
+    runner.stage("eval-" + r.label, "salsa " + join(words), stage_key(words) + inputs,
+                 {dir / "episodes.csv", dir / "traces.csv"}, a.eval_episodes,
+                 [&] { return run_command(run_evaluate, words); });
+    eval_dirs.push_back(dir);
+  }
+  // Statistics.
+  std::vector<std::string> labels;
+  for (const Robot& r : kRobots) labels.push_back(r.label);
+  std::string stats_inputs;
+  for (const auto& d : eval_dirs) stats_inputs += file_digest(d / "episodes.csv");
+  std::vector<std::string> stats_words = {"stats"};
+  for (const auto& d : eval_dirs) stats_words.push_back(d.string());
+  stats_words.insert(stats_words.end(), {"--labels", "social-forces,basic,risk-averse", "--out", out.string()});
+  runner.stage("stats", "salsa " + join(stats_words), stage_key(stats_words) + stats_inputs,
+               {out / "stats.json", out / "stats.md"}, 0, [&] {
+                 write_stats(eval_dirs, labels, out);
+                 return 0;
+               });
+  // Figures (matplotlib, Debian's interpreter).
+  if (a.figures) {
+    const fs::path scripts = fs::path(SALSA_SOURCE_DIR) / "scripts";
+    std::string figure_inputs = file_digest(scripts / "plot_paper.py") + file_digest(out / "stats.json");
+    for (const auto& d : eval_dirs) figure_inputs += file_digest(d / "traces.csv");
+    std::vector<fs::path> figures;
+    for (const char* name : {"traces", "risk", "effort"})
+      for (const char* ext : {".png", ".svg"}) figures.push_back(out / "figures" / (std::string(name) + ext));
+    runner.stage("figures", "python3 scripts/plot_paper.py " + out.string(), figure_inputs, figures, 0, [&] {
+      std::fflush(stdout);
+      const int status = std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() +
+                                      "')\" && \"$PY\" '" + (scripts / "plot_paper.py").string() + "' '" +
+                                      out.string() + "'")
+                                         .c_str());
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    });
+  }
+  // The report.
+  std::vector<EvaluationSample> samples;
+  for (std::size_t i = 0; i < eval_dirs.size(); ++i) samples.push_back(read_evaluation(eval_dirs[i], labels[i]));
+  const EvaluationComparison comparison = compare_evaluations(std::move(samples));
+  std::vector<TrainingOutcome> training;
+  for (const Robot& r : kRobots)
+    if (!r.reward.empty()) training.push_back(read_training(out / ("train-" + r.label) / "curve.csv"));
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_text(out / "report.md", report_markdown(a, argv_words, comparison, training, runner.records(), total));
+  std::fprintf(stderr, "[report] wrote %s\n", (out / "report.md").string().c_str());
+  const MetricComparison& risk = comparison.metric("max_norm_risk_0");
+  std::printf("normalised max risk medians: social-forces %.3f, basic %.3f, risk-averse %.3f; %s\n"
+              "finished: %d/%d, %d/%d, %d/%d; wrote %s\n",
+              risk.median[0], risk.median[1], risk.median[2], risk.kruskal_wallis.brief_report().c_str(),
+              comparison.samples[0].finished, comparison.samples[0].episodes, comparison.samples[1].finished,
+              comparison.samples[1].episodes, comparison.samples[2].finished, comparison.samples[2].episodes,
+              (out / "report.md").string().c_str());
+  return 0;
+}
+
+}  // namespace salsa::cli

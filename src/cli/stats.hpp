@@ -1,0 +1,24 @@
+// The statistics stage shared by `salsa stats` and `salsa reproduce`.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "salsa/eval/evaluation_comparison.hpp"
+
+namespace salsa::cli {
+
+struct StatsResult {
+  EvaluationComparison comparison;
+  std::filesystem::path json_path, markdown_path;  // stats.json, stats.md
+};
+
+// Reads every evaluation (a folder holding episodes.csv, or the file), labels
+// them (`labels` empty: the folder names), runs the comparison and writes
+// `out`/stats.json and `out`/stats.md. Throws UsageError on bad input, naming
+// the file, line and column.
+StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
+                        const std::vector<std::string>& labels, const std::filesystem::path& out);
+
+}  // namespace salsa::cli
