@@ -1,6 +1,7 @@
-// `salsa train --trainer reinforce --reward basic|risk-averse`: trains a robot
-// policy (MODEL 7) and writes config.json (first), curve.csv, policy.bin and
-// train_state.bin (everything --resume needs). No model logic here.
+// `salsa train --trainer NAME --reward basic|risk-averse`: trains a robot policy
+// (MODEL 7) with REINFORCE or a gradient-free search trainer (cmaes, sep-cmaes,
+// openai-es, nlopt:ALGORITHM) and writes config.json (first), curve.csv,
+// policy.bin and train_state.bin (everything --resume needs). No model logic here.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -17,6 +18,8 @@
 #include "salsa/nn/checkpoint.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/train/reinforce.hpp"
+#include "salsa/train/reward_scale.hpp"
+#include "salsa/train/search_trainer.hpp"
 
 namespace salsa::cli {
 
@@ -33,43 +36,70 @@ extern "C" void on_sigint(int) {
   std::signal(SIGINT, SIG_DFL);
 }
 
-// The trainers `salsa train` knows.
-const char* const kTrainers[] = {"reinforce"};
+// The trainers `salsa train` knows: reinforce, then the search trainers.
+std::vector<std::string> trainer_names() {
+  std::vector<std::string> names = {"reinforce"};
+  for (const std::string& n : search_trainer_names()) names.push_back(n);
+  return names;
+}
 
 // Everything the command resolved from its arguments.
 struct TrainArgs {
   CommonArgs common;
   std::string trainer;
   bool risk_averse = false;
+  std::string reward_scale_text;  // --reward-scale as given
+  RewardScale reward_scale;
   ReinforceOptions reinforce;
+  SearchTrainerOptions search;
   EnvParams env = training_env_params();
-  int checkpoint_every = 10;  // [-] updates between checkpoints
+  int checkpoint_every = 10;  // [-] updates (generations) between checkpoints
   bool resume = false;
   bool wall_time = true;
+
+  bool is_search() const { return trainer != "reinforce"; }
 };
 
 void add_train_options(cxxopts::Options& options) {
   const ReinforceOptions d;
+  const SearchTrainerOptions s;
   options.add_options()
-      ("trainer", "trainer: reinforce", cxxopts::value<std::string>()->default_value("reinforce"))
+      ("trainer", "trainer: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH|GN_CRS2_LM|GN_ISRES|LN_SBPLX|"
+                  "LN_NELDERMEAD|LN_BOBYQA|LN_COBYLA", cxxopts::value<std::string>()->default_value("reinforce"))
       ("reward", "reward: basic or risk-averse (adds the CEI perceived-risk term, MODEL 6)", cxxopts::value<std::string>()->default_value("basic"))
+      ("reward-scale", "scale MODEL 6 reward terms, TERM=FACTOR[,TERM=FACTOR...]; terms: progress, speed, heading, "
+                       "input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk",
+                       cxxopts::value<std::string>()->default_value(""))
       ("episodes", "training budget in episodes (MODEL 7: 12000)", cxxopts::value<long>()->default_value(std::to_string(d.episodes)))
-      ("batch", "episodes per update (MODEL 7: 20)", cxxopts::value<int>()->default_value(std::to_string(d.batch_episodes)))
+      ("budget-env-steps", "also stop once this many environment steps are done, checked between updates "
+                           "or generations (0: none)", cxxopts::value<long>()->default_value("0"))
       ("hidden", "hidden layer widths, comma-separated (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
-      ("lr", "AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)", cxxopts::value<double>()->default_value("0.0003"))
-      ("weight-decay", "AdamW decoupled weight decay", cxxopts::value<double>()->default_value("0.01"))
-      ("gamma", "discount of the returns-to-go (MODEL 7: 0.99)", cxxopts::value<double>()->default_value("0.99"))
-      ("variance-reduction", "normalise (batch return normalisation) or baseline (running average)", cxxopts::value<std::string>()->default_value("normalise"))
-      ("baseline-decay", "running baseline: b <- decay b + (1 - decay) mean G", cxxopts::value<double>()->default_value("0.9"))
-      ("max-grad-norm", "clip the gradient to this L2 norm (0: no clipping)", cxxopts::value<double>()->default_value("0"))
-      ("entropy-coef", "weight of the per-step entropy bonus", cxxopts::value<double>()->default_value("0"))
       ("init-std", "policy std at initialisation", cxxopts::value<double>()->default_value("0.55"))
       ("curriculum-none", "first episodes without a pedestrian (MODEL 7: 1000)", cxxopts::value<long>()->default_value("1000"))
       ("curriculum-stationary", "then episodes with a standing pedestrian (MODEL 7: 1000); CEI after", cxxopts::value<long>()->default_value("1000"))
       ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
-      ("checkpoint-every", "updates between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
+      ("checkpoint-every", "updates (generations) between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
       ("resume", "continue the run in --out from its train_state.bin (same options)")
       ("no-wall-time", "leave curve.csv's wall_s empty so that runs compare byte for byte");
+  options.add_options("reinforce")
+      ("batch", "reinforce: episodes per update (MODEL 7: 20)", cxxopts::value<int>()->default_value(std::to_string(d.batch_episodes)))
+      ("lr", "learning rate: reinforce AdamW (MODEL 7: 1e-3; default 3e-4, see docs/training.md), openai-es Adam (default 0.01)", cxxopts::value<double>())
+      ("weight-decay", "reinforce: AdamW decoupled weight decay (default 0.01); openai-es: L2 coefficient (default 0.005)", cxxopts::value<double>())
+      ("gamma", "reinforce: discount of the returns-to-go (MODEL 7: 0.99)", cxxopts::value<double>()->default_value("0.99"))
+      ("variance-reduction", "reinforce: normalise (batch return normalisation) or baseline (running average)", cxxopts::value<std::string>()->default_value("normalise"))
+      ("baseline-decay", "reinforce: running baseline: b <- decay b + (1 - decay) mean G", cxxopts::value<double>()->default_value("0.9"))
+      ("max-grad-norm", "reinforce: clip the gradient to this L2 norm (0: no clipping)", cxxopts::value<double>()->default_value("0"))
+      ("entropy-coef", "reinforce: weight of the per-step entropy bonus", cxxopts::value<double>()->default_value("0"));
+  options.add_options("search")
+      ("space", "search space: full, layers:LIST (hidden-layer indices from 0, ranges A-B, 'head'; e.g. layers:head), "
+                "subspace:D (theta = theta0 + P z, P random n x D)", cxxopts::value<std::string>()->default_value("full"))
+      ("eval-episodes", "episodes per candidate, mean-action policy, the same for every candidate of a generation",
+                        cxxopts::value<int>()->default_value(std::to_string(s.eval_episodes)))
+      ("population", "candidates per generation (0: the strategy's default; nlopt: its GN_* population)", cxxopts::value<int>()->default_value("0"))
+      ("sigma", "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)", cxxopts::value<double>()->default_value("0"))
+      ("box", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)", cxxopts::value<double>()->default_value("0"))
+      ("ipop", "cmaes, sep-cmaes: IPOP restarts with doubled population after a convergence stop", cxxopts::value<int>()->default_value("0"))
+      ("max-memory-mb", "refuse a strategy whose working memory exceeds this", cxxopts::value<double>()->default_value("4096"));
   add_common_options(options, "out/train");
 }
 
@@ -94,32 +124,38 @@ std::vector<int> parse_hidden(const std::string& text) {
   return widths;
 }
 
-// The trainer name, checked against kTrainers.
+// The trainer name, checked against trainer_names().
 std::string parse_trainer(const std::string& name) {
   std::string valid;
-  for (const char* t : kTrainers) {
+  for (const std::string& t : trainer_names()) {
     if (name == t) return name;
-    valid += std::string(valid.empty() ? "" : ", ") + t;
+    valid += (valid.empty() ? "" : ", ") + t;
   }
   throw UsageError("--trainer '" + name + "': unknown; valid: " + valid);
 }
 
-// Reads and validates every option; throws UsageError before any file exists.
-TrainArgs read_train_args(const cxxopts::ParseResult& args) {
-  TrainArgs a;
-  a.common = read_common(args);
-  a.trainer = parse_trainer(args["trainer"].as<std::string>());
-  const std::string reward = args["reward"].as<std::string>();
-  if (reward != "basic" && reward != "risk-averse")
-    throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
-  a.risk_averse = reward == "risk-averse";
+// UsageError when an option of another trainer family was given.
+void refuse_foreign_options(const cxxopts::ParseResult& args, bool search) {
+  const std::vector<const char*> reinforce_only = {"batch", "gamma", "variance-reduction", "baseline-decay",
+                                                   "max-grad-norm", "entropy-coef"};
+  const std::vector<const char*> search_only = {"space", "eval-episodes", "population", "sigma", "box", "ipop",
+                                                "max-memory-mb"};
+  for (const char* name : search ? reinforce_only : search_only)
+    if (args.count(name) > 0)
+      throw UsageError(std::string("--") + name + " applies to " +
+                       (search ? "--trainer reinforce only" : "the search trainers only (cmaes, sep-cmaes, openai-es, nlopt:...)"));
+  if (search && args["trainer"].as<std::string>() != "openai-es")
+    for (const char* name : {"lr", "weight-decay"})
+      if (args.count(name) > 0)
+        throw UsageError(std::string("--") + name + " applies to --trainer reinforce and openai-es only");
+}
+
+// The REINFORCE options of the arguments.
+void read_reinforce_args(const cxxopts::ParseResult& args, TrainArgs& a) {
   ReinforceOptions& r = a.reinforce;
-  r.episodes = args["episodes"].as<long>();
   r.batch_episodes = args["batch"].as<int>();
-  r.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
-  r.policy.init_std = args["init-std"].as<double>();
-  r.adamw.lr = args["lr"].as<double>();
-  r.adamw.weight_decay = args["weight-decay"].as<double>();
+  if (args.count("lr")) r.adamw.lr = args["lr"].as<double>();
+  if (args.count("weight-decay")) r.adamw.weight_decay = args["weight-decay"].as<double>();
   r.gamma = args["gamma"].as<double>();
   try {
     r.variance_reduction = parse_variance_reduction(args["variance-reduction"].as<std::string>());
@@ -129,10 +165,60 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args) {
   r.baseline_decay = args["baseline-decay"].as<double>();
   r.max_grad_norm = args["max-grad-norm"].as<double>();
   r.entropy_coef = args["entropy-coef"].as<double>();
+  r.init_seed = reinforce_init_seed(r, a.common.seed);
+}
+
+// The search-trainer options of the arguments (network, curriculum, budgets copied from REINFORCE's).
+void read_search_args(const cxxopts::ParseResult& args, TrainArgs& a) {
+  SearchTrainerOptions& o = a.search;
+  o.trainer = a.trainer;
+  o.policy = a.reinforce.policy;
+  o.curriculum = a.reinforce.curriculum;
+  o.episodes = a.reinforce.episodes;
+  o.env_steps = a.reinforce.env_steps_budget;
+  try {
+    o.space = parse_search_space(args["space"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  o.eval_episodes = args["eval-episodes"].as<int>();
+  o.population = args["population"].as<int>();
+  o.sigma = args["sigma"].as<double>();
+  o.box_half_width = args["box"].as<double>();
+  o.ipop_restarts = args["ipop"].as<int>();
+  o.max_memory_mb = args["max-memory-mb"].as<double>();
+  if (args.count("lr")) o.learning_rate = args["lr"].as<double>();
+  if (args.count("weight-decay")) o.weight_decay = args["weight-decay"].as<double>();
+  o.init_seed = search_init_seed(o, a.common.seed);
+}
+
+// Reads and validates every option; throws UsageError before any file exists.
+TrainArgs read_train_args(const cxxopts::ParseResult& args) {
+  TrainArgs a;
+  a.common = read_common(args);
+  a.trainer = parse_trainer(args["trainer"].as<std::string>());
+  refuse_foreign_options(args, a.is_search());
+  const std::string reward = args["reward"].as<std::string>();
+  if (reward != "basic" && reward != "risk-averse")
+    throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
+  a.risk_averse = reward == "risk-averse";
+  a.reward_scale_text = args["reward-scale"].as<std::string>();
+  try {
+    a.reward_scale = parse_reward_scale(a.reward_scale_text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  ReinforceOptions& r = a.reinforce;
+  r.episodes = args["episodes"].as<long>();
+  r.env_steps_budget = args["budget-env-steps"].as<long>();
+  r.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
+  r.policy.init_std = args["init-std"].as<double>();
   r.curriculum.none_episodes = args["curriculum-none"].as<long>();
   r.curriculum.stationary_episodes = args["curriculum-stationary"].as<long>();
-  r.init_seed = reinforce_init_seed(r, a.common.seed);
+  read_reinforce_args(args, a);
+  if (a.is_search()) read_search_args(args, a);
   a.env.reward.risk_averse = a.risk_averse;
+  a.env.reward = scale_reward_weights(a.env.reward, a.reward_scale);
   a.env.cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
   a.checkpoint_every = args["checkpoint-every"].as<int>();
   if (a.checkpoint_every <= 0)
@@ -141,6 +227,7 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args) {
   a.wall_time = args.count("no-wall-time") == 0;
   std::string error;
   if (!r.is_valid(&error) || !a.env.is_valid(&error)) throw UsageError(error);
+  if (a.is_search() && !a.search.is_valid(&error)) throw UsageError(error);
   return a;
 }
 
@@ -183,14 +270,40 @@ nlohmann::json to_json(const EnvParams& e) {
           {"end_when_robot_finishes", e.end_when_robot_finishes}};
 }
 
+// The resolved search options (population, sigma, seeds) of a run.
+nlohmann::json to_json(const SearchRun& run) {
+  const SearchTrainerOptions& o = run.options;
+  const int d = run.space.dimension();
+  nlohmann::json j = {{"space", to_string(o.space)}, {"dimension", d},
+                      {"eval_episodes", o.eval_episodes}, {"population", run.strategy->population()},
+                      {"sigma", resolved_sigma(o, run.policy.num_params(), d)}, {"init_seed", o.init_seed},
+                      {"max_memory_mb", o.max_memory_mb},
+                      {"curriculum", {{"none_episodes", o.curriculum.none_episodes},
+                                      {"stationary_episodes", o.curriculum.stationary_episodes}}}};
+  if (o.space.kind == SearchSpaceKind::subspace) j["projection_seed"] = o.space.projection_seed;
+  if (o.trainer == "cmaes" || o.trainer == "sep-cmaes") j["ipop_restarts"] = o.ipop_restarts;
+  if (o.trainer == "openai-es") {
+    j["learning_rate"] = o.learning_rate;
+    j["weight_decay"] = o.weight_decay;
+  }
+  if (o.trainer.rfind("nlopt:", 0) == 0) j["box_half_width"] = resolved_box(o, run.policy.num_params(), d);
+  return j;
+}
+
 // config.json: every resolved option. The keys under "run" must match on --resume.
-nlohmann::json train_config(const TrainArgs& a) {
+nlohmann::json train_config(const TrainArgs& a, const SearchRun* search) {
   nlohmann::json run = {{"trainer", a.trainer}, {"reward", a.risk_averse ? "risk-averse" : "basic"},
-                        {"seed", a.common.seed}, {"reinforce", to_json(a.reinforce)},
-                        {"policy", to_json(a.reinforce.policy)}, {"env", to_json(a.env)}};
-  return {{"command", "train"}, {"run", run}, {"episodes", a.reinforce.episodes},
-          {"threads_given", a.common.threads}, {"threads_used", resolve_threads(a.common.threads)},
-          {"checkpoint_every", a.checkpoint_every}, {"resume", a.resume}, {"wall_time", a.wall_time}};
+                        {"seed", a.common.seed}, {"policy", to_json(a.reinforce.policy)}, {"env", to_json(a.env)}};
+  if (search != nullptr) run["search"] = to_json(*search);
+  else run["reinforce"] = to_json(a.reinforce);
+  nlohmann::json scale = nlohmann::json::object();
+  for (const auto& [term, factor] : a.reward_scale) scale[term] = factor;
+  nlohmann::json config = {{"command", "train"}, {"run", run}, {"episodes", a.reinforce.episodes},
+                           {"budget_env_steps", a.reinforce.env_steps_budget}, {"reward_scale", scale},
+                           {"threads_given", a.common.threads}, {"threads_used", resolve_threads(a.common.threads)},
+                           {"checkpoint_every", a.checkpoint_every}, {"resume", a.resume}, {"wall_time", a.wall_time}};
+  if (search != nullptr) config["search_space"] = search->space.describe();
+  return config;
 }
 
 // "" when equal; else the path of the first difference with both values.
@@ -230,12 +343,45 @@ void write_curve(const std::filesystem::path& path, const std::vector<ReinforceL
   for (const ReinforceLogRow& r : log) {
     const RewardTotals& t = r.mean_rewards;
     std::string stage(to_string(r.stage_first));
-    if (r.stage_last != r.stage_first) stage += "+" + std::string(to_string(r.stage_last));
+    if (r.stage_last != r.stage_first) {
+      stage += '+';
+      stage += to_string(r.stage_last);
+    }
     out.write_row({r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
                    r.mean_return, r.success_rate, r.update, stage, r.mean_steps, t.progress, t.speed,
                    t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
                    t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk),
                    r.grad_norm, r.objective, r.mean_std});
+  }
+  out.commit();
+}
+
+// Column names of a search trainer's curve.csv: DESIGN's five, then its own.
+const std::vector<std::string>& search_curve_columns() {
+  static const std::vector<std::string> columns = {
+      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", "generation", "stage",
+      "mean_steps", "reward_progress", "reward_speed", "reward_heading", "reward_input",
+      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
+      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk",
+      "best_return", "best_ever_return", "sigma", "grad_norm"};
+  return columns;
+}
+
+// Writes a search trainer's curve.csv, one row per generation (atomically).
+void write_search_curve(const std::filesystem::path& path, const std::vector<SearchLogRowCurve>& log, bool wall_time) {
+  CsvWriter out(path, search_curve_columns());
+  for (const SearchLogRowCurve& r : log) {
+    const RewardTotals& t = r.mean_rewards;
+    std::string stage(to_string(r.stage_first));
+    if (r.stage_last != r.stage_first) {
+      stage += '+';
+      stage += to_string(r.stage_last);
+    }
+    out.write_row({r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
+                   r.mean_return, r.success_rate, r.generation, stage, r.mean_steps, t.progress, t.speed,
+                   t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
+                   t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk),
+                   r.best_return, r.best_ever_return, value_or_empty(r.sigma), value_or_empty(r.grad_norm)});
   }
   out.commit();
 }
@@ -248,14 +394,22 @@ void write_checkpoint(const TrainArgs& a, const ReinforceState& state) {
   write_curve(out / "curve.csv", state.log, a.wall_time);
 }
 
-// The starting state: fresh, or --resume's after checking that the options match.
-ReinforceState starting_state(const TrainArgs& a, const nlohmann::json& config) {
+// The same for a search run: policy.bin holds the deployed point theta(mean).
+void write_search_checkpoint(const TrainArgs& a, const SearchRun& run, const SearchTrainerState& state) {
+  const std::filesystem::path& out = a.common.out;
+  save_search_state((out / "train_state.bin").string(), run, state);
+  save_policy((out / "policy.bin").string(), run.policy, deployed_params(run.space, *run.strategy));
+  write_search_curve(out / "curve.csv", state.log, a.wall_time);
+}
+
+// Checks a fresh run's folder, or --resume's saved options; returns true when resuming.
+bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   const std::filesystem::path state_path = a.common.out / "train_state.bin";
   if (!a.resume) {
     if (std::filesystem::exists(state_path))
       throw UsageError("--out " + a.common.out.string() + " already holds a training run (train_state.bin); "
                        "pass --resume to continue it or choose another --out");
-    return initial_reinforce_state(a.reinforce, a.common.seed);
+    return false;
   }
   if (!std::filesystem::exists(state_path))
     throw UsageError("--resume: " + state_path.string() + " does not exist; start without --resume");
@@ -269,8 +423,26 @@ ReinforceState starting_state(const TrainArgs& a, const nlohmann::json& config) 
   const std::string diff = json_difference(saved.value("run", nlohmann::json::object()), config["run"], "");
   if (!diff.empty())
     throw UsageError("--resume: option " + diff + "; pass the options of the original run");
+  return true;
+}
+
+// The starting state: fresh, or --resume's.
+ReinforceState starting_state(const TrainArgs& a, const nlohmann::json& config) {
+  if (!check_resume(a, config)) return initial_reinforce_state(a.reinforce, a.common.seed);
   try {
-    return load_reinforce_state(state_path.string(), a.reinforce, a.common.seed);
+    return load_reinforce_state((a.common.out / "train_state.bin").string(), a.reinforce, a.common.seed);
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  }
+}
+
+// The same for a search run.
+SearchTrainerState starting_search_state(const TrainArgs& a, const nlohmann::json& config, SearchRun& run) {
+  if (!check_resume(a, config)) return {};
+  try {
+    SearchTrainerState state = load_search_state((a.common.out / "train_state.bin").string(), run);
+    restore_search_strategy(run, state);
+    return state;
   } catch (const std::exception& e) {
     throw UsageError(std::string("--resume: ") + e.what());
   }
@@ -286,13 +458,37 @@ std::string progress_extra(const ReinforceState& s) {
   return buf;
 }
 
+// "gen 12  return -3.21  best -1.02  success 45%" for the progress line.
+std::string progress_extra(const SearchTrainerState& s) {
+  if (s.log.empty()) return "";
+  const SearchLogRowCurve& r = s.log.back();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "gen %ld  return %.2f  best %.2f  success %.0f%%", r.generation, r.mean_return,
+                r.best_ever_return, 100.0 * r.success_rate);
+  return buf;
+}
+
+// Installs the SIGINT flag for the scope of a training call.
+struct SigintScope {
+  SigintScope() {
+    g_interrupted.store(false);
+    std::signal(SIGINT, on_sigint);
+  }
+  ~SigintScope() { std::signal(SIGINT, SIG_DFL); }
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+};
+
+// The progress line's label.
+std::string progress_label(const TrainArgs& a, long start) {
+  return "train " + a.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
+}
+
 // Trains with progress, periodic checkpoints and the SIGINT flag.
 // `last_checkpoint` tracks the update of the newest checkpoint on disk.
 ReinforceSummary run_training(const TrainArgs& a, ReinforceState& state, long& last_checkpoint) {
   const long start = state.episodes;
-  const long todo = std::max(0L, a.reinforce.episodes - start);
-  Progress progress("train " + a.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : ""),
-                    static_cast<int>(todo));
+  Progress progress(progress_label(a, start), static_cast<int>(std::max(0L, a.reinforce.episodes - start)));
   std::string extra = progress_extra(state);
   ReinforceHooks hooks;
   hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
@@ -303,38 +499,38 @@ ReinforceSummary run_training(const TrainArgs& a, ReinforceState& state, long& l
     last_checkpoint = s.updates;
   };
   hooks.stop_requested = [] { return g_interrupted.load(); };
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_sigint);
   ReinforceSummary summary;
-  try {
+  {
+    SigintScope sigint;
     summary = train_reinforce(a.reinforce, a.env, a.common.seed, a.common.threads, state, hooks);
-  } catch (...) {
-    std::signal(SIGINT, SIG_DFL);
-    throw;
   }
-  std::signal(SIGINT, SIG_DFL);
   progress.finish(extra);
   return summary;
 }
 
-}  // namespace
-
-int run_train(int argc, char** argv) {
-  cxxopts::Options options("salsa train",
-                           "Trains a robot policy against the curriculum of MODEL 7 (none, stationary, "
-                           "then the CEI pedestrian; training randomisation). Writes config.json, "
-                           "curve.csv, policy.bin and train_state.bin (for --resume).");
-  add_train_options(options);
-  const auto args = parse_or_throw(options, argc, argv);
-  if (args.count("help")) {
-    std::cout << options.help() << "\n";
-    return 0;
+// The same for a search run (checkpoints every K generations).
+SearchTrainSummary run_search_training(const TrainArgs& a, SearchRun& run, SearchTrainerState& state) {
+  const long start = state.episodes;
+  Progress progress(progress_label(a, start), static_cast<int>(std::max(0L, a.search.episodes - start)));
+  std::string extra = progress_extra(state);
+  SearchHooks hooks;
+  hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
+  hooks.on_generation = [&](const SearchTrainerState& s) {
+    extra = progress_extra(s);
+    if (s.generations % a.checkpoint_every == 0) write_search_checkpoint(a, run, s);
+  };
+  hooks.stop_requested = [] { return g_interrupted.load(); };
+  SearchTrainSummary summary;
+  {
+    SigintScope sigint;
+    summary = train_search(run, a.env, a.common.threads, state, hooks);
   }
-  const TrainArgs a = read_train_args(args);
-  const nlohmann::json config = train_config(a);
-  if (a.resume && !std::filesystem::is_directory(a.common.out))
-    throw UsageError("--resume: --out " + a.common.out.string() + " is not a folder of an earlier run");
-  prepare_out_dir(a.common.out);
+  progress.finish(extra);
+  return summary;
+}
+
+// REINFORCE from the starting state to the end; the exit code.
+int train_with_reinforce(const TrainArgs& a, const nlohmann::json& config) {
   ReinforceState state = starting_state(a, config);
   write_json(a.common.out / "config.json", config);
   write_checkpoint(a, state);
@@ -353,6 +549,54 @@ int run_train(int argc, char** argv) {
     return 130;
   }
   return 0;
+}
+
+// A search trainer from the starting state to the end; the exit code.
+int train_with_search(const TrainArgs& a, SearchRun& run, const nlohmann::json& config) {
+  SearchTrainerState state = starting_search_state(a, config, run);
+  write_json(a.common.out / "config.json", config);
+  write_search_checkpoint(a, run, state);
+  const SearchTrainSummary summary = run_search_training(a, run, state);
+  write_search_checkpoint(a, run, state);
+  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
+  if (summary.termination == SearchTrainTermination::stop_requested) {
+    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at generation %ld (%ld episodes); "
+                         "continue with --resume\n", state.generations, state.episodes);
+    return 130;
+  }
+  return 0;
+}
+
+// The search run of the arguments; UsageError when it cannot run (the refusal says why).
+std::unique_ptr<SearchRun> make_search_run(const TrainArgs& a) {
+  try {
+    return std::make_unique<SearchRun>(a.search, a.common.seed);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+}  // namespace
+
+int run_train(int argc, char** argv) {
+  cxxopts::Options options("salsa train",
+                           "Trains a robot policy against the curriculum of MODEL 7 (none, stationary, "
+                           "then the CEI pedestrian; training randomisation) with REINFORCE or a "
+                           "gradient-free search trainer. Writes config.json, curve.csv, policy.bin and "
+                           "train_state.bin (for --resume). docs/training.md, docs/search.md.");
+  add_train_options(options);
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help({"", "reinforce", "search"}) << "\n";
+    return 0;
+  }
+  const TrainArgs a = read_train_args(args);
+  const std::unique_ptr<SearchRun> search = a.is_search() ? make_search_run(a) : nullptr;
+  const nlohmann::json config = train_config(a, search.get());
+  if (a.resume && !std::filesystem::is_directory(a.common.out))
+    throw UsageError("--resume: --out " + a.common.out.string() + " is not a folder of an earlier run");
+  prepare_out_dir(a.common.out);
+  return search ? train_with_search(a, *search, config) : train_with_reinforce(a, config);
 }
 
 }  // namespace salsa::cli

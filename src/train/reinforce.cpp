@@ -61,6 +61,7 @@ bool ReinforceOptions::is_valid(std::string* error) const {
     return detail::option_fails(error, "ReinforceOptions::adamw.maximize", "false",
                                 "true (REINFORCE ascends J)");
   SALSA_OPTION_GE(ReinforceOptions, episodes, 1);
+  SALSA_OPTION_GE(ReinforceOptions, env_steps_budget, 0);
   SALSA_OPTION_GE(ReinforceOptions, batch_episodes, 1);
   SALSA_OPTION_GE(ReinforceOptions, gamma, 0.0);
   SALSA_OPTION_LE(ReinforceOptions, gamma, 1.0);
@@ -391,6 +392,11 @@ ReinforceSummary train_reinforce(const ReinforceOptions& options, const EnvParam
   summary.termination = ReinforceTermination::budget_reached;
   summary.message = "trained for the budget of " + std::to_string(options.episodes) + " episodes";
   while (state.episodes < options.episodes) {
+    if (options.env_steps_budget > 0 && state.env_steps >= options.env_steps_budget) {
+      summary.message = "trained for the budget of " + std::to_string(options.env_steps_budget) + " env steps (" +
+                        std::to_string(state.env_steps) + " done)";
+      break;
+    }
     if (hooks.stop_requested && hooks.stop_requested()) {
       summary.termination = ReinforceTermination::stop_requested;
       summary.message = "stopped on request after update " + std::to_string(state.updates);

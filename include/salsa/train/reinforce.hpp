@@ -52,6 +52,7 @@ struct ReinforceOptions {
   AdamWOptions adamw = reinforce_adamw_defaults();  // [-] optimiser (lr 3e-4; MODEL 7: 1e-3); maximize must be true
   CurriculumOptions curriculum;               // [-] opponent by episode index (MODEL 7)
   long episodes = 12000;                      // [-] training budget in episodes (MODEL 7)
+  long env_steps_budget = 0;                  // [-] also stop once this many environment steps are done (checked between batches); 0: none
   int batch_episodes = 20;                    // [-] episodes per update (MODEL 7); the last batch may be shorter
   double gamma = 0.99;                        // [-] discount of the returns-to-go, in [0, 1] (MODEL 7)
   VarianceReduction variance_reduction = VarianceReduction::batch_normalisation;  // [-] see docs/training.md
@@ -100,7 +101,7 @@ struct ReinforceState {
 // Why train_reinforce returned.
 enum class ReinforceTermination {
   not_run,         // train_reinforce was not called (the summary's initial value)
-  budget_reached,  // options.episodes episodes done
+  budget_reached,  // options.episodes episodes (or options.env_steps_budget env steps) done
   stop_requested,  // hooks.stop_requested() returned true between updates (SIGINT)
   non_finite,      // a NaN or inf in a return, the objective, the gradient or the parameters
 };
