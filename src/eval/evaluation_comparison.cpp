@@ -38,6 +38,9 @@ const std::vector<ComparedMetric>& compared_metrics() {
 }
 
 EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, const std::string& label) {
+  if (!std::filesystem::exists(episodes_csv))
+    throw std::runtime_error(episodes_csv.string() + ": no such folder or file; expected an evaluation folder "
+                             "holding episodes.csv (from salsa evaluate) or the episodes.csv itself");
   const std::filesystem::path path =
       std::filesystem::is_directory(episodes_csv) ? episodes_csv / "episodes.csv" : episodes_csv;
   const CsvTable table = CsvTable::read(path);
@@ -55,8 +58,8 @@ EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, cons
     else if (e == "out_of_bounds") ++s.out_of_bounds;
     else if (e == "timeout") ++s.timeout;
     else
-      throw std::runtime_error(path.string() + ":" + std::to_string(table.line_of_row(row)) +
-                               ": column 'end_state': '" + e +
+      throw std::runtime_error(path.string() + " line " + std::to_string(table.line_of_row(row)) +
+                               ", column 'end_state': '" + e +
                                "' is not an end state; valid: finished, collision, out_of_bounds, timeout");
   }
   for (const ComparedMetric& m : compared_metrics()) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job on its defaults: the pedestrian-pedestrian scenarios (MODEL 4,
+# The pedestrian-pedestrian validation of the CEI port: the scenarios (MODEL 4,
 # 100 episodes each, seed 1) with their figures, into results/scenarios/.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,0 +1,100 @@
+// End-to-end test of `salsa reproduce` on a tiny run: every stage, the report,
+// the skipping of up-to-date stages, and what reruns when an option changes.
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
+
+namespace fs = std::filesystem;
+using namespace salsa;
+
+namespace {
+
+// True when scripts/find_python.sh finds an interpreter with matplotlib.
+bool have_matplotlib() {
+  const std::string cmd = std::string("bash '") + SALSA_SOURCE_DIR + "/scripts/find_python.sh' >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("reproduce: a tiny run writes every stage's output and the report, then skips what is up to date") {
+  const fs::path dir = test::scratch_dir("reproduce_tiny");
+  const fs::path out = dir / "paper";
+  const bool figures = have_matplotlib();
+  const std::string tiny = "reproduce --train-episodes 40 --eval-episodes 3 --hidden 8 --threads 2 " +
+                           std::string(figures ? "" : "--no-figures ") + "--out '" + out.string() + "'";
+  const auto first = test::run_salsa(tiny, dir);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  for (const char* f : {"train-basic/policy.bin", "train-basic/curve.csv", "train-risk-averse/policy.bin",
+                        "eval-social-forces/episodes.csv", "eval-basic/episodes.csv", "eval-risk-averse/traces.csv",
+                        "stats.json", "stats.md", "report.md", "stages.json", "logs/train-basic.log"})
+    CHECK_MESSAGE(fs::exists(out / f), f);
+  if (figures)
+    for (const char* f : {"traces", "risk", "effort"}) {
+      CHECK(fs::exists(out / "figures" / (std::string(f) + ".png")));
+      CHECK(fs::exists(out / "figures" / (std::string(f) + ".svg")));
+    }
+  CHECK(first.out.find("normalised max risk medians: social-forces") != std::string::npos);
+  CHECK(first.err.find("[1/") != std::string::npos);
+
+  const std::string report = test::read_file(out / "report.md");
+  CHECK(report.find("**Reduced run:** 40 training episodes per agent") != std::string::npos);
+  CHECK(report.find("| social-forces | 3/3 |") != std::string::npos);  // social forces always finishes here
+  CHECK(report.find("## Beside the paper") != std::string::npos);
+  CHECK(report.find("H(2) = 427.55") != std::string::npos);
+  CHECK(report.find("| train-basic | `salsa train --trainer reinforce --reward basic --episodes 40") != std::string::npos);
+  CHECK(report.find("The dominant stage is") != std::string::npos);
+  std::ifstream in(out / "stats.json");
+  const nlohmann::json stats = nlohmann::json::parse(in);
+  CHECK(stats["robots"].size() == 3);
+  CHECK(stats["robots"][1]["label"] == "basic");
+  CHECK(stats["robots"][1]["episodes"] == 3);
+
+  // Nothing changed: every stage is skipped and the outputs stay as they were.
+  const std::string policy = test::read_file(out / "train-basic" / "policy.bin");
+  const auto second = test::run_salsa(tiny, dir);
+  REQUIRE(second.exit_code == 0);
+  CHECK(second.err.find("train-basic: up to date") != std::string::npos);
+  CHECK(second.err.find("eval-basic: up to date") != std::string::npos);
+  CHECK(second.err.find("stats: up to date") != std::string::npos);
+  CHECK(test::read_file(out / "train-basic" / "policy.bin") == policy);
+
+  // Another evaluation count reruns the evaluations and the statistics, not the training.
+  std::string more = tiny;
+  more.replace(more.find("--eval-episodes 3"), 17, "--eval-episodes 4");
+  const auto third = test::run_salsa(more, dir);
+  REQUIRE(third.exit_code == 0);
+  CHECK(third.err.find("train-basic: up to date") != std::string::npos);
+  CHECK(third.err.find("eval-basic: salsa evaluate") != std::string::npos);
+  CHECK(third.err.find("stats: salsa stats") != std::string::npos);
+  CHECK(test::read_file(out / "report.md").find("| social-forces | 4/4 |") != std::string::npos);
+
+  // --force reruns everything, with the same result (the run is deterministic).
+  const auto forced = test::run_salsa(more + " --force", dir);
+  REQUIRE(forced.exit_code == 0);
+  CHECK(forced.err.find("train-basic: salsa train") != std::string::npos);
+  CHECK(test::read_file(out / "train-basic" / "policy.bin") == policy);
+}
+
+TEST_CASE("reproduce: bad options stop before any stage with one line") {
+  const fs::path dir = test::scratch_dir("reproduce_bad");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--train-episodes 0", "--train-episodes 0: must be a positive number"},
+      {"--eval-episodes -2", "--eval-episodes -2: must be a positive number"},
+      {"--planner ipopt", "ipopt"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const auto r = test::run_salsa("reproduce " + args + " --out '" + (dir / "o").string() + "'", dir);
+    INFO(args << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(test::line_count(r.err) == 1);
+    CHECK(r.err.find(expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "o" / "stages.json"));
+  }
+}
