@@ -46,9 +46,16 @@ target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
                            SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # ---- the command line --------------------------------------------------------
+# The commands live in salsa_cli (everything but main.cpp) so that salsa-bench
+# can call them in-process.
 file(GLOB SALSA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(salsa ${SALSA_CLI_SOURCES})
-target_link_libraries(salsa PRIVATE salsa_core cxxopts::cxxopts)
+list(FILTER SALSA_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+add_library(salsa_cli STATIC ${SALSA_CLI_SOURCES})
+target_include_directories(salsa_cli PUBLIC ${CMAKE_SOURCE_DIR}/src/cli)
+target_link_libraries(salsa_cli PUBLIC salsa_core cxxopts::cxxopts)
+target_compile_options(salsa_cli PRIVATE -Wall -Wextra)
+add_executable(salsa ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
+target_link_libraries(salsa PRIVATE salsa_cli)
 target_compile_options(salsa PRIVATE -Wall -Wextra)
 
 # ---- benchmarks: every benchmarks/micro/NAME.cpp is its own binary bench-NAME;
@@ -62,7 +69,8 @@ endforeach()
 file(GLOB SALSA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/bench/*.cpp)
 if(SALSA_BENCH_SOURCES)
   add_executable(salsa-bench ${SALSA_BENCH_SOURCES})
-  target_link_libraries(salsa-bench PRIVATE salsa_core cxxopts::cxxopts)
+  target_link_libraries(salsa-bench PRIVATE salsa_cli)
+  target_compile_options(salsa-bench PRIVATE -Wall -Wextra)
 endif()
 
 # ---- tests: one doctest executable per layer, each case its own ctest -------
@@ -85,3 +93,8 @@ foreach(layer world agents nn rl train eval cli)
                            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endif()
 endforeach()
+# The end-to-end test of salsa-bench runs the binary.
+if(TARGET salsa_cli_tests AND TARGET salsa-bench)
+  target_compile_definitions(salsa_cli_tests PRIVATE SALSA_BENCH_BINARY="$<TARGET_FILE:salsa-bench>")
+  add_dependencies(salsa_cli_tests salsa-bench)
+endif()

@@ -7,6 +7,8 @@ namespace salsa::cli {
 int run_simulate(int argc, char** argv);
 int run_evaluate(int argc, char** argv);
 int run_train(int argc, char** argv);
+int run_sweep(int argc, char** argv);
+int run_ablate(int argc, char** argv);
 int run_stats(int argc, char** argv);
 int run_reproduce(int argc, char** argv);
 

@@ -1,0 +1,88 @@
+// End-to-end test of salsa-bench on a test-sized comparison (two trainers,
+// two seeds, a few episodes), and its bad input.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+
+#include "cli_run.hpp"
+#include "salsa/eval/csv.hpp"
+
+using namespace salsa;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Runs `salsa-bench ARGS` with stdout and stderr captured.
+test::CommandResult run_bench(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string("'") + SALSA_BENCH_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
+                          err.string() + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  test::CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_file(out);
+  r.err = test::read_file(err);
+  return r;
+}
+
+const std::string kTiny =
+    "--budget-episodes 40 --seeds 2 --hidden 8 --eval-episodes 2 --threads 1 --no-plot "
+    "--train-arg 'all=--curriculum-none 20 --curriculum-stationary 10' --train-arg 'search=--eval-episodes 2' ";
+
+}  // namespace
+
+TEST_CASE("salsa-bench: trains and evaluates every trainer x seed; curves.csv, final.csv, summary.md") {
+  const fs::path dir = test::scratch_dir("bench_tiny");
+  const auto r = run_bench(kTiny + "--trainers reinforce,openai-es@layers:head --train-arg 'openai-es=--population 4' "
+                                   "--out '" + (dir / "out").string() + "'",
+                           dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("| reinforce | 2 |") != std::string::npos);
+  CHECK(r.out.find("| openai-es@layers:head | 2 |") != std::string::npos);
+  const CsvTable final_csv = CsvTable::read(dir / "out" / "final.csv");
+  REQUIRE(final_csv.row_count() == 4);
+  for (const char* c : {"trainer", "algorithm", "space", "seed", "success_rate", "max_norm_risk", "cei_effort",
+                        "train_wall_s", "episodes_per_s", "episodes_to_95", "eval_episodes", "train_episodes"})
+    CHECK(final_csv.has_column(c));
+  // seed-major order: every trainer's seed 1, then seed 2
+  CHECK(final_csv.column("trainer") ==
+        std::vector<std::string>{"reinforce", "openai-es@layers:head", "reinforce", "openai-es@layers:head"});
+  CHECK(final_csv.column("space")[1] == "layers:head");
+  CHECK(final_csv.column("seed")[3] == "2");
+  CHECK(final_csv.column("eval_episodes")[0] == "2");
+  const CsvTable curves = CsvTable::read(dir / "out" / "curves.csv");
+  CHECK(curves.columns()[0] == "trainer");
+  CHECK(curves.has_column("mean_return"));
+  CHECK(curves.row_count() >= 4);
+  const std::string summary = test::read_file(dir / "out" / "summary.md");
+  CHECK(summary.find("salsa-bench --budget-episodes 40") != std::string::npos);
+  CHECK(summary.find("salsa train --trainer openai-es --reward risk-averse --episodes 40 --hidden 8 --space "
+                     "layers:head --curriculum-none 20 --curriculum-stationary 10 --eval-episodes 2 --population 4") !=
+        std::string::npos);
+  CHECK(fs::exists(dir / "out" / "runs" / "openai-es@layers_head" / "seed-2" / "eval" / "episodes.csv"));
+}
+
+TEST_CASE("salsa-bench: bad input is refused before any run") {
+  const fs::path dir = test::scratch_dir("bench_bad");
+  const std::string out = "--out '" + (dir / "out").string() + "' ";
+  auto r = run_bench(out + "--trainers reinforce,ppo", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("'ppo' is not a trainer; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH") !=
+        std::string::npos);
+  r = run_bench(out + "--trainers reinforce --train-arg 'cmaes=--population 4'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("'cmaes' is none of --trainers") != std::string::npos);
+  r = run_bench(out + "--trainers reinforce --train-arg 'all=--learning-rate 1'", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("'learning-rate' is not a salsa train option") != std::string::npos);
+  r = run_bench(out + "--trainers reinforce --seeds 0", dir);
+  CHECK(r.exit_code == 2);
+  r = run_bench(out + "--trainers cmaes@", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("name a space after '@'") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "out"));
+  r = run_bench("--help", dir);
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("--budget-episodes") != std::string::npos);
+}
