@@ -99,7 +99,8 @@ void add_train_options(cxxopts::Options& options) {
       ("sigma", "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)", cxxopts::value<double>()->default_value("0"))
       ("box", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)", cxxopts::value<double>()->default_value("0"))
       ("ipop", "cmaes, sep-cmaes: IPOP restarts with doubled population after a convergence stop", cxxopts::value<int>()->default_value("0"))
-      ("max-memory-mb", "refuse a strategy whose working memory exceeds this", cxxopts::value<double>()->default_value("4096"));
+      ("max-memory-mb", "refuse a strategy whose working memory exceeds this", cxxopts::value<double>()->default_value("4096"))
+      ("max-dense-mb", "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)", cxxopts::value<double>()->default_value("1024"));
   add_common_options(options, "out/train");
 }
 
@@ -139,7 +140,7 @@ void refuse_foreign_options(const cxxopts::ParseResult& args, bool search) {
   const std::vector<const char*> reinforce_only = {"batch", "gamma", "variance-reduction", "baseline-decay",
                                                    "max-grad-norm", "entropy-coef"};
   const std::vector<const char*> search_only = {"space", "eval-episodes", "population", "sigma", "box", "ipop",
-                                                "max-memory-mb"};
+                                                "max-memory-mb", "max-dense-mb"};
   for (const char* name : search ? reinforce_only : search_only)
     if (args.count(name) > 0)
       throw UsageError(std::string("--") + name + " applies to " +
@@ -187,6 +188,7 @@ void read_search_args(const cxxopts::ParseResult& args, TrainArgs& a) {
   o.box_half_width = args["box"].as<double>();
   o.ipop_restarts = args["ipop"].as<int>();
   o.max_memory_mb = args["max-memory-mb"].as<double>();
+  o.space.max_dense_mb = args["max-dense-mb"].as<double>();
   if (args.count("lr")) o.learning_rate = args["lr"].as<double>();
   if (args.count("weight-decay")) o.weight_decay = args["weight-decay"].as<double>();
   o.init_seed = search_init_seed(o, a.common.seed);

@@ -1,7 +1,9 @@
 // End-to-end tests of `salsa train` on tiny runs: files, resume, threads,
-// SIGINT, the NaN stop, bad input.
+// SIGINT, the NaN stop, bad input; the search trainers (every family, resume,
+// budgets, reward scaling, refusals).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -157,4 +159,125 @@ TEST_CASE("train refuses bad input with one line, exit 2 and no files") {
   const auto again = test::run_salsa(kTiny + "--episodes 10 --batch 10" + out_arg(dir / "run"), dir);
   CHECK(again.exit_code == 2);
   CHECK(again.err.find("already holds a training run (train_state.bin); pass --resume") != std::string::npos);
+}
+
+// ---- search trainers -----------------------------------------------------------
+
+namespace {
+
+// Tiny search runs: 13-[8]-2 on the `none` stage, K = 2 episodes per candidate.
+const std::string kSearch = "train --reward basic --hidden 8 --no-wall-time --seed 3 --eval-episodes 2 ";
+
+}  // namespace
+
+TEST_CASE("every search family trains, writes the common curve.csv columns and a policy evaluate reads") {
+  const fs::path dir = test::scratch_dir("train_search");
+  const std::pair<std::string, std::string> runs[] = {
+      {"sep-cmaes", "--population 4"},
+      {"openai-es", "--population 4 --space layers:head --lr 0.02"},
+      {"cmaes", "--space subspace:5 --ipop 1"},
+      {"nlopt:LN_SBPLX", "--space subspace:4"},
+      {"nlopt:GN_ESCH", "--space subspace:4 --population 10"},
+  };
+  for (const auto& [trainer, extra] : runs) {
+    std::string name = trainer;
+    std::replace(name.begin(), name.end(), ':', '_');
+    const fs::path out = dir / name;
+    const auto r = test::run_salsa(kSearch + "--trainer " + trainer + " " + extra + " --episodes 40" + out_arg(out), dir);
+    INFO(trainer << ": " << r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find(trainer + ": budget_") != std::string::npos);
+    CHECK(r.err.find("[train " + trainer + "]") != std::string::npos);
+    const CsvTable t = CsvTable::read(out / "curve.csv");
+    REQUIRE(t.row_count() >= 1);
+    const std::vector<std::string> first = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
+                                            "generation", "stage"};
+    for (std::size_t i = 0; i < first.size(); ++i) CHECK(t.columns()[i] == first[i]);
+    for (const char* c : {"mean_steps", "reward_progress", "reward_perceived_risk", "mean_max_norm_risk",
+                          "mean_cei_risk", "best_return", "best_ever_return", "sigma", "grad_norm"})
+      CHECK(t.has_column(c));
+    CHECK(std::stol(t.column("episodes").back()) <= 40);
+    const std::string config = test::read_file(out / "config.json");
+    for (const char* key : {"\"search\"", "\"dimension\"", "\"population\"", "\"sigma\"", "\"eval_episodes\": 2",
+                            "\"search_space\"", "\"budget_env_steps\": 0"})
+      CHECK(config.find(key) != std::string::npos);
+  }
+  CHECK(CsvTable::read(dir / "sep-cmaes" / "curve.csv").row_count() == 5);  // 40 / (4 x 2)
+  CHECK(CsvTable::read(dir / "nlopt_LN_SBPLX" / "curve.csv").column("sigma")[0].empty());
+  const auto e = test::run_salsa("evaluate --robot policy --policy '" + (dir / "cmaes" / "policy.bin").string() +
+                                     "' --episodes 2 --no-traces" + out_arg(dir / "e"),
+                                 dir);
+  INFO(e.err);
+  CHECK(e.exit_code == 0);
+}
+
+TEST_CASE("search --resume after 16 episodes gives the same files as 32 straight, at other thread counts") {
+  const fs::path dir = test::scratch_dir("train_search_resume");
+  for (const std::string trainer : {"sep-cmaes --population 4", "nlopt:LN_SBPLX --space subspace:3"}) {
+    const std::string run = kSearch + "--trainer " + trainer + " --checkpoint-every 1";
+    const auto straight = test::run_salsa(run + " --episodes 32 --threads 1" + out_arg(dir / "straight"), dir);
+    REQUIRE(straight.exit_code == 0);
+    REQUIRE(test::run_salsa(run + " --episodes 16 --threads 2" + out_arg(dir / "split"), dir).exit_code == 0);
+    const auto second = test::run_salsa(run + " --episodes 32 --threads 2 --resume" + out_arg(dir / "split"), dir);
+    INFO(trainer << ": " << second.err);
+    REQUIRE(second.exit_code == 0);
+    CHECK(second.err.find("resumed at 16") != std::string::npos);
+    CHECK(test::read_file(dir / "split" / "policy.bin") == test::read_file(dir / "straight" / "policy.bin"));
+    CHECK(test::read_file(dir / "split" / "curve.csv") == test::read_file(dir / "straight" / "curve.csv"));
+    const auto other = test::run_salsa(run + " --episodes 48 --sigma 0.5 --resume" + out_arg(dir / "split"), dir);
+    CHECK(other.exit_code == 2);
+    CHECK(other.err.find("--resume: option search.") != std::string::npos);
+    CHECK(other.err.find("in the saved run but") != std::string::npos);
+    fs::remove_all(dir / "straight");
+    fs::remove_all(dir / "split");
+  }
+}
+
+TEST_CASE("--budget-env-steps stops REINFORCE and search trainers; --reward-scale reaches the reward and config.json") {
+  const fs::path dir = test::scratch_dir("train_budget");
+  const auto r = test::run_salsa(kTiny + "--episodes 100 --batch 10 --budget-env-steps 1 --reward-scale "
+                                         "collision=2,finish=0.5" + out_arg(dir / "r"), dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(CsvTable::read(dir / "r" / "curve.csv").row_count() == 1);
+  const std::string config = test::read_file(dir / "r" / "config.json");
+  CHECK(config.find("\"budget_env_steps\": 1") != std::string::npos);
+  CHECK(config.find("\"collision\": -100.0") != std::string::npos);
+  CHECK(config.find("\"finish\": 10.0") != std::string::npos);
+  CHECK(config.find("\"reward_scale\": {\n    \"collision\": 2.0,\n    \"finish\": 0.5\n  }") != std::string::npos);
+  const auto s = test::run_salsa(kSearch + "--trainer openai-es --population 4 --episodes 100 --budget-env-steps 1" +
+                                     out_arg(dir / "s"), dir);
+  REQUIRE(s.exit_code == 0);
+  CHECK(s.out.find("openai-es: budget_env_steps after 1 generations (8 episodes") != std::string::npos);
+}
+
+TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files") {
+  const fs::path dir = test::scratch_dir("train_search_bad");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--trainer ppo", "--trainer 'ppo': unknown; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH"},
+      {"--trainer nlopt:LD_MMA", "--trainer 'nlopt:LD_MMA': unknown"},
+      {"--trainer cmaes --space bogus", "--space 'bogus': unknown; valid: full, layers:LIST"},
+      {"--trainer cmaes --space layers:3", "layer 3 does not exist; the network 13-[16,16]-2"},
+      {"--trainer cmaes --space subspace:0", "D must be an integer >= 1"},
+      {"--trainer cmaes --hidden 256,256,256",
+       "cmaes needs 304 GB for d = 137732 (C and B: 16 d^2 bytes; an O(d^3) eigendecomposition; at most d = 4000) "
+       "in --space full; use --space subspace:500 or --trainer sep-cmaes"},
+      {"--trainer nlopt:LN_NELDERMEAD --episodes 100", "before its first step at d = 628, more than the budget of 100 episodes in --space full; use --space subspace:9"},
+      {"--trainer sep-cmaes --episodes 10", "needs 230 episodes per generation"},
+      {"--trainer cmaes --batch 5", "--batch applies to --trainer reinforce only"},
+      {"--trainer cmaes --lr 0.1", "--lr applies to --trainer reinforce and openai-es only"},
+      {"--space subspace:5", "--space applies to the search trainers only"},
+      {"--trainer openai-es --population 3", "OpenAiEsOptions::population"},
+      {"--trainer sep-cmaes --eval-episodes 0", "SearchTrainerOptions::eval_episodes = 0"},
+      {"--reward-scale colision=2", "valid terms: progress, speed, heading, input, input_change, collision"},
+      {"--budget-env-steps -1", "ReinforceOptions::env_steps_budget = -1"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const auto r = test::run_salsa("train --hidden 16,16 " + args + out_arg(dir / "o"), dir);
+    INFO(args << " -> " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(test::line_count(r.err) == 1);
+    CHECK(r.err.find(expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
+  }
 }

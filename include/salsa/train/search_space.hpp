@@ -37,7 +37,7 @@ struct SearchSpaceOptions {
   std::vector<int> layers;        // [-] layers: hidden layer indices (0 = input side) and kHeadLayer, increasing, no duplicates
   int subspace_dim = 0;           // [-] subspace: d, the dimension of z (>= 1, <= num_params)
   std::uint64_t projection_seed = 0;  // [-] subspace: seed of P (column j from its own stream of (seed, j)); SearchRun turns 0 into one derived from the run seed
-  double max_dense_mb = 256.0;    // [MB] subspace: store P when n d 4 bytes fit this; else regenerate its columns at each use
+  double max_dense_mb = 1024.0;   // [MB] subspace: store P when n d 4 bytes fit this; else regenerate its columns at each use (~2 s per use at n d = 7e7)
   int block_columns = 64;         // [-] subspace: columns of P generated and multiplied per block (on the fly or stored)
 
   // Ceres-style validation of what does not depend on the network.
