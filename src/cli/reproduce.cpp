@@ -12,6 +12,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include <fcntl.h>
@@ -261,6 +262,33 @@ TrainingOutcome read_training(const fs::path& curve) {
   return o;
 }
 
+// Where the CEI pedestrian's maximum risk occurs in an evaluation: episodes in
+// which no later step exceeds the risk of the first (traces.csv, agent 0). A
+// robot cannot lower that first value, which the start positions set.
+struct RiskPeak {
+  int episodes = 0;       // [-] episodes with a CEI risk in the traces
+  int at_first_step = 0;  // [-] of which the maximum is the first step's risk
+};
+
+RiskPeak read_risk_peak(const fs::path& traces) {
+  const CsvTable t = CsvTable::read(traces);
+  const auto& episode = t.column("episode");
+  const auto& agent = t.column("agent");
+  const auto risk = t.numeric_column("risk_before");
+  std::map<std::string, std::pair<double, double>> first_and_max;  // episode -> (first, max)
+  for (std::size_t row = 0; row < t.row_count(); ++row) {
+    if (agent[row] != "0" || !risk[row]) continue;
+    auto [it, fresh] = first_and_max.try_emplace(episode[row], *risk[row], *risk[row]);
+    if (!fresh) it->second.second = std::max(it->second.second, *risk[row]);
+  }
+  RiskPeak p;
+  for (const auto& [ep, v] : first_and_max) {
+    ++p.episodes;
+    p.at_first_step += v.second <= v.first;
+  }
+  return p;
+}
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -272,7 +300,8 @@ std::string yes_no(bool b) { return b ? "yes" : "**no**"; }
 // report.md: set-up, per-robot table, statistics, figures, paper comparison, stage times.
 std::string report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
                             const EvaluationComparison& c, const std::vector<TrainingOutcome>& training,
-                            const std::vector<StageRecord>& stages, double total_wall_s) {
+                            const std::vector<RiskPeak>& peaks, const std::vector<StageRecord>& stages,
+                            double total_wall_s) {
   std::ostringstream md;
   md << "# salsa reproduce: the paper's evaluation (MODEL 7)\n\n";
   if (a.quick || a.train_episodes != kPaperTrainEpisodes || a.eval_episodes != kPaperEvalEpisodes)
@@ -399,6 +428,16 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
      << "Medians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper quartile "
         "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n";
 
+  md << "## Where the maximum risk occurs\n\nThe normalised max risk is max_t risk_before / theta. Episodes in which "
+        "no later step exceeds the CEI pedestrian's risk at its first step (from each `traces.csv`, agent 0): there "
+        "the maximum is set by the start positions, before the robot has acted, and no policy can lower it.\n\n"
+        "| robot | episodes | maximum at the first step |\n|---|---|---|\n";
+  for (std::size_t g = 0; g < peaks.size() && g < c.samples.size(); ++g)
+    md << "| " << c.samples[g].label << " | " << peaks[g].episodes << " | " << peaks[g].at_first_step << " ("
+       << fmt("%.0f %%", 100.0 * peaks[g].at_first_step / std::max(1, peaks[g].episodes)) << ") |\n";
+  md << "\nWhere both learned agents' maximum is their first step's risk, no reward can separate them on this "
+        "metric; the risk-averse reward can only act on the episodes in which the risk rises later.\n\n";
+
   md << "## Wall time\n\nOn " << resolve_threads(a.common.threads) << " threads.\n\n"
      << "| stage | command | wall time | per episode |\n|---|---|---|---|\n";
   const StageRecord* dominant = nullptr;
@@ -524,7 +563,9 @@ int run_reproduce(int argc, char** argv) {
   for (const Robot& r : kRobots)
     if (!r.reward.empty()) training.push_back(read_training(out / ("train-" + r.label) / "curve.csv"));
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  write_text(out / "report.md", report_markdown(a, argv_words, comparison, training, runner.records(), total));
+  std::vector<RiskPeak> peaks;
+  for (const auto& d : eval_dirs) peaks.push_back(read_risk_peak(d / "traces.csv"));
+  write_text(out / "report.md", report_markdown(a, argv_words, comparison, training, peaks, runner.records(), total));
   std::fprintf(stderr, "[report] wrote %s\n", (out / "report.md").string().c_str());
   const MetricComparison& risk = comparison.metric("max_norm_risk_0");
   std::printf("normalised max risk medians: social-forces %.3f, basic %.3f, risk-averse %.3f; %s\n"
