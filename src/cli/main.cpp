@@ -18,7 +18,7 @@ struct Command {
 const Command kCommands[] = {
     {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate},
     {"evaluate", "a robot meets the CEI pedestrian: the evaluation protocol (MODEL 7)", salsa::cli::run_evaluate},
-    {"train", "trains a robot policy: REINFORCE on the MODEL 7 curriculum", salsa::cli::run_train},
+    {"train", "trains a robot policy on the MODEL 7 curriculum: REINFORCE or gradient-free search", salsa::cli::run_train},
     {"sweep", "grid or random search over train options: train + evaluate per point, ranked", salsa::cli::run_sweep},
     {"ablate", "reward ablations: each term off or rescaled, against the unablated baseline", salsa::cli::run_ablate},
     {"stats", "statistics across evaluations: Kruskal-Wallis and Dunn per metric (MODEL 7)", salsa::cli::run_stats},
