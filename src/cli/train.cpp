@@ -589,7 +589,7 @@ int run_train(int argc, char** argv) {
   add_train_options(options);
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
-    std::cout << options.help({"", "reinforce", "search"}) << "\n";
+    std::cout << options.help({"", "reinforce", "search", "common"}) << "\n";
     return 0;
   }
   const TrainArgs a = read_train_args(args);
