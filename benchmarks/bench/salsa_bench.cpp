@@ -339,7 +339,8 @@ void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
                    "of the first curve.csv row (one batch or generation) with success_rate >= 0.95 (medians "
                    "over the seeds that reached it); train wall s and episodes/s from the last curve.csv row. "
                    "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n"
-                   "Training commands (seed 1 shown; every run folder's run.json holds its own):\n\n";
+                   "Training commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its run.json "
+                   "holds the exact train and evaluate commands):\n\n";
   for (const TrainerSpec& t : b.trainers) md += "    salsa train " + shell_join(train_args_of(t)) + "\n";
   if (!b.failures.empty()) {
     md += "\nFailed runs (left out of the table):\n\n";
