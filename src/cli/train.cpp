@@ -560,6 +560,9 @@ int train_with_search(const TrainArgs& a, SearchRun& run, const nlohmann::json& 
   write_search_checkpoint(a, run, state);
   const SearchTrainSummary summary = run_search_training(a, run, state);
   write_search_checkpoint(a, run, state);
+  if (run.strategy->termination() == SearchTermination::solver_failure)
+    throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
+                             " holds the deployed point of generation " + std::to_string(state.generations));
   std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
   if (summary.termination == SearchTrainTermination::stop_requested) {
     std::fprintf(stderr, "salsa train: interrupted; checkpoint written at generation %ld (%ld episodes); "
