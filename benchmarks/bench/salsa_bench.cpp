@@ -165,6 +165,7 @@ void add_bench_options(cxxopts::Options& o) {
       ("force", "rerun runs whose outputs exist (otherwise they are reused)")
       ("traces", "also write traces.csv of every evaluation")
       ("no-plot", "do not draw figures/learning_curves.svg|png")
+      ("dry-run", "list the runs and their train options; run nothing")
       ("h,help", "show this help");
 }
 
@@ -388,6 +389,13 @@ int run_bench(int argc, char** argv) {
   BenchArgs b = read_bench_args(args, train_args);
   b.command = all;
   b.command[0] = "salsa-bench";
+  if (args.count("dry-run")) {
+    for (const TrainerSpec& t : b.trainers)
+      std::printf("%s: salsa train %s\n", t.label.c_str(), shell_join(train_args_of(t)).c_str());
+    std::printf("%zu trainers x %zu seeds, %d evaluation episodes each, into %s\n", b.trainers.size(),
+                b.seeds.size(), b.eval_episodes, b.out.string().c_str());
+    return 0;
+  }
   prepare_out_dir(b.out);
   const RunContext context{b.force, 0.95};
   std::vector<BenchRun> runs;
