@@ -367,6 +367,42 @@ void draw_figures(const fs::path& out) {
                          "scripts/plot_bench.py %s\n", out.string().c_str());
 }
 
+// Every trainer for every seed (seed-major), rewriting the tables after each
+// run; returns 0, or the exit code of an interrupted training (130).
+int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
+  const RunContext context{b.force, 0.95};
+  const std::size_t total = b.seeds.size() * b.trainers.size();
+  std::size_t started = 0;
+  for (std::uint64_t seed : b.seeds) {
+    for (const TrainerSpec& t : b.trainers) {
+      RunSpec spec{t.label, train_args_of(t), seed, b.out / "runs" / safe_name(t.label) / ("seed-" + std::to_string(seed)),
+                   b.eval_episodes, b.eval_seed, b.threads, b.traces};
+      std::fprintf(stderr, "[salsa-bench] run %zu/%zu: %s seed %llu\n", ++started, total, t.label.c_str(),
+                   static_cast<unsigned long long>(seed));
+      RunOutcome outcome;
+      try {
+        outcome = run_or_reuse(spec, context);
+      } catch (const UsageError&) {
+        throw;
+      } catch (const std::exception& e) {  // e.g. a NaN stop: the comparison goes on without this run
+        std::fprintf(stderr, "salsa-bench: run failed: %s\n", e.what());
+        b.failures.push_back(e.what());
+        continue;
+      }
+      if (outcome.exit_code != 0) {
+        if (!runs.empty()) write_outputs(b, runs);
+        std::fprintf(stderr, "salsa-bench: interrupted during %s seed %llu; rerun the same command to continue "
+                             "(finished runs are reused, the unfinished training resumes)\n",
+                     t.label.c_str(), static_cast<unsigned long long>(seed));
+        return outcome.exit_code;
+      }
+      runs.push_back({&t, seed, spec.dir, outcome});
+      write_outputs(b, runs);
+    }
+  }
+  return 0;
+}
+
 int run_bench(int argc, char** argv) {
   std::vector<std::string> all = argv_strings(argc, argv);
   std::vector<std::string> rest(all.begin() + 1, all.end());
@@ -397,36 +433,8 @@ int run_bench(int argc, char** argv) {
     return 0;
   }
   prepare_out_dir(b.out);
-  const RunContext context{b.force, 0.95};
   std::vector<BenchRun> runs;
-  const std::size_t total = b.seeds.size() * b.trainers.size();
-  for (std::uint64_t seed : b.seeds) {
-    for (const TrainerSpec& t : b.trainers) {
-      RunSpec spec{t.label, train_args_of(t), seed, b.out / "runs" / safe_name(t.label) / ("seed-" + std::to_string(seed)),
-                   b.eval_episodes, b.eval_seed, b.threads, b.traces};
-      std::fprintf(stderr, "[salsa-bench] run %zu/%zu: %s seed %llu\n", runs.size() + 1, total, t.label.c_str(),
-                   static_cast<unsigned long long>(seed));
-      RunOutcome outcome;
-      try {
-        outcome = run_or_reuse(spec, context);
-      } catch (const UsageError&) {
-        throw;
-      } catch (const std::exception& e) {  // e.g. a NaN stop: the comparison goes on without this run
-        std::fprintf(stderr, "salsa-bench: run failed: %s\n", e.what());
-        b.failures.push_back(e.what());
-        continue;
-      }
-      if (outcome.exit_code != 0) {
-        if (!runs.empty()) write_outputs(b, runs);
-        std::fprintf(stderr, "salsa-bench: interrupted during %s seed %llu; rerun the same command to continue "
-                             "(finished runs are reused, the unfinished training resumes)\n",
-                     t.label.c_str(), static_cast<unsigned long long>(seed));
-        return outcome.exit_code;
-      }
-      runs.push_back({&t, seed, spec.dir, outcome});
-      write_outputs(b, runs);
-    }
-  }
+  if (const int code = run_comparison(b, runs); code != 0) return code;
   if (runs.empty()) throw std::runtime_error("every run failed; see the messages above");
   write_outputs(b, runs);
   if (b.plot) draw_figures(b.out);
