@@ -24,7 +24,7 @@ test::CommandResult ablate(const fs::path& config, const fs::path& dir, const st
 
 }  // namespace
 
-TEST_CASE("ablate: baseline first, each listed term off, a rescaled variant; deltas against the baseline") {
+TEST_CASE("ablate: baseline first, each listed term off, a rescaled variant, deltas against the baseline") {
   const fs::path dir = test::scratch_dir("ablate_tiny");
   const auto r = ablate(kTinyConfig, dir);
   INFO(r.err);

@@ -31,7 +31,7 @@ const std::string kTiny =
 
 }  // namespace
 
-TEST_CASE("salsa-bench: trains and evaluates every trainer x seed; curves.csv, final.csv, summary.md") {
+TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, final.csv, summary.md") {
   const fs::path dir = test::scratch_dir("bench_tiny");
   const auto r = run_bench(kTiny + "--trainers reinforce,openai-es@layers:head --train-arg 'openai-es=--population 4' "
                                    "--out '" + (dir / "out").string() + "'",

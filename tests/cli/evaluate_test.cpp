@@ -10,7 +10,7 @@
 using namespace salsa;
 namespace fs = std::filesystem;
 
-TEST_CASE("evaluate social-forces writes the contract's files; thread count changes no byte") {
+TEST_CASE("evaluate social-forces writes the contract's files, thread count changes no byte") {
   const fs::path dir = test::scratch_dir("evaluate_sf");
   const std::string common = "evaluate --robot social-forces --episodes 4 --seed 2 --no-wall-time ";
   const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);

@@ -31,7 +31,7 @@ test::CommandResult sweep(const fs::path& config, const fs::path& dir, const std
 
 }  // namespace
 
-TEST_CASE("sweep: a 2 x 2 grid writes runs.csv, ranking.csv (ranked) and summary.md; a rerun reuses the points") {
+TEST_CASE("sweep: a 2 x 2 grid writes runs.csv, ranking.csv (ranked) and summary.md, a rerun reuses the points") {
   const fs::path dir = test::scratch_dir("sweep_grid");
   const auto r = sweep(kTinyConfig, dir);
   INFO(r.err);
@@ -89,7 +89,7 @@ TEST_CASE("sweep: a point folder made by other options is refused, not silently 
   CHECK(r.err.find("pass --force") != std::string::npos);
 }
 
-TEST_CASE("sweep: random search draws reproducible points; --dry-run runs nothing") {
+TEST_CASE("sweep: random search draws reproducible points, --dry-run runs nothing") {
   const fs::path dir = test::scratch_dir("sweep_random");
   const fs::path config = write_config(dir, "r.json", R"({"base": {"episodes": 20},
       "random": {"samples": 3, "seed": 4, "lr": {"log_uniform": [1e-4, 1e-2]}, "batch": {"int_uniform": [5, 40]},

@@ -23,7 +23,7 @@ std::string out_arg(const fs::path& dir) { return " --out '" + dir.string() + "'
 
 }  // namespace
 
-TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin; evaluate runs the policy") {
+TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin, evaluate runs the policy") {
   const fs::path dir = test::scratch_dir("train_basic");
   const auto r = test::run_salsa(kTiny + "--episodes 40 --threads 2" + out_arg(dir / "o"), dir);
   INFO(r.err);
@@ -56,7 +56,7 @@ TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin; 
   CHECK(e.exit_code == 0);
 }
 
-TEST_CASE("--resume after 20 episodes gives the same files as 40 straight; 1 and 2 threads agree") {
+TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and 2 threads agree") {
   const fs::path dir = test::scratch_dir("train_resume");
   const auto straight = test::run_salsa(kTiny + "--episodes 40 --threads 1" + out_arg(dir / "straight"), dir);
   REQUIRE(straight.exit_code == 0);
@@ -78,7 +78,7 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight; 1 and
         std::string::npos);
 }
 
-TEST_CASE("SIGINT writes a checkpoint between updates; it equals a straight run to the same episode") {
+TEST_CASE("SIGINT writes a checkpoint between updates, it equals a straight run to the same episode") {
   const fs::path dir = test::scratch_dir("train_sigint");
   const fs::path out = dir / "o";
   // Long enough to be interrupted: CEI episodes from the start. The script
@@ -108,7 +108,7 @@ TEST_CASE("SIGINT writes a checkpoint between updates; it equals a straight run 
   CHECK(test::read_file(out / "curve.csv") == test::read_file(dir / "straight" / "curve.csv"));
 }
 
-TEST_CASE("a NaN stops training with a message naming the update; policy.bin keeps the last good checkpoint") {
+TEST_CASE("a NaN stops training with a message naming the update, policy.bin keeps the last good checkpoint") {
   const fs::path dir = test::scratch_dir("train_nan");
   const auto r = test::run_salsa(kTiny + "--episodes 200 --lr 1e37 --weight-decay 0 --checkpoint-every 1" +
                                      out_arg(dir / "o"),
@@ -233,7 +233,7 @@ TEST_CASE("search --resume after 16 episodes gives the same files as 32 straight
   }
 }
 
-TEST_CASE("--budget-env-steps stops REINFORCE and search trainers; --reward-scale reaches the reward and config.json") {
+TEST_CASE("--budget-env-steps stops REINFORCE and search trainers, --reward-scale reaches the reward and config.json") {
   const fs::path dir = test::scratch_dir("train_budget");
   const auto r = test::run_salsa(kTiny + "--episodes 100 --batch 10 --budget-env-steps 1 --reward-scale "
                                          "collision=2,finish=0.5" + out_arg(dir / "r"), dir);

@@ -45,7 +45,7 @@ TEST_CASE("read_training_metrics: the last row and the first row at the success 
   CHECK(std::isnan(m.episodes_to_target));  // never reached
 }
 
-TEST_CASE("read_training_metrics: an empty wall_s is NaN; a missing column or no row names the file") {
+TEST_CASE("read_training_metrics: an empty wall_s is NaN, a missing column or no row names the file") {
   RunMetrics m;
   read_training_metrics(CsvTable::parse("episodes,env_steps,wall_s,mean_return,success_rate\n20,10,,1,0\n", "c"),
                         0.95, m);
@@ -76,7 +76,7 @@ TEST_CASE("read_evaluation_metrics: end-state rates, medians over the CEI episod
                     doctest::Contains("e.csv: no column 'end_state'"));
 }
 
-TEST_CASE("run_metric_infos names every metric once; find_run_metric lists the valid names") {
+TEST_CASE("run_metric_infos names every metric once, find_run_metric lists the valid names") {
   CHECK(find_run_metric("success_rate").higher_is_better);
   CHECK_FALSE(find_run_metric("max_norm_risk").higher_is_better);
   CHECK_FALSE(find_run_metric("cei_effort").higher_is_better);

@@ -85,7 +85,7 @@ TEST_CASE("driving into a stationary pedestrian is a collision with its penalty"
   CHECK(ret == doctest::Approx(s.rewards.total()));
 }
 
-TEST_CASE("steering hard leaves the sidewalk; the risk term appears only when risk-averse") {
+TEST_CASE("steering hard leaves the sidewalk, the risk term appears only when risk-averse") {
   EnvParams p = training_env_params();
   double ret = 0.0;
   EnvState s = drive(p, {1, 0, Opponent::cei, RobotKind::bicycle}, {0.0, 0.3}, &ret);  // a 2.1 m turn radius
@@ -99,7 +99,7 @@ TEST_CASE("steering hard leaves the sidewalk; the risk term appears only when ri
   CHECK(ret == doctest::Approx(s.rewards.total()));
 }
 
-TEST_CASE("social forces passes the CEI pedestrian in evaluation; 1 and 2 threads agree") {
+TEST_CASE("social forces passes the CEI pedestrian in evaluation, 1 and 2 threads agree") {
   const EnvParams p = evaluation_env_params();
   const RobotDriver sf = make_robot_driver("social-forces", {});
   auto run = [&](int threads) {

@@ -84,7 +84,7 @@ TEST_CASE("rollouts are bitwise identical on 1 and 2 threads, on every stage, wi
   CHECK(a.at(1, 6).opponent == Opponent::cei);
 }
 
-TEST_CASE("results are candidate-major; the same episode index gives the same world to every candidate") {
+TEST_CASE("results are candidate-major, the same episode index gives the same world to every candidate") {
   const Policy p = small_policy();
   Eigen::MatrixXf params(p.num_params(), 3);
   params.col(0) = init_params<float>(p, 1);
@@ -162,7 +162,7 @@ TEST_CASE("mean actions reproduce the evaluation loop of a policy robot exactly"
   CHECK(b.trajectories.empty());
 }
 
-TEST_CASE("sampled and mean actions differ; sampling is reproducible from (seed, index)") {
+TEST_CASE("sampled and mean actions differ, sampling is reproducible from (seed, index)") {
   const Policy p = small_policy();
   const Eigen::VectorXf params = init_params<float>(p, 8);
   RolloutOptions o;

@@ -270,7 +270,7 @@ TEST_CASE("CmaEs IPOP doubles the population after each convergence stop") {
   CHECK(s.stop_reason().find("2 IPOP restarts") != std::string::npos);
 }
 
-TEST_CASE("CmaEs: same seed, same run; another seed, another run") {
+TEST_CASE("CmaEs: same seed, same run, another seed, another run") {
   CmaesOptions o;
   o.max_generations = 30;
   CmaEs a(Eigen::VectorXd::Zero(5), o), b(Eigen::VectorXd::Zero(5), o);

@@ -109,7 +109,7 @@ TEST_CASE("an unknown algorithm name is an error listing the valid ones") {
   CHECK_THROWS_AS(nlopt_footprint("nope", 3, 0), std::invalid_argument);
 }
 
-TEST_CASE("NloptSearch::ask is dimension x 1; tell checks its input") {
+TEST_CASE("NloptSearch::ask is dimension x 1, tell checks its input") {
   NloptSearch s(Eigen::VectorXd::Zero(4), options_for("LN_BOBYQA"));
   CHECK(s.population() == 1);
   CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(1)), doctest::Contains("no pending ask"), std::logic_error);

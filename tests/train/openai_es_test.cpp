@@ -189,7 +189,7 @@ TEST_CASE("OpenAiEs budgets stop it with a reason") {
   CHECK_THROWS_AS(s.ask(), std::logic_error);
 }
 
-TEST_CASE("OpenAiEs: same seed, same run; resume is bit-identical") {
+TEST_CASE("OpenAiEs: same seed, same run, resume is bit-identical") {
   OpenAiEsOptions o;
   o.max_generations = 60;
   OpenAiEs a(Eigen::VectorXd::Zero(5), o), b(Eigen::VectorXd::Zero(5), o);

@@ -188,7 +188,7 @@ TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted r
   }
 }
 
-TEST_CASE("an absurd learning rate stops training with a message naming the update; the state stays good") {
+TEST_CASE("an absurd learning rate stops training with a message naming the update, the state stays good") {
   ReinforceOptions o = tiny_options(200);
   o.adamw.lr = 1e37;
   o.adamw.weight_decay = 0.0;

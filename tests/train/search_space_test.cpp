@@ -36,7 +36,7 @@ std::string error_of(F&& f) {
 
 }  // namespace
 
-TEST_CASE("--space syntax: full, layers (indices, ranges, head), subspace:D; round trip") {
+TEST_CASE("--space syntax: full, layers (indices, ranges, head), subspace:D, round trip") {
   CHECK(parse_search_space("full").kind == SearchSpaceKind::full);
   const SearchSpaceOptions l = parse_search_space("layers:1-2,head");
   CHECK(l.kind == SearchSpaceKind::layers);
@@ -101,7 +101,7 @@ TEST_CASE("full space: z = theta") {
   CHECK(space.to_params(space.initial_point()) == net.theta0);
 }
 
-TEST_CASE("layer space: only the selected layers move; a missing layer is named") {
+TEST_CASE("layer space: only the selected layers move, a missing layer is named") {
   const Net net;
   const SearchSpace head(net.policy, net.theta0, parse_search_space("layers:head"));
   const LayerSlices& h = net.policy.head();

@@ -70,7 +70,7 @@ std::string error_of(F&& f) {
 
 }  // namespace
 
-TEST_CASE("SearchTrainerOptions: each rule names its field; the trainer names") {
+TEST_CASE("SearchTrainerOptions: each rule names its field, the trainer names") {
   std::string error;
   CHECK(tiny("sep-cmaes", 100).is_valid(&error));
   SearchTrainerOptions o = tiny("ppo", 100);
@@ -163,7 +163,7 @@ TEST_CASE("the env-step budget stops after the generation that reaches it") {
   CHECK(state.episodes == 12);
 }
 
-TEST_CASE("common random numbers: every candidate meets the same episodes; the curriculum follows the episode count") {
+TEST_CASE("common random numbers: every candidate meets the same episodes, the curriculum follows the episode count") {
   // With sigma tiny, every candidate is theta0 in float: same specs, so the same returns.
   SearchTrainerOptions o = tiny("openai-es", 24);
   o.sigma = 1e-30;
@@ -230,7 +230,7 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
   CHECK_THROWS_WITH_AS(load_search_state(path, oes), doctest::Contains("holds sep-cmaes in full"), std::runtime_error);
 }
 
-TEST_CASE("the deployed point is theta0 + P mean; sigma auto is 0.02 per parameter") {
+TEST_CASE("the deployed point is theta0 + P mean, sigma auto is 0.02 per parameter") {
   SearchTrainerOptions o = tiny("sep-cmaes", 24);
   o.space = parse_search_space("subspace:4");
   SearchRun run(o, 2);
@@ -243,7 +243,7 @@ TEST_CASE("the deployed point is theta0 + P mean; sigma auto is 0.02 per paramet
   CHECK(run.options.space.projection_seed != 0);
 }
 
-TEST_CASE("reward scale: TERM=FACTOR items scale the MODEL 6 weights; errors list the valid terms") {
+TEST_CASE("reward scale: TERM=FACTOR items scale the MODEL 6 weights, errors list the valid terms") {
   const RewardScale s = parse_reward_scale("collision=2,perceived_risk=0");
   REQUIRE(s.size() == 2);
   const RewardWeights w = scale_reward_weights(RewardWeights{}, s);

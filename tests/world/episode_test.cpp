@@ -38,7 +38,7 @@ TEST_CASE("collision wins over out of bounds, which wins over finish") {
   CHECK_FALSE(s[0].finished);
 }
 
-TEST_CASE("finish lines are per agent and direction; the episode ends when all have finished") {
+TEST_CASE("finish lines are per agent and direction, the episode ends when all have finished") {
   SidewalkParams w;
   auto s = two_walkers();
   // At t = 0 agent 1 stands on y = L: that is not its finish line.
@@ -55,7 +55,7 @@ TEST_CASE("finish lines are per agent and direction; the episode ends when all h
   CHECK(c.state == EndState::finished);
 }
 
-TEST_CASE("only the agents that count end the episode; time runs out at max_time_s") {
+TEST_CASE("only the agents that count end the episode, time runs out at max_time_s") {
   SidewalkParams w;
   auto s = two_walkers();
   StepCheck c = check_step(w, {at(0.0, 5.0), at(0.0, -0.1)}, s, {false, true}, 5.0);
