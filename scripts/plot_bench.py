@@ -101,6 +101,8 @@ def main():
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharey="row")
     panels = [(0, 0, "episodes", "mean_return"), (0, 1, "wall_s", "mean_return"),
               (1, 0, "episodes", "success_rate"), (1, 1, "wall_s", "success_rate")]
+    medians = []      # every median return drawn, for the axis range
+    lowest = {}       # trainer -> its lowest median return
     for i, (trainer, curves) in enumerate(runs.items()):
         colour = f"C{i % 10}"
         for r, c, xkey, ykey in panels:
@@ -108,6 +110,9 @@ def main():
             if b is None:
                 continue
             grid, q25, q50, q75, seeds = b
+            if ykey == "mean_return":
+                medians.extend(v for v in q50 if np.isfinite(v))
+                lowest[trainer] = min(lowest.get(trainer, np.inf), np.nanmin(q50))
             ax = axes[r][c]
             ax.fill_between(grid, q25, q75, color=colour, alpha=0.2, lw=0)
             ax.plot(grid, q50, color=colour, lw=1.6,
@@ -117,6 +122,16 @@ def main():
     axes[1][0].set_xlabel("training episodes")
     axes[1][1].set_xlabel("training wall time [s]")
     axes[1][0].set_ylim(-0.05, 1.05)
+    if medians:
+        # A global search's wild candidates can score -1e4 and flatten every other
+        # curve: clip the return axis at the 2nd percentile of the medians and say who is cut.
+        lo, hi = np.percentile(medians, 2), max(medians)
+        span = max(hi - lo, 1.0)
+        axes[0][0].set_ylim(lo - 0.1 * span, hi + 0.05 * span)
+        cut = [f"{t} (down to {v:.3g})" for t, v in lowest.items() if v < lo - 0.1 * span]
+        if cut:
+            axes[0][1].text(0.99, 0.02, "axis clipped: " + ", ".join(cut), transform=axes[0][1].transAxes,
+                            ha="right", va="bottom", fontsize=7)
     axes[0][0].legend(loc="best", fontsize=8)
     fig.suptitle(f"salsa-bench learning curves: median and interquartile band across seeds "
                  f"(moving average over {window:g} training episodes)")

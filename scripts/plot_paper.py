@@ -30,7 +30,8 @@ try:
 except ImportError as e:  # the interpreter without Debian's packages
     sys.exit(f"plot_paper: {e}; run with the Python that scripts/find_python.sh prints")
 
-WIDTH, LENGTH = 2.5, 15.0           # sidewalk [m] (MODEL 1)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_scenarios import LENGTH, WIDTH, passing_step  # noqa: E402  (the same sidewalk and passing rule)
 ROBOT_COLOURS = {"social-forces": "#d62728", "basic": "#1f77b4", "risk-averse": "#2ca02c"}
 FALLBACK_COLOURS = ["#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22"]
 PEDESTRIAN_COLOUR = "#9467bd"      # the CEI pedestrian (agent 0)
@@ -64,16 +65,6 @@ def read_traces(path):
         for r in csv.DictReader(f):
             rows[int(r["episode"])][int(r["agent"])].append((int(r["step"]), float(r["x"]), float(r["y"])))
     return {ep: {a: np.array(sorted(v)) for a, v in agents.items()} for ep, agents in rows.items()}
-
-
-def passing_step(agents):
-    """First step at which agent 0 (walking +y) is beyond agent 1 (walking -y), or None."""
-    if 0 not in agents or 1 not in agents:
-        return None
-    a, b = agents[0], agents[1]
-    n = min(len(a), len(b))
-    passed = np.nonzero(a[:n, 2] > b[:n, 2])[0]
-    return int(a[passed[0], 0]) if len(passed) else None
 
 
 def kw_caption(metric):

@@ -162,49 +162,28 @@ int run_ablate(int argc, char** argv) {
                            "are trained and evaluated (MODEL 7 protocol) for every seed into "
                            "OUT/variants/<variant>/seed-<s>/; finished runs are reused (--force reruns them). "
                            "Writes runs.csv, ablation.csv and summary.md.");
-  options.add_options()
-      ("config", "the ablation config (JSON)", cxxopts::value<std::string>()->default_value(""))
-      ("force", "rerun variants whose outputs exist")
-      ("dry-run", "list the variants and their train options; run nothing");
-  add_common_options(options, "out/ablate");
-  const auto args = parse_or_throw(options, argc, argv);
-  if (args.count("help")) {
-    std::cout << options.help() << "\n";
+  const auto command = read_experiment_command(options, argc, argv, kAblateKeys,
+                                               "benchmarks/configs/ablate_risk_averse.json", "out/ablate");
+  if (!command) return 0;
+  const ExperimentCommand& c = *command;
+  const ExperimentSettings& s = c.settings;
+  check_train_option("reward-scale", s.known_options, c.file + " (salsa train has no --reward-scale yet)");
+  const std::vector<ExperimentPoint> points = ablation_points(c.config, s);
+  if (c.dry_run) {
+    print_dry_run(points, s.seeds.size(), "variants (baseline included)");
     return 0;
   }
-  const CommonArgs common = read_common(args);
-  const std::string file = args["config"].as<std::string>();
-  if (file.empty()) throw UsageError("--config: name the ablation's JSON file, e.g. benchmarks/configs/ablate_risk_averse.json");
-  const nlohmann::json config = read_config_file(file);
-  check_keys(config, kAblateKeys, file);
-  const ExperimentSettings s = read_settings(config, file);
-  check_train_option("reward-scale", s.known_options, file + " (salsa train has no --reward-scale yet)");
-  const std::vector<ExperimentPoint> points = ablation_points(config, s);
-  if (args.count("dry-run")) {
-    for (const ExperimentPoint& p : points)
-      std::printf("%s: salsa train %s\n", p.name.c_str(), shell_join(options_to_args(p.options, p.name)).c_str());
-    std::printf("%zu variants (baseline included) x %zu seeds\n", points.size(), s.seeds.size());
-    return 0;
-  }
-  prepare_out_dir(common.out);
+  prepare_out_dir(c.common.out);
   int exit_code = 0;
   const std::vector<PointResult> results =
-      run_points(points, s, common.out, "variants", common.threads, args.count("force") > 0, "ablate", exit_code);
-  write_ablation_csv(common.out / "ablation.csv", results);
+      run_points(points, s, c.common.out, "variants", c.common.threads, c.force, "ablate", exit_code);
+  write_ablation_csv(c.common.out / "ablation.csv", results);
   const std::string table = ablation_table(results);
-  write_text(common.out / "summary.md",
-             "# Reward ablation " + file + "\n\n" + config.value("description", std::string()) +
-                 "\n\nCommand:\n\n    salsa " + shell_join(argv_strings(argc, argv)) + "\n\nBase options: `" +
-                 shell_join(options_to_args(s.base, "base")) + "`; " + std::to_string(s.eval_episodes) +
-                 " evaluation episodes (seed " + std::to_string(s.eval_seed) +
-                 ") per run.\n\nMedian [q25, q75] across seeds; change = variant median minus baseline median.\n\n" +
-                 table + "\nPer run: runs.csv; per variant: ablation.csv; each run's files: variants/<variant>/seed-<s>/.\n");
-  if (exit_code != 0) {
-    std::fprintf(stderr, "salsa ablate: interrupted; rerun the same command to continue (finished runs are reused)\n");
-    return exit_code;
-  }
-  std::printf("%s\nwrote %s\n", table.c_str(), (common.out / "summary.md").string().c_str());
-  return 0;
+  return finish_experiment(c, "ablate",
+                           experiment_summary_head("Reward ablation", c) +
+                               "Median [q25, q75] across seeds; change = variant median minus baseline median.\n\n" +
+                               table + "\nPer run: runs.csv; per variant: ablation.csv; each run's files: variants/<variant>/seed-<s>/.\n",
+                           table, exit_code);
 }
 
 }  // namespace salsa::cli

@@ -79,6 +79,7 @@ Progress::Progress(std::string label, int total)
       start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 void Progress::update(int done, const std::string& extra) {
+  done_ = done;
   const auto now = std::chrono::steady_clock::now();
   if (tty_) {
     if (now - last_ < std::chrono::milliseconds(200) && done < total_) return;
@@ -94,10 +95,10 @@ void Progress::update(int done, const std::string& extra) {
 
 void Progress::finish(const std::string& extra) {
   if (tty_) {
-    print(total_, extra, false);
+    print(done_, extra, false);
     std::fputc('\n', stderr);
   } else if (last_decile_ != 10) {
-    print(total_, extra, true);
+    print(done_, extra, true);
   }
   std::fflush(stderr);
 }

@@ -55,6 +55,8 @@ class Progress {
  public:
   Progress(std::string label, int total);
   void update(int done, const std::string& extra = "");
+  // The last line, at the count of the last update() (a run that stopped
+  // early shows where it stopped, not the total).
   void finish(const std::string& extra = "");
 
  private:
@@ -63,6 +65,7 @@ class Progress {
   int total_;
   bool tty_;
   int last_decile_ = -1;
+  int done_ = 0;  // [-] the count of the last update()
   std::chrono::steady_clock::time_point start_, last_;
 };
 

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "salsa/eval/csv.hpp"
+#include "salsa/eval/result_files.hpp"
 
 namespace salsa::cli {
 
@@ -230,6 +232,58 @@ std::string varied_text(const nlohmann::json& varied) {
   for (const auto& [k, v] : varied.items())
     out += (out.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
   return out.empty() ? "(base)" : out;
+}
+
+std::optional<ExperimentCommand> read_experiment_command(cxxopts::Options& options, int argc, char** argv,
+                                                         const std::vector<std::string>& valid_keys,
+                                                         const std::string& example, const std::string& default_out) {
+  options.add_options()
+      ("config", "the config (JSON; docs/sweeps.md)", cxxopts::value<std::string>()->default_value(""))
+      ("force", "rerun runs whose outputs exist")
+      ("dry-run", "list the runs and their train options; run nothing");
+  add_common_options(options, default_out);
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return std::nullopt;
+  }
+  ExperimentCommand c;
+  c.common = read_common(args);
+  c.file = args["config"].as<std::string>();
+  if (c.file.empty()) throw UsageError("--config: name the JSON file, e.g. " + example);
+  c.config = read_config_file(c.file);
+  check_keys(c.config, valid_keys, c.file);
+  c.settings = read_settings(c.config, c.file);
+  c.force = args.count("force") > 0;
+  c.dry_run = args.count("dry-run") > 0;
+  c.command_line = "salsa " + shell_join(argv_strings(argc, argv));
+  return c;
+}
+
+void print_dry_run(const std::vector<ExperimentPoint>& points, std::size_t seeds, const std::string& what) {
+  for (const ExperimentPoint& p : points)
+    std::printf("%s: salsa train %s\n", p.name.c_str(), shell_join(options_to_args(p.options, p.name)).c_str());
+  std::printf("%zu %s x %zu seeds\n", points.size(), what.c_str(), seeds);
+}
+
+std::string experiment_summary_head(const std::string& title, const ExperimentCommand& c) {
+  const ExperimentSettings& s = c.settings;
+  return "# " + title + " " + c.file + "\n\n" + c.config.value("description", std::string()) +
+         "\n\nCommand:\n\n    " + c.command_line + "\n\nBase options: `" +
+         shell_join(options_to_args(s.base, "base")) + "`; " + std::to_string(s.eval_episodes) +
+         " evaluation episodes (seed " + std::to_string(s.eval_seed) + ") per run.\n\n";
+}
+
+int finish_experiment(const ExperimentCommand& c, const std::string& name, const std::string& summary,
+                      const std::string& table, int exit_code) {
+  write_text(c.common.out / "summary.md", summary);
+  if (exit_code != 0) {
+    std::fprintf(stderr, "salsa %s: interrupted; rerun the same command to continue (finished runs are reused)\n",
+                 name.c_str());
+    return exit_code;
+  }
+  std::printf("%s\nwrote %s\n", table.c_str(), (c.common.out / "summary.md").string().c_str());
+  return 0;
 }
 
 }  // namespace salsa::cli

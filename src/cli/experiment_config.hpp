@@ -6,11 +6,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <cxxopts.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.hpp"
 #include "experiment.hpp"
 
 namespace salsa::cli {
@@ -75,5 +78,35 @@ std::string spread_text(const Spread& s);
 
 // "sigma=0.05, population=40" from a varied-options object.
 std::string varied_text(const nlohmann::json& varied);
+
+// What `salsa sweep` and `salsa ablate` read from their command line and config.
+struct ExperimentCommand {
+  CommonArgs common;
+  std::string file;                // the config path
+  nlohmann::json config;           // checked against the command's keys
+  ExperimentSettings settings;     // base, seeds, evaluation
+  bool force = false;              // rerun finished runs
+  bool dry_run = false;            // list, run nothing
+  std::string command_line;        // "salsa sweep --config ...", for summary.md
+};
+
+// Adds --config, --force, --dry-run and the common options to `options`,
+// parses argv, and reads and checks the config (its keys against
+// `valid_keys`). Returns nullopt after printing --help. `example` names a
+// config file for the error without --config.
+std::optional<ExperimentCommand> read_experiment_command(cxxopts::Options& options, int argc, char** argv,
+                                                         const std::vector<std::string>& valid_keys,
+                                                         const std::string& example, const std::string& default_out);
+
+// --dry-run: one line per point with its train options, then "N <what> x S seeds".
+void print_dry_run(const std::vector<ExperimentPoint>& points, std::size_t seeds, const std::string& what);
+
+// summary.md's opening: title, description, command, base options and the evaluation.
+std::string experiment_summary_head(const std::string& title, const ExperimentCommand& c);
+
+// Writes OUT/summary.md (head + body) and ends the command: 130 with a
+// message when interrupted, else prints the table and returns 0.
+int finish_experiment(const ExperimentCommand& c, const std::string& name, const std::string& summary,
+                      const std::string& table, int exit_code);
 
 }  // namespace salsa::cli

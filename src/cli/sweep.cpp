@@ -231,55 +231,34 @@ int run_sweep(int argc, char** argv) {
                            "docs/sweeps.md). Every point is trained and evaluated (MODEL 7 protocol) for every "
                            "seed into OUT/points/<point>/seed-<s>/; a point whose outputs exist is reused "
                            "(--force reruns it). Writes runs.csv, ranking.csv and summary.md.");
-  options.add_options()
-      ("config", "the sweep config (JSON)", cxxopts::value<std::string>()->default_value(""))
-      ("force", "rerun points whose outputs exist")
-      ("dry-run", "list the points and their train options; run nothing");
-  add_common_options(options, "out/sweep");
-  const auto args = parse_or_throw(options, argc, argv);
-  if (args.count("help")) {
-    std::cout << options.help() << "\n";
-    return 0;
-  }
-  const CommonArgs common = read_common(args);
-  const std::string file = args["config"].as<std::string>();
-  if (file.empty()) throw UsageError("--config: name the sweep's JSON file, e.g. benchmarks/configs/sweep_openai_es.json");
-  const nlohmann::json config = read_config_file(file);
-  check_keys(config, kSweepKeys, file);
-  const ExperimentSettings s = read_settings(config, file);
-  if (config.contains("grid") == config.contains("random"))
-    throw UsageError(file + ": give exactly one of 'grid' (every combination) or 'random' (sampled points)");
+  const auto command = read_experiment_command(options, argc, argv, kSweepKeys,
+                                               "benchmarks/configs/sweep_openai_es.json", "out/sweep");
+  if (!command) return 0;
+  const ExperimentCommand& c = *command;
+  const ExperimentSettings& s = c.settings;
+  if (c.config.contains("grid") == c.config.contains("random"))
+    throw UsageError(c.file + ": give exactly one of 'grid' (every combination) or 'random' (sampled points)");
   const std::vector<ExperimentPoint> points =
-      config.contains("grid") ? grid_points(config["grid"], s) : random_points(config["random"], s);
-  const std::vector<std::string> rank_by = read_rank_by(config, file);
-  if (args.count("dry-run")) {
-    for (const ExperimentPoint& p : points)
-      std::printf("%s: salsa train %s\n", p.name.c_str(), shell_join(options_to_args(p.options, p.name)).c_str());
-    std::printf("%zu points x %zu seeds\n", points.size(), s.seeds.size());
+      c.config.contains("grid") ? grid_points(c.config["grid"], s) : random_points(c.config["random"], s);
+  const std::vector<std::string> rank_by = read_rank_by(c.config, c.file);
+  if (c.dry_run) {
+    print_dry_run(points, s.seeds.size(), "points");
     return 0;
   }
-  prepare_out_dir(common.out);
+  prepare_out_dir(c.common.out);
   int exit_code = 0;
   const std::vector<PointResult> results =
-      run_points(points, s, common.out, "points", common.threads, args.count("force") > 0, "sweep", exit_code);
+      run_points(points, s, c.common.out, "points", c.common.threads, c.force, "sweep", exit_code);
   const std::vector<std::size_t> order = rank_points(results, rank_by);
-  write_ranking_csv(common.out / "ranking.csv", results, order);
+  write_ranking_csv(c.common.out / "ranking.csv", results, order);
   std::string by;
   for (const std::string& k : rank_by) by += (by.empty() ? "" : ", ") + k;
   const std::string table = ranking_table(results, order);
-  write_text(common.out / "summary.md",
-             "# Sweep " + file + "\n\n" + config.value("description", std::string()) + "\n\nCommand:\n\n    salsa " +
-                 shell_join(argv_strings(argc, argv)) + "\n\nBase options: `" +
-                 shell_join(options_to_args(s.base, "base")) + "`; " + std::to_string(s.eval_episodes) +
-                 " evaluation episodes (seed " + std::to_string(s.eval_seed) + ") per run.\n\nRanked by " + by +
-                 " (medians across seeds; median [q25, q75] shown).\n\n" + table +
-                 "\nPer run: runs.csv; per point: ranking.csv; each run's files: points/<point>/seed-<s>/.\n");
-  if (exit_code != 0) {
-    std::fprintf(stderr, "salsa sweep: interrupted; rerun the same command to continue (finished runs are reused)\n");
-    return exit_code;
-  }
-  std::printf("%s\nwrote %s\n", table.c_str(), (common.out / "summary.md").string().c_str());
-  return 0;
+  return finish_experiment(c, "sweep",
+                           experiment_summary_head("Sweep", c) + "Ranked by " + by +
+                               " (medians across seeds; median [q25, q75] shown).\n\n" + table +
+                               "\nPer run: runs.csv; per point: ranking.csv; each run's files: points/<point>/seed-<s>/.\n",
+                           table, exit_code);
 }
 
 }  // namespace salsa::cli

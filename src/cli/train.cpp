@@ -339,21 +339,30 @@ const std::vector<std::string>& curve_columns() {
 // An empty field for NaN (not applicable).
 CsvField value_or_empty(double v) { return std::isfinite(v) ? CsvField(v) : CsvField(std::nullopt); }
 
+// The fields both curve files share, in their column order: DESIGN's five,
+// the update or generation counter, the stage ("cei", or "stationary+cei"
+// across a boundary), the mean length, the reward terms and the CEI risks.
+template <typename Row>
+std::vector<CsvField> shared_curve_fields(const Row& r, long counter, bool wall_time) {
+  const RewardTotals& t = r.mean_rewards;
+  std::string stage(to_string(r.stage_first));
+  if (r.stage_last != r.stage_first) {
+    stage += '+';
+    stage += to_string(r.stage_last);
+  }
+  return {r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
+          r.mean_return, r.success_rate, counter, stage, r.mean_steps, t.progress, t.speed,
+          t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
+          t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk)};
+}
+
 // Writes curve.csv from the log, one row per update (atomically).
 void write_curve(const std::filesystem::path& path, const std::vector<ReinforceLogRow>& log, bool wall_time) {
   CsvWriter out(path, curve_columns());
   for (const ReinforceLogRow& r : log) {
-    const RewardTotals& t = r.mean_rewards;
-    std::string stage(to_string(r.stage_first));
-    if (r.stage_last != r.stage_first) {
-      stage += '+';
-      stage += to_string(r.stage_last);
-    }
-    out.write_row({r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
-                   r.mean_return, r.success_rate, r.update, stage, r.mean_steps, t.progress, t.speed,
-                   t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
-                   t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk),
-                   r.grad_norm, r.objective, r.mean_std});
+    std::vector<CsvField> fields = shared_curve_fields(r, r.update, wall_time);
+    fields.insert(fields.end(), {r.grad_norm, r.objective, r.mean_std});
+    out.write_row(fields);
   }
   out.commit();
 }
@@ -373,17 +382,9 @@ const std::vector<std::string>& search_curve_columns() {
 void write_search_curve(const std::filesystem::path& path, const std::vector<SearchLogRowCurve>& log, bool wall_time) {
   CsvWriter out(path, search_curve_columns());
   for (const SearchLogRowCurve& r : log) {
-    const RewardTotals& t = r.mean_rewards;
-    std::string stage(to_string(r.stage_first));
-    if (r.stage_last != r.stage_first) {
-      stage += '+';
-      stage += to_string(r.stage_last);
-    }
-    out.write_row({r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
-                   r.mean_return, r.success_rate, r.generation, stage, r.mean_steps, t.progress, t.speed,
-                   t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
-                   t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk),
-                   r.best_return, r.best_ever_return, value_or_empty(r.sigma), value_or_empty(r.grad_norm)});
+    std::vector<CsvField> fields = shared_curve_fields(r, r.generation, wall_time);
+    fields.insert(fields.end(), {r.best_return, r.best_ever_return, value_or_empty(r.sigma), value_or_empty(r.grad_norm)});
+    out.write_row(fields);
   }
   out.commit();
 }

@@ -10,6 +10,27 @@ double RewardTotals::total() const {
          timeout + perceived_risk;
 }
 
+RewardTotals& RewardTotals::operator+=(const RewardTotals& o) {
+  progress += o.progress;
+  speed += o.speed;
+  heading += o.heading;
+  input += o.input;
+  input_change += o.input_change;
+  collision += o.collision;
+  out_of_bounds += o.out_of_bounds;
+  finish += o.finish;
+  timeout += o.timeout;
+  perceived_risk += o.perceived_risk;
+  return *this;
+}
+
+RewardTotals& RewardTotals::operator/=(double n) {
+  for (double* v : {&progress, &speed, &heading, &input, &input_change, &collision, &out_of_bounds, &finish,
+                    &timeout, &perceived_risk})
+    *v /= n;
+  return *this;
+}
+
 void InteractionTracker::observe(const Body& a, const Body& b, bool both_walking) {
   if (both_walking) min_distance_m = std::min(min_distance_m, std::hypot(a.x - b.x, a.y - b.y));
   if (!passed && a.y > b.y) {

@@ -110,6 +110,35 @@ double RolloutBatch::mean_return(int c) const {
   return sum / episodes_per_candidate;
 }
 
+BatchMeans batch_means(const RolloutBatch& batch) {
+  BatchMeans m;
+  if (batch.results.empty()) return m;
+  const double n = static_cast<double>(batch.results.size());
+  double max_risk = 0.0, risk = 0.0;
+  int cei = 0;
+  RewardTotals& t = m.mean_rewards;
+  for (const RolloutResult& e : batch.results) {
+    m.mean_return += e.ret;
+    m.success_rate += e.success ? 1.0 : 0.0;
+    m.mean_steps += e.steps;
+    if (e.record.rewards) t += *e.record.rewards;
+    if (e.record.cei[0]) {
+      max_risk += e.record.cei[0]->max_norm_risk;
+      risk += std::isfinite(e.mean_cei_risk) ? e.mean_cei_risk : 0.0;
+      ++cei;
+    }
+  }
+  m.mean_return /= n;
+  m.success_rate /= n;
+  m.mean_steps /= n;
+  t /= n;
+  m.mean_max_norm_risk = cei > 0 ? max_risk / cei : kNotApplicable;
+  m.mean_cei_risk = cei > 0 ? risk / cei : kNotApplicable;
+  m.stage_first = batch.results.front().opponent;
+  m.stage_last = batch.results.back().opponent;
+  return m;
+}
+
 void draw_standard_normals(Eigen::Ref<Eigen::VectorXf> noise, std::mt19937_64& rng) {
   constexpr double kScale = 1.0 / 4503599627370496.0;  // 2^-52: (rng() >> 11) * 2^-52 in [0, 2)
   for (Eigen::Index i = 0; i < noise.size(); i += 2) {

@@ -264,52 +264,10 @@ Eigen::VectorXd fitness_of(const RolloutBatch& batch) {
 
 // ---- 4. The log row ------------------------------------------------------------
 
-// Adds one episode's per-term totals to `sum`.
-void add_rewards(RewardTotals& sum, const RewardTotals& t) {
-  sum.progress += t.progress;
-  sum.speed += t.speed;
-  sum.heading += t.heading;
-  sum.input += t.input;
-  sum.input_change += t.input_change;
-  sum.collision += t.collision;
-  sum.out_of_bounds += t.out_of_bounds;
-  sum.finish += t.finish;
-  sum.timeout += t.timeout;
-  sum.perceived_risk += t.perceived_risk;
-}
-
-// Divides every term by n.
-void scale_rewards(RewardTotals& t, double n) {
-  for (double* v : {&t.progress, &t.speed, &t.heading, &t.input, &t.input_change, &t.collision,
-                    &t.out_of_bounds, &t.finish, &t.timeout, &t.perceived_risk})
-    *v /= n;
-}
-
 // The generation's row (counters and wall time filled by the caller).
 SearchLogRowCurve generation_row(const RolloutBatch& batch, const SearchLogRow& told) {
   SearchLogRowCurve row;
-  const double n = static_cast<double>(batch.results.size());
-  double ret = 0.0, success = 0.0, steps = 0.0, max_risk = 0.0, risk = 0.0;
-  int cei = 0;
-  for (const RolloutResult& e : batch.results) {
-    ret += e.ret;
-    success += e.success ? 1.0 : 0.0;
-    steps += e.steps;
-    if (e.record.rewards) add_rewards(row.mean_rewards, *e.record.rewards);
-    if (e.record.cei[0]) {
-      max_risk += e.record.cei[0]->max_norm_risk;
-      risk += std::isfinite(e.mean_cei_risk) ? e.mean_cei_risk : 0.0;
-      ++cei;
-    }
-  }
-  row.mean_return = ret / n;
-  row.success_rate = success / n;
-  row.mean_steps = steps / n;
-  scale_rewards(row.mean_rewards, n);
-  row.mean_max_norm_risk = cei > 0 ? max_risk / cei : kNotApplicable;
-  row.mean_cei_risk = cei > 0 ? risk / cei : kNotApplicable;
-  row.stage_first = batch.results.front().opponent;
-  row.stage_last = batch.results.back().opponent;
+  assign_batch_means(row, batch_means(batch));
   row.best_return = -told.best_fitness;
   row.best_ever_return = -told.best_ever;
   row.sigma = told.sigma;

@@ -9,6 +9,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include <doctest/doctest.h>
+
 namespace salsa::test {
 
 struct CommandResult {
@@ -51,6 +53,16 @@ inline int line_count(const std::string& s) {
   std::istringstream in(s);
   for (std::string line; std::getline(in, line);) n += line.empty() ? 0 : 1;
   return n;
+}
+
+// Runs `salsa ARGS` expecting a refusal of bad input: exit code 2 and one
+// line on stderr that contains `expected`.
+inline void check_refused(const std::string& args, const std::string& expected, const std::filesystem::path& dir) {
+  const CommandResult r = run_salsa(args, dir);
+  INFO(args << " -> " << r.err);
+  CHECK(r.exit_code == 2);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find(expected) != std::string::npos);
 }
 
 }  // namespace salsa::test

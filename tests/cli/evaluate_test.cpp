@@ -38,11 +38,7 @@ TEST_CASE("evaluate refuses an unknown robot and bad counts with one line") {
       {"--episodes 0", "--episodes 0: must be a positive number"},
   };
   for (const auto& [args, expected] : cases) {
-    const auto r = test::run_salsa("evaluate " + args + " --out '" + (dir / "o").string() + "'", dir);
-    INFO(args << " -> " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(test::line_count(r.err) == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
+    test::check_refused("evaluate " + args + " --out '" + (dir / "o").string() + "'", expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "episodes.csv"));
   }
 }

@@ -90,11 +90,7 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
       {"--planner ipopt", "ipopt"},
   };
   for (const auto& [args, expected] : cases) {
-    const auto r = test::run_salsa("reproduce " + args + " --out '" + (dir / "o").string() + "'", dir);
-    INFO(args << " -> " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(test::line_count(r.err) == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
+    test::check_refused("reproduce " + args + " --out '" + (dir / "o").string() + "'", expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "stages.json"));
   }
 }

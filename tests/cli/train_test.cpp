@@ -141,11 +141,7 @@ TEST_CASE("train refuses bad input with one line, exit 2 and no files") {
       {"--resume", "is not a folder of an earlier run"},
   };
   for (const auto& [args, expected] : cases) {
-    const auto r = test::run_salsa("train --hidden 16,16 " + args + out_arg(dir / "o"), dir);
-    INFO(args << " -> " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(test::line_count(r.err) == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
+    test::check_refused("train --hidden 16,16 " + args + out_arg(dir / "o"), expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
     CHECK_FALSE(fs::exists(dir / "o" / "policy.bin"));
   }
@@ -273,11 +269,7 @@ TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files")
       {"--budget-env-steps -1", "ReinforceOptions::env_steps_budget = -1"},
   };
   for (const auto& [args, expected] : cases) {
-    const auto r = test::run_salsa("train --hidden 16,16 " + args + out_arg(dir / "o"), dir);
-    INFO(args << " -> " << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK(test::line_count(r.err) == 1);
-    CHECK(r.err.find(expected) != std::string::npos);
+    test::check_refused("train --hidden 16,16 " + args + out_arg(dir / "o"), expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
   }
 }

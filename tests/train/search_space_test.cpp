@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_util.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -23,16 +25,7 @@ struct Net {
   PolicyVector theta0;
 };
 
-// The message of the std::invalid_argument that f throws ("" if none).
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using salsa::test::error_of;
 
 }  // namespace
 

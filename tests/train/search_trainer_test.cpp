@@ -5,6 +5,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_util.hpp"
+
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -57,16 +59,7 @@ bool same_log(const std::vector<SearchLogRowCurve>& a, const std::vector<SearchL
   return true;
 }
 
-// The message of the std::invalid_argument that f throws ("" if none).
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using salsa::test::error_of;
 
 }  // namespace
 

@@ -33,6 +33,8 @@ struct RewardTotals {
   double progress = 0, speed = 0, heading = 0, input = 0, input_change = 0;
   double collision = 0, out_of_bounds = 0, finish = 0, timeout = 0, perceived_risk = 0;
   double total() const;
+  RewardTotals& operator+=(const RewardTotals& o);  // term by term
+  RewardTotals& operator/=(double n);               // every term
 };
 
 // One row of episodes.csv (DESIGN: the file contract).

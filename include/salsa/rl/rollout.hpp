@@ -80,6 +80,35 @@ struct RolloutBatch {
   double mean_return(int c) const;
 };
 
+// The means over every episode of a batch: the part of a curve.csv row that
+// REINFORCE and the search trainers share.
+struct BatchMeans {
+  double mean_return = 0.0;    // [-] mean undiscounted return
+  double success_rate = 0.0;   // [-] fraction whose robot finished safely
+  double mean_steps = 0.0;     // [-] mean episode length in steps
+  RewardTotals mean_rewards;   // [-] per-term totals, averaged
+  double mean_max_norm_risk = kNotApplicable;  // [-] mean CEI max risk / theta; NaN: no CEI episode
+  double mean_cei_risk = kNotApplicable;       // [-] mean per-step CEI risk_before; NaN: no CEI episode
+  Opponent stage_first = Opponent::none;       // [-] opponent of the first episode
+  Opponent stage_last = Opponent::none;        // [-] opponent of the last
+};
+
+// The means of a non-empty batch.
+BatchMeans batch_means(const RolloutBatch& batch);
+
+// Copies the means into a log row with fields of the same names.
+template <typename Row>
+void assign_batch_means(Row& row, const BatchMeans& m) {
+  row.mean_return = m.mean_return;
+  row.success_rate = m.success_rate;
+  row.mean_steps = m.mean_steps;
+  row.mean_rewards = m.mean_rewards;
+  row.mean_max_norm_risk = m.mean_max_norm_risk;
+  row.mean_cei_risk = m.mean_cei_risk;
+  row.stage_first = m.stage_first;
+  row.stage_last = m.stage_last;
+}
+
 // Runs every spec for every column of `params` (policy.num_params() x candidates)
 // on the environment `env`. Specs must ask for the bicycle robot. Throws
 // std::invalid_argument (before any episode) when the parameter rows differ from
