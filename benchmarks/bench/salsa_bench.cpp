@@ -300,13 +300,19 @@ std::string spread_text(const std::vector<double>& v) {
   return format_number(s.median) + " [" + format_number(s.q25) + ", " + format_number(s.q75) + "]";
 }
 
+// The paper's result for the risk-averse agent (MODEL 7): the robot finishes
+// (success >= 95 %) and the CEI pedestrian almost never reaches its threshold
+// (in <= 10 % of the evaluation episodes, as salsa reproduce reads "almost none").
+bool meets_paper_result(const RunMetrics& m) { return m.success_rate >= 0.95 && m.threshold_reached_rate <= 0.10; }
+
 // The per-trainer table of summary.md (and stdout).
 std::string summary_table(const BenchArgs& b, const std::vector<BenchRun>& runs) {
-  std::string md = "| trainer | seeds | success rate | normalised max risk | CEI effort | episodes to 95 % "
-                   "success | train wall s | episodes/s |\n|---|---|---|---|---|---|---|---|\n";
+  std::string md = "| trainer | seeds | success rate | normalised max risk | CEI effort | paper's result | "
+                   "episodes to 95 % success | train wall s | env steps | episodes/s |\n"
+                   "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TrainerSpec& t : b.trainers) {
-    std::vector<double> success, risk, effort, to95, wall, rate;
-    int reached = 0;
+    std::vector<double> success, risk, effort, to95, wall, steps, rate;
+    int reached = 0, paper = 0;
     for (const BenchRun& r : runs) {
       if (r.trainer != &t) continue;
       const RunMetrics& m = r.outcome.metrics;
@@ -316,13 +322,16 @@ std::string summary_table(const BenchArgs& b, const std::vector<BenchRun>& runs)
       to95.push_back(m.episodes_to_target);
       reached += std::isfinite(m.episodes_to_target);
       wall.push_back(m.train_wall_s);
+      steps.push_back(m.env_steps);
       rate.push_back(episodes_per_s(m));
+      paper += meets_paper_result(m);
     }
     if (success.empty()) continue;
     md += "| " + t.label + " | " + std::to_string(success.size()) + " | " + spread_text(success) + " | " +
-          spread_text(risk) + " | " + spread_text(effort) + " | " + spread_text(to95) + " (" +
-          std::to_string(reached) + "/" + std::to_string(success.size()) + " reached) | " + spread_text(wall) +
-          " | " + spread_text(rate) + " |\n";
+          spread_text(risk) + " | " + spread_text(effort) + " | " + std::to_string(paper) + "/" +
+          std::to_string(success.size()) + " | " + spread_text(to95) + " (" + std::to_string(reached) + "/" +
+          std::to_string(success.size()) + " reached) | " + spread_text(wall) + " | " + spread_text(steps) + " | " +
+          spread_text(rate) + " |\n";
   }
   return md;
 }
@@ -336,9 +345,11 @@ void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
                    " evaluation episodes (MODEL 7 protocol, mean action, evaluation seed " +
                    std::to_string(b.eval_seed) +
                    ") that ended `finished`; normalised max risk and CEI effort (steer_input_0 + "
-                   "sidestep_input_0) are medians over those episodes; episodes to 95 % success = `episodes` "
+                   "sidestep_input_0) are medians over those episodes; paper's result = seeds whose final policy "
+                   "finishes >= 95 % of the evaluation episodes with the CEI pedestrian at its threshold in <= 10 % "
+                   "of them (the risk-averse agent of MODEL 7); episodes to 95 % success = `episodes` "
                    "of the first curve.csv row (one batch or generation) with success_rate >= 0.95 (medians "
-                   "over the seeds that reached it); train wall s and episodes/s from the last curve.csv row. "
+                   "over the seeds that reached it); train wall s, env steps and episodes/s from the last curve.csv row. "
                    "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n"
                    "Training commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its run.json "
                    "holds the exact train and evaluate commands):\n\n";

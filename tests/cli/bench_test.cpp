@@ -61,6 +61,16 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
                      "layers:head --curriculum-none 20 --curriculum-stationary 10 --eval-episodes 2 --population 4") !=
         std::string::npos);
   CHECK(fs::exists(dir / "out" / "runs" / "openai-es@layers_head" / "seed-2" / "eval" / "episodes.csv"));
+  // "paper's result": the seeds with success >= 95 % and the CEI at its threshold in <= 10 %, from final.csv.
+  const auto success = final_csv.numeric_column("success_rate");
+  const auto threshold = final_csv.numeric_column("threshold_reached_rate");
+  int reinforce_paper = 0;
+  for (std::size_t row : {0u, 2u}) reinforce_paper += *success[row] >= 0.95 && *threshold[row] <= 0.10;
+  const std::size_t line = r.out.find("| reinforce | 2 |");
+  const std::string reinforce_line = r.out.substr(line, r.out.find('\n', line) - line);
+  INFO(reinforce_line);
+  CHECK(reinforce_line.find(" | " + std::to_string(reinforce_paper) + "/2 | ") != std::string::npos);
+  CHECK(summary.find("| paper's result |") != std::string::npos);
 }
 
 TEST_CASE("salsa-bench: bad input is refused before any run") {
