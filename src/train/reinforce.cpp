@@ -78,9 +78,11 @@ std::string ReinforceSummary::brief_report() const {
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "REINFORCE: %s after %ld updates (%ld episodes, %ld env steps this session; %ld "
-                "episodes in all) in %.1f s on %d threads; last batch: mean return %.3f, success %.0f%%",
+                "episodes in all) in %.1f s on %d threads (rollouts %.1f s, updates %.2f s); last batch: mean "
+                "return %.3f, success %.0f%%",
                 std::string(to_string(termination)).c_str(), updates, episodes, env_steps,
-                total_episodes, wall_s, threads_used, last_mean_return, 100.0 * last_success_rate);
+                total_episodes, wall_s, threads_used, rollout_wall_s, update_wall_s, last_mean_return,
+                100.0 * last_success_rate);
   std::string out = buf;
   if (termination == ReinforceTermination::non_finite) out += " (" + message + ")";
   return out;
