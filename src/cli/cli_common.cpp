@@ -74,6 +74,29 @@ void prepare_out_dir(const std::filesystem::path& dir) {
   std::filesystem::remove(probe, ec);
 }
 
+RedirectStdout::RedirectStdout(int to_fd) {
+  std::cout.flush();
+  std::fflush(stdout);
+  saved_ = dup(STDOUT_FILENO);
+  if (saved_ >= 0) dup2(to_fd, STDOUT_FILENO);
+}
+
+RedirectStdout::~RedirectStdout() {
+  std::cout.flush();
+  std::fflush(stdout);
+  if (saved_ >= 0) {
+    dup2(saved_, STDOUT_FILENO);
+    close(saved_);
+  }
+}
+
+int run_in_process(int (*command)(int, char**), std::vector<std::string> words) {
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  return command(static_cast<int>(words.size()), argv.data());
+}
+
 Progress::Progress(std::string label, int total)
     : label_(std::move(label)), total_(total), tty_(isatty(fileno(stderr)) != 0),
       start_(std::chrono::steady_clock::now()), last_(start_) {}

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <cxxopts.hpp>
 
@@ -47,6 +48,24 @@ PlannerAlgorithm parse_planner(const std::string& name);
 // Creates the folder (and parents) and checks that a file can be written in
 // it, before any work starts; throws UsageError naming the folder otherwise.
 void prepare_out_dir(const std::filesystem::path& dir);
+
+// Sends stdout (fd 1) to another descriptor while alive and restores it after:
+// the commands that run others in-process keep the others' summaries off their
+// own stdout.
+class RedirectStdout {
+ public:
+  explicit RedirectStdout(int to_fd);
+  ~RedirectStdout();
+  RedirectStdout(const RedirectStdout&) = delete;
+  RedirectStdout& operator=(const RedirectStdout&) = delete;
+
+ private:
+  int saved_ = -1;  // the original stdout, dup()ed; -1 when dup failed
+};
+
+// Runs a command function (run_train, run_evaluate, ...) in-process on `words`,
+// words[0] being the program name, and returns its exit code.
+int run_in_process(int (*command)(int, char**), std::vector<std::string> words);
 
 // A live progress line on stderr: done/total, rate, ETA. On a terminal it
 // redraws in place (at most 5 times a second); otherwise it prints a line

@@ -21,45 +21,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Sends fd 1 (stdout) to another descriptor while alive; restores it after.
-// The commands run in-process print their summaries on stdout; an experiment
-// keeps its own stdout for its own summary, so theirs go to stderr.
-class RedirectStdout {
- public:
-  explicit RedirectStdout(int to_fd) {
-    std::cout.flush();
-    std::fflush(stdout);
-    saved_ = dup(1);
-    if (saved_ >= 0) dup2(to_fd, 1);
-  }
-  ~RedirectStdout() {
-    std::cout.flush();
-    std::fflush(stdout);
-    if (saved_ >= 0) {
-      dup2(saved_, 1);
-      close(saved_);
-    }
-  }
-  RedirectStdout(const RedirectStdout&) = delete;
-  RedirectStdout& operator=(const RedirectStdout&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
 using CommandFn = int (*)(int, char**);
 
 // Runs `salsa NAME ARGS` in-process with its stdout on stderr; errors name `what`.
 int call_command(CommandFn fn, const std::string& name, const std::vector<std::string>& args,
                  const std::string& what) {
-  std::vector<std::string> storage = {"salsa " + name};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
+  std::vector<std::string> words = {"salsa " + name};
+  words.insert(words.end(), args.begin(), args.end());
   RedirectStdout redirect(2);
   try {
-    return fn(static_cast<int>(storage.size()), argv.data());
+    return run_in_process(fn, std::move(words));
   } catch (const UsageError& e) {
     throw UsageError(what + ": salsa " + name + ": " + e.what());
   } catch (const std::exception& e) {
@@ -157,10 +128,8 @@ std::vector<std::string> train_option_names() {
   std::FILE* tmp = std::tmpfile();
   if (!tmp) throw std::runtime_error("cannot create a temporary file to read 'salsa train --help'");
   {
-    std::vector<std::string> storage = {"salsa train", "--help"};
-    std::vector<char*> argv = {storage[0].data(), storage[1].data(), nullptr};
     RedirectStdout redirect(fileno(tmp));
-    run_train(2, argv.data());
+    run_in_process(run_train, {"salsa train", "--help"});
   }
   std::rewind(tmp);
   std::string text;

@@ -23,7 +23,9 @@
 #include "commands.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
+#include "salsa/eval/run_metrics.hpp"
 #include "salsa/rl/parallel.hpp"
+#include "experiment.hpp"
 #include "stats.hpp"
 
 namespace salsa::cli {
@@ -100,46 +102,15 @@ std::string stage_key(const std::vector<std::string>& words) {
   return key;
 }
 
-std::string join(const std::vector<std::string>& words) {
-  std::string s;
-  for (const auto& w : words) {
-    if (!s.empty()) s += ' ';
-    s += w.find(' ') == std::string::npos ? w : "'" + w + "'";
-  }
-  return s;
-}
-
-// Runs a `salsa` command function in-process with the given words (argv[0] first).
-int run_command(int (*command)(int, char**), std::vector<std::string> words) {
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  return command(static_cast<int>(words.size()), argv.data());
-}
-
 // Runs `run` with stdout going to `log` (the stage's own summary), so that
 // the terminal shows the stages' progress (stderr) and reproduce's summary.
 int with_stdout_to(const fs::path& log, const std::function<int()>& run) {
   fs::create_directories(log.parent_path());
-  std::fflush(stdout);
-  const int saved = dup(STDOUT_FILENO);
   const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (saved < 0 || fd < 0) throw std::runtime_error("cannot write the stage log " + log.string());
-  dup2(fd, STDOUT_FILENO);
-  close(fd);
-  auto restore = [&] {
-    std::fflush(stdout);
-    dup2(saved, STDOUT_FILENO);
-    close(saved);
-  };
-  try {
-    const int code = run();
-    restore();
-    return code;
-  } catch (...) {
-    restore();
-    throw;
-  }
+  if (fd < 0) throw std::runtime_error("cannot write the stage log " + log.string());
+  RedirectStdout redirect(fd);
+  close(fd);  // stdout holds its own duplicate
+  return run();
 }
 
 // stages.json: per stage the key (options + input digests) of the run that
@@ -239,29 +210,6 @@ ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
   return a;
 }
 
-// The last row of a curve.csv: the training's final numbers.
-struct TrainingOutcome {
-  long episodes = 0, env_steps = 0;
-  double wall_s = NAN, mean_return = NAN, success_rate = NAN;
-};
-
-TrainingOutcome read_training(const fs::path& curve) {
-  const CsvTable t = CsvTable::read(curve);
-  TrainingOutcome o;
-  if (t.row_count() == 0) return o;
-  const std::size_t last = t.row_count() - 1;
-  auto at = [&](const char* column) {
-    const auto v = t.numeric_column(column)[last];
-    return v ? *v : NAN;
-  };
-  o.episodes = static_cast<long>(at("episodes"));
-  o.env_steps = static_cast<long>(at("env_steps"));
-  o.wall_s = at("wall_s");
-  o.mean_return = at("mean_return");
-  o.success_rate = at("success_rate");
-  return o;
-}
-
 // Where the CEI pedestrian's maximum risk occurs in an evaluation: episodes in
 // which no later step exceeds the risk of the first (traces.csv, agent 0). A
 // robot cannot lower that first value, which the start positions set.
@@ -299,7 +247,7 @@ std::string yes_no(bool b) { return b ? "yes" : "**no**"; }
 
 // report.md: set-up, per-robot table, statistics, figures, paper comparison, stage times.
 std::string report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
-                            const EvaluationComparison& c, const std::vector<TrainingOutcome>& training,
+                            const EvaluationComparison& c, const std::vector<RunMetrics>& training,
                             const std::vector<RiskPeak>& peaks, const std::vector<StageRecord>& stages,
                             double total_wall_s) {
   std::ostringstream md;
@@ -309,7 +257,7 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
        << " training episodes per agent (paper: 12,000) and " << a.eval_episodes
        << " evaluation episodes per robot (paper: 200). A smoke test of the pipeline; its numbers are not the paper's "
           "protocol.\n\n";
-  md << "Produced by `" << join(argv_words) << "` (salsa " << SALSA_VERSION << "). "
+  md << "Produced by `" << shell_join(argv_words) << "` (salsa " << SALSA_VERSION << "). "
      << "Every stage below lists the command it is equivalent to; every option used is in the stage's `config.json`.\n\n";
   md << "## Set-up\n\n"
      << "- Training (MODEL 7): REINFORCE, AdamW, batches of 20 episodes, gamma 0.99, " << a.train_episodes
@@ -327,9 +275,9 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
         "|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < training.size(); ++i) {
     const auto& t = training[i];
-    md << "| " << kRobots[i + 1].label << " | " << t.episodes << " | " << t.env_steps << " | "
-       << (std::isfinite(t.wall_s) ? fmt("%.1f s", t.wall_s) : "") << " | " << fmt("%.2f", t.mean_return) << " | "
-       << fmt("%.0f %%", 100.0 * t.success_rate) << " |\n";
+    md << "| " << kRobots[i + 1].label << " | " << fmt("%.0f", t.train_episodes) << " | " << fmt("%.0f", t.env_steps)
+       << " | " << (std::isfinite(t.train_wall_s) ? fmt("%.1f s", t.train_wall_s) : "") << " | "
+       << fmt("%.2f", t.final_train_return) << " | " << fmt("%.0f %%", 100.0 * t.final_train_success) << " |\n";
   }
   md << "\nLearning curves: `train-basic/curve.csv`, `train-risk-averse/curve.csv`.\n\n";
 
@@ -483,8 +431,8 @@ int run_reproduce(int argc, char** argv) {
     return 0;
   }
   const ReproduceArgs a = read_reproduce_args(args);
-  std::vector<std::string> argv_words = {"salsa"};
-  for (int i = 0; i < argc; ++i) argv_words.emplace_back(argv[i]);
+  std::vector<std::string> argv_words = argv_strings(argc, argv);
+  argv_words.insert(argv_words.begin(), "salsa");
   prepare_out_dir(a.common.out);
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path& out = a.common.out;
@@ -500,10 +448,10 @@ int run_reproduce(int argc, char** argv) {
                                       "--episodes", std::to_string(a.train_episodes), "--hidden", a.hidden,
                                       "--planner", a.planner, "--seed", seed, "--threads", threads,
                                       "--out", dir.string()};
-    runner.stage("train-" + r.label, "salsa " + join(words), stage_key(words),
+    runner.stage("train-" + r.label, "salsa " + shell_join(words), stage_key(words),
                  {dir / "policy.bin", dir / "curve.csv"}, a.train_episodes, [&] {
                    fs::remove_all(dir);  // a stale or partial run: start afresh
-                   return run_command(run_train, words);
+                   return run_in_process(run_train, words);
                  });
   }
   // Evaluation of the three robots (MODEL 7 protocol).
@@ -520,9 +468,9 @@ int run_reproduce(int argc, char** argv) {
     }
     words.insert(words.end(), {"--episodes", std::to_string(a.eval_episodes), "--planner", a.planner, "--seed",
                                seed, "--threads", threads, "--out", dir.string()});
-    runner.stage("eval-" + r.label, "salsa " + join(words), stage_key(words) + inputs,
+    runner.stage("eval-" + r.label, "salsa " + shell_join(words), stage_key(words) + inputs,
                  {dir / "episodes.csv", dir / "traces.csv"}, a.eval_episodes,
-                 [&] { return run_command(run_evaluate, words); });
+                 [&] { return run_in_process(run_evaluate, words); });
     eval_dirs.push_back(dir);
   }
   // Statistics.
@@ -533,7 +481,7 @@ int run_reproduce(int argc, char** argv) {
   std::vector<std::string> stats_words = {"stats"};
   for (const auto& d : eval_dirs) stats_words.push_back(d.string());
   stats_words.insert(stats_words.end(), {"--labels", "social-forces,basic,risk-averse", "--out", out.string()});
-  runner.stage("stats", "salsa " + join(stats_words), stage_key(stats_words) + stats_inputs,
+  runner.stage("stats", "salsa " + shell_join(stats_words), stage_key(stats_words) + stats_inputs,
                {out / "stats.json", out / "stats.md"}, 0, [&] {
                  write_stats(eval_dirs, labels, out);
                  return 0;
@@ -559,9 +507,13 @@ int run_reproduce(int argc, char** argv) {
   std::vector<EvaluationSample> samples;
   for (std::size_t i = 0; i < eval_dirs.size(); ++i) samples.push_back(read_evaluation(eval_dirs[i], labels[i]));
   const EvaluationComparison comparison = compare_evaluations(std::move(samples));
-  std::vector<TrainingOutcome> training;
+  std::vector<RunMetrics> training;
   for (const Robot& r : kRobots)
-    if (!r.reward.empty()) training.push_back(read_training(out / ("train-" + r.label) / "curve.csv"));
+    if (!r.reward.empty()) {
+      RunMetrics m;
+      read_training_metrics(CsvTable::read(out / ("train-" + r.label) / "curve.csv"), 0.95, m);
+      training.push_back(m);
+    }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<RiskPeak> peaks;
   for (const auto& d : eval_dirs) peaks.push_back(read_risk_peak(d / "traces.csv"));
