@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "commands.hpp"
 #include "experiment.hpp"
 #include "salsa/eval/csv.hpp"
 
@@ -18,15 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The trainers of `salsa train --trainer` (docs/search.md).
-const char* const kTrainers[] = {"reinforce",           "cmaes",           "sep-cmaes",
-                                 "openai-es",           "nlopt:GN_ESCH",   "nlopt:GN_CRS2_LM",
-                                 "nlopt:GN_ISRES",      "nlopt:LN_SBPLX",  "nlopt:LN_NELDERMEAD",
-                                 "nlopt:LN_BOBYQA",     "nlopt:LN_COBYLA"};
-
 // One entry of --trainers: NAME[@SPACE]; the label is the entry as written.
 struct TrainerSpec {
   std::string label, name, space;
+  std::string family;  // the registry entry's family ("reinforce", "search")
   std::vector<std::pair<std::string, std::string>> options;  // train options (name, value; "" = flag)
 };
 
@@ -93,8 +89,8 @@ void set_option(std::vector<std::pair<std::string, std::string>>& options, const
   options.emplace_back(name, value);
 }
 
-// "reinforce,cmaes@subspace:200" -> specs; unknown names list the valid ones.
-std::vector<TrainerSpec> parse_trainers(const std::string& text) {
+// "reinforce,cmaes@subspace:200" -> specs; unknown names list the registry's.
+std::vector<TrainerSpec> parse_trainers(const std::string& text, const TrainerRegistry& registry) {
   std::vector<TrainerSpec> specs;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
@@ -103,13 +99,13 @@ std::vector<TrainerSpec> parse_trainers(const std::string& text) {
     const auto at = item.find('@');
     s.name = item.substr(0, at);
     if (at != std::string::npos) s.space = item.substr(at + 1);
-    bool known = false;
-    std::string valid;
-    for (const char* t : kTrainers) {
-      known = known || s.name == t;
-      valid += (valid.empty() ? "" : ", ") + std::string(t);
+    const TrainerEntry* entry = registry.find(s.name);
+    if (entry == nullptr) {
+      std::string valid;
+      for (const std::string& t : registry.names()) valid += (valid.empty() ? "" : ", ") + t;
+      throw UsageError("--trainers: '" + s.name + "' is not a trainer; valid: " + valid);
     }
-    if (!known) throw UsageError("--trainers: '" + s.name + "' is not a trainer; valid: " + valid);
+    s.family = entry->family;
     if (at != std::string::npos && s.space.empty())
       throw UsageError("--trainers: '" + item + "': name a space after '@', e.g. cmaes@subspace:200");
     for (const TrainerSpec& other : specs)
@@ -146,17 +142,19 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text) {
   return seeds;
 }
 
-void add_bench_options(cxxopts::Options& o) {
+void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
+  std::string names;
+  for (const TrainerEntry& e : registry.entries()) names += (names.empty() ? "" : ", ") + e.display_name();
   o.add_options()
-      ("trainers", "comma-separated NAME[@SPACE] (SPACE: the trainer's --space); names: reinforce, cmaes, "
-                   "sep-cmaes, openai-es, nlopt:ALGORITHM", cxxopts::value<std::string>()->default_value("reinforce,sep-cmaes,openai-es"))
+      ("trainers", "comma-separated NAME[@SPACE] (SPACE: the trainer's --space); names: " + names,
+                   cxxopts::value<std::string>()->default_value("reinforce,sep-cmaes,openai-es"))
       ("reward", "reward of every run: basic or risk-averse", cxxopts::value<std::string>()->default_value("risk-averse"))
       ("budget-episodes", "training episodes of every run (MODEL 7: 12000)", cxxopts::value<long>()->default_value("12000"))
       ("seeds", "training seeds: a count N (1..N) or a list such as 1,2,3", cxxopts::value<std::string>()->default_value("3"))
       ("space", "--space of every trainer without its own @SPACE (empty: train's default)", cxxopts::value<std::string>()->default_value(""))
       ("hidden", "--hidden of every run (empty: train's default, 256,256,256)", cxxopts::value<std::string>()->default_value(""))
       ("train-arg", "LABEL=OPTIONS: extra train options for the trainers with that label or name ('all': "
-                    "every run, 'search': every trainer but reinforce), e.g. 'cmaes=--hidden 16,16 --population "
+                    "every run, 'search': every search-family trainer), e.g. 'cmaes=--hidden 16,16 --population "
                     "20'; repeatable; applied all, search, name, label (a later value wins)", cxxopts::value<std::string>())
       ("eval-episodes", "evaluation episodes of the final policy (MODEL 7: 200)", cxxopts::value<int>()->default_value("200"))
       ("eval-seed", "evaluation seed (the same evaluation worlds for every run)", cxxopts::value<std::uint64_t>()->default_value("1"))
@@ -172,8 +170,8 @@ void add_bench_options(cxxopts::Options& o) {
 // The train options of every trainer: common ones, then --train-arg 'all',
 // then by name, then by label (a later value replaces an earlier one).
 void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
-                             const std::vector<std::string>& train_args) {
-  const std::vector<std::string> known = train_option_names();
+                             const std::vector<std::string>& train_args, const TrainerRegistry& registry) {
+  const std::vector<std::string> known = train_option_names(registry);
   std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> extra;
   for (const std::string& t : train_args) {
     const auto eq = t.find('=');
@@ -200,7 +198,7 @@ void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
     for (const std::string& pass : {p_all, p_search, p_name, std::string("label")})
       for (const auto& [label, opts] : extra) {
         const bool hit = pass == p_all      ? label == "all"
-                         : pass == p_search ? label == "search" && s.name != "reinforce"
+                         : pass == p_search ? label == "search" && s.family == "search"
                          : pass == p_name   ? label == s.name && label != s.label
                                             : label == s.label;
         if (hit)
@@ -210,9 +208,10 @@ void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
 }
 
 // Reads and validates every option before any run starts.
-BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<std::string>& train_args) {
+BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<std::string>& train_args,
+                          const TrainerRegistry& registry) {
   BenchArgs b;
-  b.trainers = parse_trainers(args["trainers"].as<std::string>());
+  b.trainers = parse_trainers(args["trainers"].as<std::string>(), registry);
   b.seeds = parse_seeds(args["seeds"].as<std::string>());
   b.out = args["out"].as<std::string>();
   b.eval_episodes = read_positive(args, "eval-episodes");
@@ -225,7 +224,7 @@ BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<st
   b.force = args.count("force") > 0;
   b.traces = args.count("traces") > 0;
   b.plot = args.count("no-plot") == 0;
-  resolve_trainer_options(b, args, train_args);
+  resolve_trainer_options(b, args, train_args, registry);
   return b;
 }
 
@@ -414,7 +413,7 @@ int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
   return 0;
 }
 
-int run_bench(int argc, char** argv) {
+int run_bench(int argc, char** argv, const TrainerRegistry& registry) {
   std::vector<std::string> all = argv_strings(argc, argv);
   std::vector<std::string> rest(all.begin() + 1, all.end());
   const std::vector<std::string> train_args = take_train_args(rest);
@@ -423,7 +422,7 @@ int run_bench(int argc, char** argv) {
                            "budget (salsa train), evaluates each final policy with the MODEL 7 protocol "
                            "(salsa evaluate, mean action), writes curves.csv, final.csv, summary.md and "
                            "figures/learning_curves.svg|png. Finished runs are reused (--force reruns).");
-  add_bench_options(options);
+  add_bench_options(options, registry);
   std::vector<std::string> storage = {"salsa-bench"};
   storage.insert(storage.end(), rest.begin(), rest.end());
   std::vector<char*> cargv;
@@ -433,7 +432,7 @@ int run_bench(int argc, char** argv) {
     std::cout << options.help() << "\n";
     return 0;
   }
-  BenchArgs b = read_bench_args(args, train_args);
+  BenchArgs b = read_bench_args(args, train_args, registry);
   b.command = all;
   b.command[0] = "salsa-bench";
   if (args.count("dry-run")) {
@@ -464,7 +463,7 @@ int run_bench(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    return salsa::cli::run_bench(argc, argv);
+    return salsa::cli::run_bench(argc, argv, salsa::builtin_trainers());
   } catch (const salsa::cli::UsageError& e) {
     std::fprintf(stderr, "salsa-bench: error: %s\n", e.what());
     return 2;

@@ -24,6 +24,7 @@
 #include <cxxopts.hpp>
 
 #include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
 
 using namespace salsa;
 
@@ -45,23 +46,26 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 // Runs generations until `max_seconds` or `max_generations` (after one warm-up).
 Row measure(const std::string& trainer, const std::string& space, int k, double max_seconds, long max_generations) {
-  SearchTrainerOptions o;
-  o.trainer = trainer;
-  o.space = parse_search_space(space);
-  o.eval_episodes = k;
-  o.episodes = 1L << 40;  // no budget stop while measuring
-  SearchRun run(o, 1);
-  SearchStrategy& s = *run.strategy;
+  TrainerConfig c;
+  c.trainer = trainer;
+  c.values = {{"space", space}, {"eval-episodes", std::to_string(k)}};
+  c.episodes = 1L << 40;  // no budget stop while measuring
+  const TrainerRegistry registry = builtin_trainers();
+  const TrainerEntry* entry = registry.find(trainer);
+  if (entry == nullptr) throw std::invalid_argument("bench-search: unknown trainer " + trainer);
+  std::unique_ptr<Trainer> made = entry->make(c);
+  SearchTrainer& run = dynamic_cast<SearchTrainer&>(*made);
+  SearchStrategy& s = run.strategy();
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise;
-  Eigen::MatrixXf theta(run.policy.num_params(), s.population());
+  Eigen::MatrixXf theta(run.policy().num_params(), s.population());
   std::vector<double> ms;
   const auto start = std::chrono::steady_clock::now();
   for (long g = 0; g <= max_generations && !s.stop(); ++g) {
     const auto t0 = std::chrono::steady_clock::now();
     const Eigen::MatrixXd z = s.ask();
     if (theta.cols() != z.cols()) theta.resize(theta.rows(), z.cols());
-    run.space.to_params(z, theta);
+    run.space().to_params(z, theta);
     Eigen::VectorXd f(z.cols());
     for (Eigen::Index c = 0; c < f.size(); ++c) f(c) = noise(rng);
     s.tell(f);
@@ -71,7 +75,7 @@ Row measure(const std::string& trainer, const std::string& space, int k, double 
   Row r;
   r.trainer = trainer;
   r.space = space;
-  r.dimension = run.space.dimension();
+  r.dimension = run.space().dimension();
   r.population = s.population();
   r.generations = static_cast<long>(ms.size());
   if (ms.empty()) return r;

@@ -124,29 +124,6 @@ RunOutcome run_or_reuse(const RunSpec& s, const RunContext& c) {
   return out;
 }
 
-std::vector<std::string> train_option_names() {
-  std::FILE* tmp = std::tmpfile();
-  if (!tmp) throw std::runtime_error("cannot create a temporary file to read 'salsa train --help'");
-  {
-    RedirectStdout redirect(fileno(tmp));
-    run_in_process(run_train, {"salsa train", "--help"});
-  }
-  std::rewind(tmp);
-  std::string text;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, tmp)) > 0;) text.append(buf, n);
-  std::fclose(tmp);
-  // cxxopts help lines: "  -h, --help   ..." or "      --trainer arg   ...".
-  static const std::regex option_line(R"(^\s+(?:-\w, )?--([a-z0-9][a-z0-9-]*))");
-  std::vector<std::string> names;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    std::smatch m;
-    if (std::regex_search(line, m, option_line)) names.push_back(m[1]);
-  }
-  return names;
-}
-
 void check_train_option(const std::string& name, const std::vector<std::string>& known,
                         const std::string& where) {
   for (const char* own : {"seed", "threads", "out", "resume", "help"})

@@ -50,9 +50,6 @@ struct RunContext {
 // the label and seed), or when run.json was made by other options.
 RunOutcome run_or_reuse(const RunSpec& spec, const RunContext& context);
 
-// The long option names `salsa train` accepts (read from its --help).
-std::vector<std::string> train_option_names();
-
 // Throws UsageError naming `where` when `name` is not a `salsa train` option
 // or is one the experiment sets itself (seed, threads, out, resume, help).
 void check_train_option(const std::string& name, const std::vector<std::string>& known,

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "commands.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 
@@ -156,7 +157,7 @@ std::vector<std::string> options_to_args(const nlohmann::json& options, const st
 ExperimentSettings read_settings(const nlohmann::json& config, const std::string& file) {
   ExperimentSettings s;
   s.file = file;
-  s.known_options = train_option_names();
+  s.known_options = train_option_names(builtin_trainers());
   if (config.contains("base")) {
     if (!config["base"].is_object())
       throw UsageError(file + ": 'base' must be an object of salsa train options, e.g. {\"trainer\": \"openai-es\"}");

@@ -1,7 +1,8 @@
 // `salsa train --trainer NAME --reward basic|risk-averse`: trains a robot policy
-// (MODEL 7) with REINFORCE or a gradient-free search trainer (cmaes, sep-cmaes,
-// openai-es, nlopt:ALGORITHM) and writes config.json (first), curve.csv,
-// policy.bin and train_state.bin (everything --resume needs). No model logic here.
+// (MODEL 7) with any trainer of the registry (REINFORCE, cmaes, sep-cmaes,
+// openai-es, nlopt:ALGORITHM, or one a caller added) through the one trainer
+// loop, and writes config.json (first), curve.csv, policy.bin and
+// train_state.bin (everything --resume needs). No model logic here.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -19,7 +22,7 @@
 #include "salsa/rl/parallel.hpp"
 #include "salsa/train/reinforce.hpp"
 #include "salsa/train/reward_scale.hpp"
-#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
 
 namespace salsa::cli {
 
@@ -36,36 +39,37 @@ extern "C" void on_sigint(int) {
   std::signal(SIGINT, SIG_DFL);
 }
 
-// The trainers `salsa train` knows: reinforce, then the search trainers.
-std::vector<std::string> trainer_names() {
-  std::vector<std::string> names = {"reinforce"};
-  for (const std::string& n : search_trainer_names()) names.push_back(n);
-  return names;
-}
-
 // Everything the command resolved from its arguments.
 struct TrainArgs {
   CommonArgs common;
-  std::string trainer;
+  const TrainerEntry* entry = nullptr;  // the registry entry of --trainer
+  TrainerConfig config;                 // what the entry's factory gets
   bool risk_averse = false;
   std::string reward_scale_text;  // --reward-scale as given
   RewardScale reward_scale;
-  ReinforceOptions reinforce;
-  SearchTrainerOptions search;
   EnvParams env = training_env_params();
-  int checkpoint_every = 10;  // [-] updates (generations) between checkpoints
+  int checkpoint_every = 10;  // [-] steps (updates, generations) between checkpoints
   bool resume = false;
   bool wall_time = true;
-
-  bool is_search() const { return trainer != "reinforce"; }
 };
 
-void add_train_options(cxxopts::Options& options) {
+// "reinforce, cmaes, ..., nlopt:GN_ESCH|GN_CRS2_LM|..." for --trainer's help.
+std::string trainer_list(const TrainerRegistry& registry) {
+  std::string out;
+  for (const TrainerEntry& e : registry.entries()) {
+    std::string name = e.name;
+    for (std::size_t i = 0; i < e.variants.size(); ++i) name += (i == 0 ? ":" : "|") + e.variants[i];
+    out += (out.empty() ? "" : ", ") + name;
+  }
+  return out;
+}
+
+// The command's options, then every option of the registry's trainers (grouped by family).
+void add_train_options(cxxopts::Options& options, const TrainerRegistry& registry) {
   const ReinforceOptions d;
-  const SearchTrainerOptions s;
+  const std::string first = registry.entries().empty() ? "" : registry.entries().front().name;
   options.add_options()
-      ("trainer", "trainer: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH|GN_CRS2_LM|GN_ISRES|LN_SBPLX|"
-                  "LN_NELDERMEAD|LN_BOBYQA|LN_COBYLA", cxxopts::value<std::string>()->default_value("reinforce"))
+      ("trainer", "trainer: " + trainer_list(registry), cxxopts::value<std::string>()->default_value(first))
       ("reward", "reward: basic or risk-averse (adds the CEI perceived-risk term, MODEL 6)", cxxopts::value<std::string>()->default_value("basic"))
       ("reward-scale", "scale MODEL 6 reward terms, TERM=FACTOR[,TERM=FACTOR...]; terms: progress, speed, heading, "
                        "input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk",
@@ -81,27 +85,24 @@ void add_train_options(cxxopts::Options& options) {
       ("checkpoint-every", "updates (generations) between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
       ("resume", "continue the run in --out from its train_state.bin (same options)")
       ("no-wall-time", "leave curve.csv's wall_s empty so that runs compare byte for byte");
-  options.add_options("reinforce")
-      ("batch", "reinforce: episodes per update (MODEL 7: 20)", cxxopts::value<int>()->default_value(std::to_string(d.batch_episodes)))
-      ("lr", "learning rate: reinforce AdamW (MODEL 7: 1e-3; default 3e-4, see docs/training.md), openai-es Adam (default 0.01)", cxxopts::value<double>())
-      ("weight-decay", "reinforce: AdamW decoupled weight decay (default 0.01); openai-es: L2 coefficient (default 0.005)", cxxopts::value<double>())
-      ("gamma", "reinforce: discount of the returns-to-go (MODEL 7: 0.99)", cxxopts::value<double>()->default_value("0.99"))
-      ("variance-reduction", "reinforce: normalise (batch return normalisation) or baseline (running average)", cxxopts::value<std::string>()->default_value("normalise"))
-      ("baseline-decay", "reinforce: running baseline: b <- decay b + (1 - decay) mean G", cxxopts::value<double>()->default_value("0.9"))
-      ("max-grad-norm", "reinforce: clip the gradient to this L2 norm (0: no clipping)", cxxopts::value<double>()->default_value("0"))
-      ("entropy-coef", "reinforce: weight of the per-step entropy bonus", cxxopts::value<double>()->default_value("0"));
-  options.add_options("search")
-      ("space", "search space: full, layers:LIST (hidden-layer indices from 0, ranges A-B, 'head'; e.g. layers:head), "
-                "subspace:D (theta = theta0 + P z, P random n x D)", cxxopts::value<std::string>()->default_value("full"))
-      ("eval-episodes", "episodes per candidate, mean-action policy, the same for every candidate of a generation",
-                        cxxopts::value<int>()->default_value(std::to_string(s.eval_episodes)))
-      ("population", "candidates per generation (0: the strategy's default; nlopt: its GN_* population)", cxxopts::value<int>()->default_value("0"))
-      ("sigma", "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)", cxxopts::value<double>()->default_value("0"))
-      ("box", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)", cxxopts::value<double>()->default_value("0"))
-      ("ipop", "cmaes, sep-cmaes: IPOP restarts with doubled population after a convergence stop", cxxopts::value<int>()->default_value("0"))
-      ("max-memory-mb", "refuse a strategy whose working memory exceeds this", cxxopts::value<double>()->default_value("4096"))
-      ("max-dense-mb", "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)", cxxopts::value<double>()->default_value("1024"));
+  for (const TrainerOption& o : registry.options()) {
+    std::string group;
+    for (const TrainerEntry& e : registry.entries())
+      if (group.empty() && e.reads(o.name)) group = e.family;
+    const auto value = o.default_text.empty() ? cxxopts::value<std::string>()
+                                              : cxxopts::value<std::string>()->default_value(o.default_text);
+    options.add_options(group)(o.name, o.help, value);
+  }
   add_common_options(options, "out/train");
+}
+
+// The help groups: the command's, each trainer family's, then the common options.
+std::vector<std::string> help_groups(const TrainerRegistry& registry) {
+  std::vector<std::string> groups = {""};
+  for (const TrainerEntry& e : registry.entries())
+    if (std::find(groups.begin(), groups.end(), e.family) == groups.end()) groups.push_back(e.family);
+  groups.push_back("common");
+  return groups;
 }
 
 // "64,64" -> {64, 64}; UsageError for anything else.
@@ -125,81 +126,46 @@ std::vector<int> parse_hidden(const std::string& text) {
   return widths;
 }
 
-// The trainer name, checked against trainer_names().
-std::string parse_trainer(const std::string& name) {
+// The registry entry of --trainer; UsageError listing the valid names.
+const TrainerEntry& parse_trainer(const TrainerRegistry& registry, const std::string& name) {
+  if (const TrainerEntry* e = registry.find(name)) return *e;
   std::string valid;
-  for (const std::string& t : trainer_names()) {
-    if (name == t) return name;
-    valid += (valid.empty() ? "" : ", ") + t;
-  }
+  for (const std::string& t : registry.names()) valid += (valid.empty() ? "" : ", ") + t;
   throw UsageError("--trainer '" + name + "': unknown; valid: " + valid);
 }
 
-// UsageError when an option of another trainer family was given.
-void refuse_foreign_options(const cxxopts::ParseResult& args, bool search) {
-  const std::vector<const char*> reinforce_only = {"batch", "gamma", "variance-reduction", "baseline-decay",
-                                                   "max-grad-norm", "entropy-coef"};
-  const std::vector<const char*> search_only = {"space", "eval-episodes", "population", "sigma", "box", "ipop",
-                                                "max-memory-mb", "max-dense-mb"};
-  for (const char* name : search ? reinforce_only : search_only)
-    if (args.count(name) > 0)
-      throw UsageError(std::string("--") + name + " applies to " +
-                       (search ? "--trainer reinforce only" : "the search trainers only (cmaes, sep-cmaes, openai-es, nlopt:...)"));
-  if (search && args["trainer"].as<std::string>() != "openai-es")
-    for (const char* name : {"lr", "weight-decay"})
-      if (args.count(name) > 0)
-        throw UsageError(std::string("--") + name + " applies to --trainer reinforce and openai-es only");
+// The trainer options given on the command line (name -> text); UsageError
+// when one belongs to other trainers than `entry`.
+std::map<std::string, std::string> given_trainer_options(const cxxopts::ParseResult& args,
+                                                         const TrainerRegistry& registry,
+                                                         const TrainerEntry& entry) {
+  std::map<std::string, std::string> given;
+  for (const TrainerOption& o : registry.options()) {
+    if (args.count(o.name) == 0) continue;
+    if (!entry.reads(o.name))
+      throw UsageError("--" + o.name + " applies to " + registry.where_option_applies(o.name));
+    given[o.name] = args[o.name].as<std::string>();
+  }
+  return given;
 }
 
-// The REINFORCE options of the arguments.
-void read_reinforce_args(const cxxopts::ParseResult& args, TrainArgs& a) {
-  ReinforceOptions& r = a.reinforce;
-  r.batch_episodes = args["batch"].as<int>();
-  if (args.count("lr")) r.adamw.lr = args["lr"].as<double>();
-  if (args.count("weight-decay")) r.adamw.weight_decay = args["weight-decay"].as<double>();
-  r.gamma = args["gamma"].as<double>();
-  try {
-    r.variance_reduction = parse_variance_reduction(args["variance-reduction"].as<std::string>());
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--variance-reduction: ") + e.what());
-  }
-  r.baseline_decay = args["baseline-decay"].as<double>();
-  r.max_grad_norm = args["max-grad-norm"].as<double>();
-  r.entropy_coef = args["entropy-coef"].as<double>();
-  r.init_seed = reinforce_init_seed(r, a.common.seed);
-}
-
-// The search-trainer options of the arguments (network, curriculum, budgets copied from REINFORCE's).
-void read_search_args(const cxxopts::ParseResult& args, TrainArgs& a) {
-  SearchTrainerOptions& o = a.search;
-  o.trainer = a.trainer;
-  o.policy = a.reinforce.policy;
-  o.curriculum = a.reinforce.curriculum;
-  o.episodes = a.reinforce.episodes;
-  o.env_steps = a.reinforce.env_steps_budget;
-  try {
-    o.space = parse_search_space(args["space"].as<std::string>());
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-  o.eval_episodes = args["eval-episodes"].as<int>();
-  o.population = args["population"].as<int>();
-  o.sigma = args["sigma"].as<double>();
-  o.box_half_width = args["box"].as<double>();
-  o.ipop_restarts = args["ipop"].as<int>();
-  o.max_memory_mb = args["max-memory-mb"].as<double>();
-  o.space.max_dense_mb = args["max-dense-mb"].as<double>();
-  if (args.count("lr")) o.learning_rate = args["lr"].as<double>();
-  if (args.count("weight-decay")) o.weight_decay = args["weight-decay"].as<double>();
-  o.init_seed = search_init_seed(o, a.common.seed);
+// The settings every trainer shares (network, curriculum, budgets).
+void read_shared_settings(const cxxopts::ParseResult& args, TrainerConfig& c) {
+  c.episodes = args["episodes"].as<long>();
+  c.env_steps_budget = args["budget-env-steps"].as<long>();
+  c.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
+  c.policy.init_std = args["init-std"].as<double>();
+  c.curriculum.none_episodes = args["curriculum-none"].as<long>();
+  c.curriculum.stationary_episodes = args["curriculum-stationary"].as<long>();
 }
 
 // Reads and validates every option; throws UsageError before any file exists.
-TrainArgs read_train_args(const cxxopts::ParseResult& args) {
+TrainArgs read_train_args(const cxxopts::ParseResult& args, const TrainerRegistry& registry) {
   TrainArgs a;
   a.common = read_common(args);
-  a.trainer = parse_trainer(args["trainer"].as<std::string>());
-  refuse_foreign_options(args, a.is_search());
+  a.config.trainer = args["trainer"].as<std::string>();
+  a.entry = &parse_trainer(registry, a.config.trainer);
+  const std::map<std::string, std::string> given = given_trainer_options(args, registry, *a.entry);
   const std::string reward = args["reward"].as<std::string>();
   if (reward != "basic" && reward != "risk-averse")
     throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
@@ -210,15 +176,9 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  ReinforceOptions& r = a.reinforce;
-  r.episodes = args["episodes"].as<long>();
-  r.env_steps_budget = args["budget-env-steps"].as<long>();
-  r.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
-  r.policy.init_std = args["init-std"].as<double>();
-  r.curriculum.none_episodes = args["curriculum-none"].as<long>();
-  r.curriculum.stationary_episodes = args["curriculum-stationary"].as<long>();
-  read_reinforce_args(args, a);
-  if (a.is_search()) read_search_args(args, a);
+  a.config.seed = a.common.seed;
+  read_shared_settings(args, a.config);
+  a.config.values = option_values(*a.entry, given);
   a.env.reward.risk_averse = a.risk_averse;
   a.env.reward = scale_reward_weights(a.env.reward, a.reward_scale);
   a.env.cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
@@ -227,9 +187,8 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args) {
     throw UsageError("--checkpoint-every " + std::to_string(a.checkpoint_every) + ": must be >= 1 (updates)");
   a.resume = args.count("resume") > 0;
   a.wall_time = args.count("no-wall-time") == 0;
-  std::string error;
-  if (!r.is_valid(&error) || !a.env.is_valid(&error)) throw UsageError(error);
-  if (a.is_search() && !a.search.is_valid(&error)) throw UsageError(error);
+  std::string error = a.entry->is_valid ? a.entry->is_valid(a.config) : "";
+  if (!error.empty() || !a.env.is_valid(&error)) throw UsageError(error);
   return a;
 }
 
@@ -240,18 +199,6 @@ nlohmann::json to_json(const PolicyOptions& p) {
           {"min_std", p.min_std}, {"log_std_min", p.log_std_min}, {"log_std_max", p.log_std_max},
           {"init_std", p.init_std}, {"hidden_init_gain", p.hidden_init_gain},
           {"head_init_gain", p.head_init_gain}, {"num_params", Policy(p).num_params()}};
-}
-
-nlohmann::json to_json(const ReinforceOptions& r) {
-  const AdamWOptions& o = r.adamw;
-  return {{"gamma", r.gamma}, {"batch_episodes", r.batch_episodes},
-          {"variance_reduction", to_string(r.variance_reduction)},
-          {"normalisation_eps", r.normalisation_eps}, {"baseline_decay", r.baseline_decay},
-          {"max_grad_norm", r.max_grad_norm}, {"entropy_coef", r.entropy_coef}, {"init_seed", r.init_seed},
-          {"adamw", {{"lr", o.lr}, {"beta1", o.beta1}, {"beta2", o.beta2}, {"eps", o.eps},
-                     {"weight_decay", o.weight_decay}, {"maximize", o.maximize}}},
-          {"curriculum", {{"none_episodes", r.curriculum.none_episodes},
-                          {"stationary_episodes", r.curriculum.stationary_episodes}}}};
 }
 
 nlohmann::json to_json(const EnvParams& e) {
@@ -272,39 +219,17 @@ nlohmann::json to_json(const EnvParams& e) {
           {"end_when_robot_finishes", e.end_when_robot_finishes}};
 }
 
-// The resolved search options (population, sigma, seeds) of a run.
-nlohmann::json to_json(const SearchRun& run) {
-  const SearchTrainerOptions& o = run.options;
-  const int d = run.space.dimension();
-  nlohmann::json j = {{"space", to_string(o.space)}, {"dimension", d},
-                      {"eval_episodes", o.eval_episodes}, {"population", run.strategy->population()},
-                      {"sigma", resolved_sigma(o, run.policy.num_params(), d)}, {"init_seed", o.init_seed},
-                      {"max_memory_mb", o.max_memory_mb},
-                      {"curriculum", {{"none_episodes", o.curriculum.none_episodes},
-                                      {"stationary_episodes", o.curriculum.stationary_episodes}}}};
-  if (o.space.kind == SearchSpaceKind::subspace) j["projection_seed"] = o.space.projection_seed;
-  if (o.trainer == "cmaes" || o.trainer == "sep-cmaes") j["ipop_restarts"] = o.ipop_restarts;
-  if (o.trainer == "openai-es") {
-    j["learning_rate"] = o.learning_rate;
-    j["weight_decay"] = o.weight_decay;
-  }
-  if (o.trainer.rfind("nlopt:", 0) == 0) j["box_half_width"] = resolved_box(o, run.policy.num_params(), d);
-  return j;
-}
-
 // config.json: every resolved option. The keys under "run" must match on --resume.
-nlohmann::json train_config(const TrainArgs& a, const SearchRun* search) {
-  nlohmann::json run = {{"trainer", a.trainer}, {"reward", a.risk_averse ? "risk-averse" : "basic"},
-                        {"seed", a.common.seed}, {"policy", to_json(a.reinforce.policy)}, {"env", to_json(a.env)}};
-  if (search != nullptr) run["search"] = to_json(*search);
-  else run["reinforce"] = to_json(a.reinforce);
+nlohmann::json train_config(const TrainArgs& a, const Trainer& trainer) {
+  nlohmann::json run = {{"trainer", a.config.trainer}, {"reward", a.risk_averse ? "risk-averse" : "basic"},
+                        {"seed", a.common.seed}, {"policy", to_json(a.config.policy)}, {"env", to_json(a.env)}};
   nlohmann::json scale = nlohmann::json::object();
   for (const auto& [term, factor] : a.reward_scale) scale[term] = factor;
-  nlohmann::json config = {{"command", "train"}, {"run", run}, {"episodes", a.reinforce.episodes},
-                           {"budget_env_steps", a.reinforce.env_steps_budget}, {"reward_scale", scale},
+  nlohmann::json config = {{"command", "train"}, {"run", run}, {"episodes", a.config.episodes},
+                           {"budget_env_steps", a.config.env_steps_budget}, {"reward_scale", scale},
                            {"threads_given", a.common.threads}, {"threads_used", resolve_threads(a.common.threads)},
                            {"checkpoint_every", a.checkpoint_every}, {"resume", a.resume}, {"wall_time", a.wall_time}};
-  if (search != nullptr) config["search_space"] = search->space.describe();
+  trainer.describe(config);
   return config;
 }
 
@@ -325,84 +250,55 @@ std::string json_difference(const nlohmann::json& saved, const nlohmann::json& n
 
 // ---- files ------------------------------------------------------------------
 
-// Column names of curve.csv: DESIGN's five first, then REINFORCE's own.
-const std::vector<std::string>& curve_columns() {
-  static const std::vector<std::string> columns = {
-      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", "update", "stage",
+// Column names of curve.csv: DESIGN's five first, the step counter, the stage,
+// the mean length, the reward terms, the CEI risks, then the trainer's own.
+std::vector<std::string> curve_columns(const CurveLayout& layout) {
+  std::vector<std::string> columns = {
+      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", layout.counter, "stage",
       "mean_steps", "reward_progress", "reward_speed", "reward_heading", "reward_input",
       "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
-      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk",
-      "grad_norm", "objective", "mean_std"};
+      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk"};
+  columns.insert(columns.end(), layout.extra_columns.begin(), layout.extra_columns.end());
   return columns;
 }
 
-// An empty field for NaN (not applicable).
+// An empty field for NaN or inf (not applicable).
 CsvField value_or_empty(double v) { return std::isfinite(v) ? CsvField(v) : CsvField(std::nullopt); }
 
-// The fields both curve files share, in their column order: DESIGN's five,
-// the update or generation counter, the stage ("cei", or "stationary+cei"
-// across a boundary), the mean length, the reward terms and the CEI risks.
-template <typename Row>
-std::vector<CsvField> shared_curve_fields(const Row& r, long counter, bool wall_time) {
-  const RewardTotals& t = r.mean_rewards;
-  std::string stage(to_string(r.stage_first));
-  if (r.stage_last != r.stage_first) {
+// One row of curve.csv, in curve_columns' order; the stage is "cei", or
+// "stationary+cei" across a boundary.
+std::vector<CsvField> curve_fields(const CurveRow& r, bool wall_time) {
+  const BatchMeans& m = r.means;
+  const RewardTotals& t = m.mean_rewards;
+  std::string stage(to_string(m.stage_first));
+  if (m.stage_last != m.stage_first) {
     stage += '+';
-    stage += to_string(r.stage_last);
+    stage += to_string(m.stage_last);
   }
-  return {r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
-          r.mean_return, r.success_rate, counter, stage, r.mean_steps, t.progress, t.speed,
-          t.heading, t.input, t.input_change, t.collision, t.out_of_bounds, t.finish, t.timeout,
-          t.perceived_risk, value_or_empty(r.mean_max_norm_risk), value_or_empty(r.mean_cei_risk)};
+  std::vector<CsvField> fields = {
+      r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt), m.mean_return,
+      m.success_rate, r.step, stage, m.mean_steps, t.progress, t.speed, t.heading, t.input, t.input_change,
+      t.collision, t.out_of_bounds, t.finish, t.timeout, t.perceived_risk, value_or_empty(m.mean_max_norm_risk),
+      value_or_empty(m.mean_cei_risk)};
+  for (double v : r.extra) fields.push_back(value_or_empty(v));
+  return fields;
 }
 
-// Writes curve.csv from the log, one row per update (atomically).
-void write_curve(const std::filesystem::path& path, const std::vector<ReinforceLogRow>& log, bool wall_time) {
-  CsvWriter out(path, curve_columns());
-  for (const ReinforceLogRow& r : log) {
-    std::vector<CsvField> fields = shared_curve_fields(r, r.update, wall_time);
-    fields.insert(fields.end(), {r.grad_norm, r.objective, r.mean_std});
-    out.write_row(fields);
-  }
+// Writes curve.csv from the log, one row per step (atomically).
+void write_curve(const std::filesystem::path& path, const CurveLayout& layout, const std::vector<CurveRow>& log,
+                 bool wall_time) {
+  CsvWriter out(path, curve_columns(layout));
+  for (const CurveRow& r : log) out.write_row(curve_fields(r, wall_time));
   out.commit();
 }
 
-// Column names of a search trainer's curve.csv: DESIGN's five, then its own.
-const std::vector<std::string>& search_curve_columns() {
-  static const std::vector<std::string> columns = {
-      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", "generation", "stage",
-      "mean_steps", "reward_progress", "reward_speed", "reward_heading", "reward_input",
-      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
-      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk",
-      "best_return", "best_ever_return", "sigma", "grad_norm"};
-  return columns;
-}
-
-// Writes a search trainer's curve.csv, one row per generation (atomically).
-void write_search_curve(const std::filesystem::path& path, const std::vector<SearchLogRowCurve>& log, bool wall_time) {
-  CsvWriter out(path, search_curve_columns());
-  for (const SearchLogRowCurve& r : log) {
-    std::vector<CsvField> fields = shared_curve_fields(r, r.generation, wall_time);
-    fields.insert(fields.end(), {r.best_return, r.best_ever_return, value_or_empty(r.sigma), value_or_empty(r.grad_norm)});
-    out.write_row(fields);
-  }
-  out.commit();
-}
-
-// Writes train_state.bin (for --resume), then policy.bin (for evaluate), then curve.csv.
-void write_checkpoint(const TrainArgs& a, const ReinforceState& state) {
+// Writes train_state.bin (for --resume), then policy.bin (for evaluate: the
+// deployed parameters), then curve.csv.
+void write_checkpoint(const TrainArgs& a, const Trainer& trainer, const TrainState& state) {
   const std::filesystem::path& out = a.common.out;
-  save_reinforce_state((out / "train_state.bin").string(), a.reinforce, a.common.seed, state);
-  save_policy((out / "policy.bin").string(), Policy(a.reinforce.policy), state.params);
-  write_curve(out / "curve.csv", state.log, a.wall_time);
-}
-
-// The same for a search run: policy.bin holds the deployed point theta(mean).
-void write_search_checkpoint(const TrainArgs& a, const SearchRun& run, const SearchTrainerState& state) {
-  const std::filesystem::path& out = a.common.out;
-  save_search_state((out / "train_state.bin").string(), run, state);
-  save_policy((out / "policy.bin").string(), run.policy, deployed_params(run.space, *run.strategy));
-  write_search_curve(out / "curve.csv", state.log, a.wall_time);
+  save_train_state((out / "train_state.bin").string(), trainer, state);
+  save_policy((out / "policy.bin").string(), trainer.policy(), trainer.deployed_params());
+  write_curve(out / "curve.csv", trainer.layout(), state.log, a.wall_time);
 }
 
 // Checks a fresh run's folder, or --resume's saved options; returns true when resuming.
@@ -429,46 +325,30 @@ bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   return true;
 }
 
-// The starting state: fresh, or --resume's.
-ReinforceState starting_state(const TrainArgs& a, const nlohmann::json& config) {
-  if (!check_resume(a, config)) return initial_reinforce_state(a.reinforce, a.common.seed);
-  try {
-    return load_reinforce_state((a.common.out / "train_state.bin").string(), a.reinforce, a.common.seed);
-  } catch (const std::exception& e) {
-    throw UsageError(std::string("--resume: ") + e.what());
-  }
-}
-
-// The same for a search run.
-SearchTrainerState starting_search_state(const TrainArgs& a, const nlohmann::json& config, SearchRun& run) {
+// The starting state: fresh, or --resume's (loaded into the trainer).
+TrainState starting_state(const TrainArgs& a, const nlohmann::json& config, Trainer& trainer) {
   if (!check_resume(a, config)) return {};
   try {
-    SearchTrainerState state = load_search_state((a.common.out / "train_state.bin").string(), run);
-    restore_search_strategy(run, state);
-    return state;
+    return load_train_state((a.common.out / "train_state.bin").string(), trainer);
   } catch (const std::exception& e) {
     throw UsageError(std::string("--resume: ") + e.what());
   }
 }
 
-// "update 12  return -3.21  success 45%" for the progress line.
-std::string progress_extra(const ReinforceState& s) {
+// "update 12  return -3.21  success 45%" (and "  best -1.02" when the trainer has a best) for the progress line.
+std::string progress_extra(const Trainer& trainer, const TrainState& s) {
   if (s.log.empty()) return "";
-  const ReinforceLogRow& r = s.log.back();
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "update %ld  return %.2f  success %.0f%%", r.update, r.mean_return,
-                100.0 * r.success_rate);
-  return buf;
-}
-
-// "gen 12  return -3.21  best -1.02  success 45%" for the progress line.
-std::string progress_extra(const SearchTrainerState& s) {
-  if (s.log.empty()) return "";
-  const SearchLogRowCurve& r = s.log.back();
+  const CurveRow& r = s.log.back();
   char buf[160];
-  std::snprintf(buf, sizeof buf, "gen %ld  return %.2f  best %.2f  success %.0f%%", r.generation, r.mean_return,
-                r.best_ever_return, 100.0 * r.success_rate);
-  return buf;
+  std::snprintf(buf, sizeof buf, "%s %ld  return %.2f", trainer.layout().counter.c_str(), r.step,
+                r.means.mean_return);
+  std::string out = buf;
+  if (!trainer.layout().best_label.empty()) {
+    std::snprintf(buf, sizeof buf, "  best %.2f", trainer.best_return());
+    out += buf;
+  }
+  std::snprintf(buf, sizeof buf, "  success %.0f%%", 100.0 * r.means.success_rate);
+  return out + buf;
 }
 
 // Installs the SIGINT flag for the scope of a training call.
@@ -482,127 +362,95 @@ struct SigintScope {
   SigintScope& operator=(const SigintScope&) = delete;
 };
 
-// The progress line's label.
-std::string progress_label(const TrainArgs& a, long start) {
-  return "train " + a.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
-}
-
 // Trains with progress, periodic checkpoints and the SIGINT flag.
-// `last_checkpoint` tracks the update of the newest checkpoint on disk.
-ReinforceSummary run_training(const TrainArgs& a, ReinforceState& state, long& last_checkpoint) {
+TrainSummary run_training(const TrainArgs& a, Trainer& trainer, TrainState& state) {
   const long start = state.episodes;
-  Progress progress(progress_label(a, start), static_cast<int>(std::max(0L, a.reinforce.episodes - start)));
-  std::string extra = progress_extra(state);
-  ReinforceHooks hooks;
+  const std::string label = "train " + a.config.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
+  Progress progress(label, static_cast<int>(std::max(0L, trainer.budget().episodes - start)));
+  std::string extra = progress_extra(trainer, state);
+  TrainHooks hooks;
   hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
-  hooks.on_update = [&](const ReinforceState& s) {
-    extra = progress_extra(s);
-    if (s.updates % a.checkpoint_every != 0) return;
-    write_checkpoint(a, s);
-    last_checkpoint = s.updates;
+  hooks.on_step = [&](const TrainState& s) {
+    extra = progress_extra(trainer, s);
+    if (s.steps % a.checkpoint_every == 0) write_checkpoint(a, trainer, s);
   };
   hooks.stop_requested = [] { return g_interrupted.load(); };
-  ReinforceSummary summary;
+  TrainSummary summary;
   {
     SigintScope sigint;
-    summary = train_reinforce(a.reinforce, a.env, a.common.seed, a.common.threads, state, hooks);
+    summary = train(trainer, a.env, a.common.threads, state, hooks);
   }
   progress.finish(extra);
   return summary;
 }
 
-// The same for a search run (checkpoints every K generations).
-SearchTrainSummary run_search_training(const TrainArgs& a, SearchRun& run, SearchTrainerState& state) {
-  const long start = state.episodes;
-  Progress progress(progress_label(a, start), static_cast<int>(std::max(0L, a.search.episodes - start)));
-  std::string extra = progress_extra(state);
-  SearchHooks hooks;
-  hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
-  hooks.on_generation = [&](const SearchTrainerState& s) {
-    extra = progress_extra(s);
-    if (s.generations % a.checkpoint_every == 0) write_search_checkpoint(a, run, s);
-  };
-  hooks.stop_requested = [] { return g_interrupted.load(); };
-  SearchTrainSummary summary;
-  {
-    SigintScope sigint;
-    summary = train_search(run, a.env, a.common.threads, state, hooks);
-  }
-  progress.finish(extra);
-  return summary;
-}
-
-// REINFORCE from the starting state to the end; the exit code.
-int train_with_reinforce(const TrainArgs& a, const nlohmann::json& config) {
-  ReinforceState state = starting_state(a, config);
+// Trains from the starting state to the end; the exit code.
+int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& config) {
+  TrainState state = starting_state(a, config, trainer);
   write_json(a.common.out / "config.json", config);
-  write_checkpoint(a, state);
-  long last_checkpoint = state.updates;
-  const ReinforceSummary summary = run_training(a, state, last_checkpoint);
-  if (summary.termination == ReinforceTermination::non_finite) {
-    write_curve(a.common.out / "curve.csv", state.log, a.wall_time);
+  write_checkpoint(a, trainer, state);
+  const TrainSummary summary = run_training(a, trainer, state);
+  write_checkpoint(a, trainer, state);
+  const std::string counter = trainer.layout().counter;
+  if (summary.termination == TrainTermination::non_finite || summary.termination == TrainTermination::trainer_failed)
     throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
-                             " keeps the last good checkpoint (update " + std::to_string(last_checkpoint) + ")");
-  }
-  write_checkpoint(a, state);
+                             " keeps the last good checkpoint (" + counter + " " + std::to_string(state.steps) + ")");
   std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
-  if (summary.termination == ReinforceTermination::stop_requested) {
-    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at update %ld (%ld episodes); "
-                         "continue with --resume\n", state.updates, state.episodes);
+  if (summary.termination == TrainTermination::stop_requested) {
+    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at %s %ld (%ld episodes); "
+                         "continue with --resume\n", counter.c_str(), state.steps, state.episodes);
     return 130;
   }
   return 0;
 }
 
-// A search trainer from the starting state to the end; the exit code.
-int train_with_search(const TrainArgs& a, SearchRun& run, const nlohmann::json& config) {
-  SearchTrainerState state = starting_search_state(a, config, run);
-  write_json(a.common.out / "config.json", config);
-  write_search_checkpoint(a, run, state);
-  const SearchTrainSummary summary = run_search_training(a, run, state);
-  write_search_checkpoint(a, run, state);
-  if (run.strategy->termination() == SearchTermination::solver_failure)
-    throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
-                             " holds the deployed point of generation " + std::to_string(state.generations));
-  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
-  if (summary.termination == SearchTrainTermination::stop_requested) {
-    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at generation %ld (%ld episodes); "
-                         "continue with --resume\n", state.generations, state.episodes);
-    return 130;
-  }
-  return 0;
-}
-
-// The search run of the arguments; UsageError when it cannot run (the refusal says why).
-std::unique_ptr<SearchRun> make_search_run(const TrainArgs& a) {
+// The trainer of the arguments; UsageError when it cannot run (the refusal says why).
+std::unique_ptr<Trainer> make_trainer(const TrainArgs& a) {
   try {
-    return std::make_unique<SearchRun>(a.search, a.common.seed);
+    return a.entry->make(a.config);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
 }
 
-}  // namespace
-
-int run_train(int argc, char** argv) {
+// The command's options for `registry`.
+cxxopts::Options train_options(const TrainerRegistry& registry) {
   cxxopts::Options options("salsa train",
                            "Trains a robot policy against the curriculum of MODEL 7 (none, stationary, "
                            "then the CEI pedestrian; training randomisation) with REINFORCE or a "
                            "gradient-free search trainer. Writes config.json, curve.csv, policy.bin and "
                            "train_state.bin (for --resume). docs/training.md, docs/search.md.");
-  add_train_options(options);
+  add_train_options(options, registry);
+  return options;
+}
+
+}  // namespace
+
+int run_train(int argc, char** argv, const TrainerRegistry& registry) {
+  cxxopts::Options options = train_options(registry);
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
-    std::cout << options.help({"", "reinforce", "search", "common"}) << "\n";
+    std::cout << options.help(help_groups(registry)) << "\n";
     return 0;
   }
-  const TrainArgs a = read_train_args(args);
-  const std::unique_ptr<SearchRun> search = a.is_search() ? make_search_run(a) : nullptr;
-  const nlohmann::json config = train_config(a, search.get());
+  const TrainArgs a = read_train_args(args, registry);
+  const std::unique_ptr<Trainer> trainer = make_trainer(a);
+  const nlohmann::json config = train_config(a, *trainer);
   if (a.resume && !std::filesystem::is_directory(a.common.out))
     throw UsageError("--resume: --out " + a.common.out.string() + " is not a folder of an earlier run");
   prepare_out_dir(a.common.out);
-  return search ? train_with_search(a, *search, config) : train_with_reinforce(a, config);
+  return train_session(a, *trainer, config);
+}
+
+int run_train(int argc, char** argv) { return run_train(argc, argv, builtin_trainers()); }
+
+std::vector<std::string> train_option_names(const TrainerRegistry& registry) {
+  const cxxopts::Options options = train_options(registry);
+  std::vector<std::string> names;
+  for (const std::string& group : options.groups())
+    for (const cxxopts::HelpOptionDetails& o : options.group_help(group).options)
+      for (const std::string& name : o.l) names.push_back(name);
+  return names;
 }
 
 }  // namespace salsa::cli

@@ -12,6 +12,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
+#include "strategy_codec.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -404,6 +407,60 @@ void CmaEs::read_fields(std::istream& in) {
     restart_causes_.push_back(get_termination(in, "restart cause"));
   termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
+}
+
+// ---- The registry entry ----------------------------------------------------------
+
+bool CmaTrainerOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GE(CmaTrainerOptions, ipop_restarts, 0);
+  return true;
+}
+
+CmaTrainerOptions cma_trainer_options(const TrainerConfig& config) {
+  CmaTrainerOptions o;
+  o.ipop_restarts = static_cast<int>(config.integer("ipop", o.ipop_restarts));
+  return o;
+}
+
+TrainerOption cma_ipop_option() {
+  return {"ipop", OptionKind::integer, "0",
+          "cmaes, sep-cmaes: IPOP restarts with doubled population after a convergence stop"};
+}
+
+TrainerEntry cmaes_trainer_entry() {
+  SearchStrategyPlugin p;
+  p.population = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) {
+    return o.population > 0 ? o.population : default_cma_population(d);
+  };
+  p.is_valid = [](const TrainerConfig& c) {
+    std::string error;
+    return cma_trainer_options(c).is_valid(&error) ? std::string() : error;
+  };
+  // The trainer owns the budget (episodes): the strategy's own limits stay off,
+  // so a resumed run with a larger --episodes keeps the same options.
+  p.feasibility = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) -> std::string {
+    const double bytes = 16.0 * static_cast<double>(d) * static_cast<double>(d);
+    const int dmax = std::min<int>(CmaEs::kMaxDimension, static_cast<int>(std::sqrt(o.max_memory_mb * 1e6 / 16.0)));
+    if (d <= dmax) return "";
+    return "cmaes needs " + format_bytes(bytes) + " for d = " + std::to_string(d) +
+           " (C and B: 16 d^2 bytes; an O(d^3) eigendecomposition; at most d = " + std::to_string(dmax) +
+           ") in --space " + to_string(o.space) + "; use --space subspace:" + std::to_string(std::min(500, dmax)) +
+           " or --trainer sep-cmaes";
+  };
+  p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
+              const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
+    CmaesOptions x;
+    x.population = o.population;
+    x.sigma0 = s.sigma;
+    x.ipop_restarts = cma_trainer_options(c).ipop_restarts;
+    x.seed = s.seed;
+    return std::make_unique<CmaEs>(s.z0, x);
+  };
+  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
+    j["ipop_restarts"] = cma_trainer_options(c).ipop_restarts;
+  };
+  return search_trainer_entry("cmaes", "CMA-ES (Hansen 2016): full covariance, IPOP restarts; d <= 4000",
+                              {cma_ipop_option()}, p);
 }
 
 }  // namespace salsa

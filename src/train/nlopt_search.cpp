@@ -16,6 +16,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
+#include "strategy_codec.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -490,6 +493,89 @@ void NloptSearch::read_state(std::istream& in) {
   lower_ = lower;
   upper_ = upper;
   run_ = std::move(fresh);  // the old run is cancelled and joined here
+}
+
+// ---- The registry entry ----------------------------------------------------------
+
+bool NloptTrainerOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GE(NloptTrainerOptions, box_half_width, 0.0);
+  return true;
+}
+
+NloptTrainerOptions nlopt_trainer_options(const TrainerConfig& config) {
+  NloptTrainerOptions o;
+  o.box_half_width = config.real("box", o.box_half_width);
+  return o;
+}
+
+double resolved_box(const NloptTrainerOptions& options, double sigma) {
+  return options.box_half_width > 0.0 ? options.box_half_width : 10.0 * sigma;
+}
+
+namespace {
+
+// Why NLopt cannot run at dimension d ("" when it can).
+std::string nlopt_problem(const TrainerConfig& c, const SearchTrainerOptions& o, int d) {
+  const NloptFootprint f = nlopt_footprint(c.variant(), d, o.population);
+  if (f.memory_bytes > o.max_memory_mb * 1e6)
+    return "needs " + format_bytes(f.memory_bytes) + " for d = " + std::to_string(d) + " (" + f.memory_formula +
+           "), above --max-memory-mb " + std::to_string(static_cast<long>(o.max_memory_mb));
+  const double episodes = static_cast<double>(f.evaluations_before_first_step) * o.eval_episodes;
+  if (episodes > static_cast<double>(o.episodes))
+    return "needs " + std::to_string(f.evaluations_before_first_step) + " evaluations (" +
+           std::to_string(static_cast<long>(episodes)) + " episodes at --eval-episodes " +
+           std::to_string(o.eval_episodes) + ") before its first step at d = " + std::to_string(d) +
+           ", more than the budget of " + std::to_string(o.episodes) + " episodes";
+  return "";
+}
+
+// Largest D in [1, hi] for which NLopt is feasible (0: none); feasibility falls with D.
+int largest_nlopt_dimension(const TrainerConfig& c, const SearchTrainerOptions& o, int hi) {
+  if (!nlopt_problem(c, o, 1).empty()) return 0;
+  int lo = 1;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo + 1) / 2;
+    if (nlopt_problem(c, o, mid).empty()) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
+}  // namespace
+
+TrainerEntry nlopt_trainer_entry() {
+  SearchStrategyPlugin p;
+  p.population = [](const TrainerConfig&, const SearchTrainerOptions&, int) { return 1; };
+  p.is_valid = [](const TrainerConfig& c) {
+    std::string error;
+    return nlopt_trainer_options(c).is_valid(&error) ? std::string() : error;
+  };
+  p.feasibility = [](const TrainerConfig& c, const SearchTrainerOptions& o, int d) -> std::string {
+    const std::string why = nlopt_problem(c, o, d);
+    if (why.empty()) return "";
+    const int dmax = largest_nlopt_dimension(c, o, d);
+    return c.trainer + " " + why + " in --space " + to_string(o.space) + "; " +
+           (dmax > 0 ? "use --space subspace:" + std::to_string(dmax) + " (or smaller)"
+                     : std::string("raise --episodes or lower --eval-episodes")) +
+           " or --trainer sep-cmaes";
+  };
+  p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
+              const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
+    NloptSearchOptions n;
+    n.algorithm = c.variant();
+    n.box_half_width = resolved_box(nlopt_trainer_options(c), s.sigma);
+    n.initial_step = std::min(s.sigma, n.box_half_width);
+    n.population = o.population;
+    n.max_memory_mb = o.max_memory_mb;
+    n.seed = s.seed;
+    return std::make_unique<NloptSearch>(s.z0, n);
+  };
+  p.describe = [](const TrainerConfig& c, const StrategyStart& s, nlohmann::json& j) {
+    j["box_half_width"] = resolved_box(nlopt_trainer_options(c), s.sigma);
+  };
+  return search_trainer_entry("nlopt", "NLopt's derivative-free algorithms (nlopt:ALGORITHM) behind ask/tell",
+                              {{"box", OptionKind::real, "0", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)"}}, p,
+                              nlopt_search_algorithms());
 }
 
 }  // namespace salsa

@@ -10,6 +10,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
+#include "strategy_codec.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -202,6 +205,53 @@ void OpenAiEs::read_fields(std::istream& in) {
   progress_ = get_progress(in);
   termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
+}
+
+// ---- The registry entry ----------------------------------------------------------
+
+bool OpenAiEsTrainerOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GT(OpenAiEsTrainerOptions, learning_rate, 0.0);
+  SALSA_OPTION_GE(OpenAiEsTrainerOptions, weight_decay, 0.0);
+  return true;
+}
+
+OpenAiEsTrainerOptions openai_es_trainer_options(const TrainerConfig& config) {
+  OpenAiEsTrainerOptions o;
+  o.learning_rate = config.real("lr", o.learning_rate);
+  o.weight_decay = config.real("weight-decay", o.weight_decay);
+  return o;
+}
+
+TrainerEntry openai_es_trainer_entry() {
+  SearchStrategyPlugin p;
+  p.population = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) {
+    return o.population > 0 ? o.population : default_openai_es_population(d);
+  };
+  p.is_valid = [](const TrainerConfig& c) {
+    std::string error;
+    return openai_es_trainer_options(c).is_valid(&error) ? std::string() : error;
+  };
+  p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
+              const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
+    const OpenAiEsTrainerOptions t = openai_es_trainer_options(c);
+    OpenAiEsOptions x;
+    x.population = o.population;
+    x.sigma = s.sigma;
+    x.learning_rate = t.learning_rate;
+    x.weight_decay = t.weight_decay;
+    x.seed = s.seed;
+    return std::make_unique<OpenAiEs>(s.z0, x);
+  };
+  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
+    const OpenAiEsTrainerOptions t = openai_es_trainer_options(c);
+    j["learning_rate"] = t.learning_rate;
+    j["weight_decay"] = t.weight_decay;
+  };
+  return search_trainer_entry(
+      "openai-es", "OpenAI-ES (Salimans et al. 2017): antithetic sampling, rank shaping, Adam",
+      {{"lr", OptionKind::real, "", "openai-es: Adam step size (default 0.01)"},
+       {"weight-decay", OptionKind::real, "", "openai-es: L2 coefficient (default 0.005)"}},
+      p);
 }
 
 }  // namespace salsa

@@ -35,16 +35,6 @@ VarianceReduction parse_variance_reduction(std::string_view name) {
                               "'; valid: batch_normalisation (normalise), running_baseline (baseline)");
 }
 
-std::string_view to_string(ReinforceTermination t) {
-  switch (t) {
-    case ReinforceTermination::not_run: return "not_run";
-    case ReinforceTermination::budget_reached: return "budget_reached";
-    case ReinforceTermination::stop_requested: return "stop_requested";
-    case ReinforceTermination::non_finite: return "non_finite";
-  }
-  return "unknown";
-}
-
 AdamWOptions reinforce_adamw_defaults() {
   AdamWOptions o;
   o.lr = 3e-4;  // MODEL 7 says 1e-3; 3e-4 chosen by measurement (docs/training.md): 1e-3 collapsed to 0 % success late in training
@@ -74,30 +64,8 @@ bool ReinforceOptions::is_valid(std::string* error) const {
   return true;
 }
 
-std::string ReinforceSummary::brief_report() const {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "REINFORCE: %s after %ld updates (%ld episodes, %ld env steps this session; %ld "
-                "episodes in all) in %.1f s on %d threads (rollouts %.1f s, updates %.2f s); last batch: mean "
-                "return %.3f, success %.0f%%",
-                std::string(to_string(termination)).c_str(), updates, episodes, env_steps,
-                total_episodes, wall_s, threads_used, rollout_wall_s, update_wall_s, last_mean_return,
-                100.0 * last_success_rate);
-  std::string out = buf;
-  if (termination == ReinforceTermination::non_finite) out += " (" + message + ")";
-  return out;
-}
-
 std::uint64_t reinforce_init_seed(const ReinforceOptions& options, std::uint64_t seed) {
   return options.init_seed != 0 ? options.init_seed : mix_seed(seed ^ 0x5EEDF00DC0FFEEULL);
-}
-
-ReinforceState initial_reinforce_state(const ReinforceOptions& options, std::uint64_t seed) {
-  const Policy policy(options.policy);
-  ReinforceState s;
-  s.params = init_params<float>(policy, reinforce_init_seed(options, seed));
-  s.optimiser = AdamW<float>(options.adamw, policy.num_params()).state();
-  return s;
 }
 
 Eigen::VectorXd returns_to_go(const Eigen::Ref<const Eigen::VectorXd>& rewards, double gamma) {
@@ -145,27 +113,6 @@ Eigen::Index first_non_finite(const V& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!std::isfinite(v(i))) return i;
   return -1;
-}
-
-// ---- 1. Preamble -------------------------------------------------------------
-
-// Throws std::invalid_argument before any work for bad options, env or state.
-void check_preamble(const ReinforceOptions& options, const EnvParams& env, const Policy& policy,
-                    const ReinforceState& state) {
-  std::string error;
-  if (!options.is_valid(&error)) throw std::invalid_argument("invalid ReinforceOptions: " + error);
-  if (!env.is_valid(&error)) throw std::invalid_argument("invalid EnvParams: " + error);
-  const Eigen::Index n = policy.num_params();
-  if (state.params.size() != n || state.optimiser.m.size() != n || state.optimiser.v.size() != n)
-    throw std::invalid_argument("train_reinforce: the state holds " + std::to_string(state.params.size()) +
-                                " parameters but the network " + policy.shape() + " has " +
-                                std::to_string(n));
-  const Eigen::Index bad = first_non_finite(state.params);
-  if (bad >= 0)
-    throw std::invalid_argument("train_reinforce: parameter " + std::to_string(bad) +
-                                " of the starting state is not finite");
-  if (state.episodes < 0 || state.updates < 0)
-    throw std::invalid_argument("train_reinforce: negative counters in the state");
 }
 
 // ---- 2. One batch of sampled episodes ------------------------------------------
@@ -295,182 +242,95 @@ UpdateResult update_from_batch(const Policy& policy, const ReinforceOptions& opt
   return r;
 }
 
-// ---- 6. The log row -------------------------------------------------------------
+}  // namespace
 
-// The batch's row of curve.csv (counters and wall time filled by the caller).
-ReinforceLogRow batch_row(const RolloutBatch& batch, const UpdateResult& r) {
-  ReinforceLogRow row;
-  assign_batch_means(row, batch_means(batch));
-  row.grad_norm = r.grad_norm;
-  row.objective = r.objective;
-  row.mean_std = r.mean_std;
-  return row;
-}
+// ---- 6. The trainer ----------------------------------------------------------------
 
-// Records a good update in the state and the summary.
-void commit_update(ReinforceState& state, ReinforceSummary& summary, const RolloutBatch& batch,
-                   ReinforceLogRow row, double session_wall_s, double wall_at_start) {
-  state.updates += 1;
-  state.episodes += static_cast<long>(batch.results.size());
-  state.env_steps += batch.env_steps;
-  state.wall_s = wall_at_start + session_wall_s;
-  row.update = state.updates;
-  row.episodes = state.episodes;
-  row.env_steps = state.env_steps;
-  row.wall_s = state.wall_s;
-  summary.updates += 1;
-  summary.episodes += static_cast<long>(batch.results.size());
-  summary.env_steps += batch.env_steps;
-  summary.last_mean_return = row.mean_return;
-  summary.last_success_rate = row.success_rate;
-  state.log.push_back(row);
+struct ReinforceTrainer::Buffers : UpdateBuffers {
+  using UpdateBuffers::UpdateBuffers;
+};
+
+namespace {
+
+// The options, validated, with init_seed resolved.
+ReinforceOptions resolved_options(ReinforceOptions o, std::uint64_t seed) {
+  std::string error;
+  if (!o.is_valid(&error)) throw std::invalid_argument("invalid ReinforceOptions: " + error);
+  o.init_seed = reinforce_init_seed(o, seed);
+  return o;
 }
 
 }  // namespace
 
-// ---- 7. The loop ----------------------------------------------------------------
+ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_t seed)
+    : options_(resolved_options(options, seed)), seed_(seed), policy_(options_.policy),
+      params_(init_params<float>(policy_, options_.init_seed)),
+      optimiser_(options_.adamw, policy_.num_params()), buffers_(std::make_unique<Buffers>(policy_)) {
+  layout_.counter = "update";
+  layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
+}
 
-ReinforceSummary train_reinforce(const ReinforceOptions& options, const EnvParams& env,
-                                 std::uint64_t seed, int threads, ReinforceState& state,
-                                 const ReinforceHooks& hooks) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Policy policy(options.policy);
-  check_preamble(options, env, policy, state);
-  ReinforceSummary summary;
-  summary.threads_given = threads;
-  summary.threads_used = resolve_threads(threads);
-  AdamW<float> optimiser(options.adamw, state.optimiser);
-  UpdateBuffers buffers(policy);
-  const double wall_at_start = state.wall_s;
-  const auto session_s = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+ReinforceTrainer::~ReinforceTrainer() = default;
+
+long ReinforceTrainer::next_step_episodes(const TrainState&, long remaining) const {
+  return std::min<long>(options_.batch_episodes, remaining);
+}
+
+// ---- 7. One step: the batch, then the update ----------------------------------------
+
+StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const TrainState& state,
+                                  const std::function<void(int)>& on_episode) {
+  StepResult out;
+  // 2. Roll out the batch with the current parameters.
   RolloutOptions rollout;
   rollout.actions = ActionMode::sample;
   rollout.keep_trajectories = true;
   rollout.threads = threads;
-  summary.termination = ReinforceTermination::budget_reached;
-  summary.message = "trained for the budget of " + std::to_string(options.episodes) + " episodes";
-  while (state.episodes < options.episodes) {
-    if (options.env_steps_budget > 0 && state.env_steps >= options.env_steps_budget) {
-      summary.message = "trained for the budget of " + std::to_string(options.env_steps_budget) + " env steps (" +
-                        std::to_string(state.env_steps) + " done)";
-      break;
-    }
-    if (hooks.stop_requested && hooks.stop_requested()) {
-      summary.termination = ReinforceTermination::stop_requested;
-      summary.message = "stopped on request after update " + std::to_string(state.updates);
-      break;
-    }
-    // 2. Roll out the batch with the current parameters.
-    const int count = static_cast<int>(std::min<long>(options.batch_episodes, options.episodes - state.episodes));
-    const long first = state.episodes;
-    const RolloutBatch batch = run_rollouts(
-        policy, state.params, env, batch_specs(options, seed, first, count), rollout,
-        hooks.on_episode ? std::function<void(int)>([&](int done) { hooks.on_episode(first + done); })
-                         : std::function<void(int)>());
-    summary.threads_used = batch.run.threads_used;
-    summary.rollout_wall_s += batch.run.wall_s;
-    // 3.-5. Returns, weights, gradient, checked step.
-    const auto u0 = std::chrono::steady_clock::now();
-    double baseline = state.baseline;
-    const UpdateResult r = update_from_batch(policy, options, batch, baseline, buffers, state.params, optimiser);
-    summary.update_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
-    if (!r.failure.empty()) {
-      summary.termination = ReinforceTermination::non_finite;
-      summary.message = update_label(state.updates + 1) + r.failure +
-                        "; training stopped, the state keeps update " + std::to_string(state.updates);
-      break;
-    }
-    // 6. Log and hand the state to the caller (checkpoints, progress).
-    state.baseline = baseline;
-    state.optimiser = optimiser.state();
-    commit_update(state, summary, batch, batch_row(batch, r), session_s(), wall_at_start);
-    if (hooks.on_update) hooks.on_update(state);
+  const int count = static_cast<int>(next_step_episodes(state, options_.episodes - state.episodes));
+  const RolloutBatch batch =
+      run_rollouts(policy_, params_, env, batch_specs(options_, seed_, state.episodes, count), rollout, on_episode);
+  out.threads_used = batch.run.threads_used;
+  out.rollout_wall_s = batch.run.wall_s;
+  // 3.-5. Returns, weights, gradient, checked step.
+  const auto u0 = std::chrono::steady_clock::now();
+  double baseline = baseline_;
+  const UpdateResult r = update_from_batch(policy_, options_, batch, baseline, *buffers_, params_, optimiser_);
+  out.overhead_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
+  if (!r.failure.empty()) {
+    out.failure = update_label(state.steps + 1) + r.failure + "; training stopped, the state keeps update " +
+                  std::to_string(state.steps);
+    return out;
   }
-  summary.total_episodes = state.episodes;
-  summary.wall_s = session_s();
-  return summary;
+  baseline_ = baseline;
+  out.means = batch_means(batch);
+  out.extra = {r.grad_norm, r.objective, r.mean_std};
+  out.episodes = static_cast<long>(batch.results.size());
+  out.env_steps = batch.env_steps;
+  return out;
 }
 
-// ---- 8. The state file ------------------------------------------------------------
+std::string ReinforceTrainer::termination_name(TrainTermination t) const {
+  if (t == TrainTermination::budget_episodes || t == TrainTermination::budget_env_steps) return "budget_reached";
+  return Trainer::termination_name(t);
+}
+
+void ReinforceTrainer::describe(nlohmann::json& config) const {
+  const ReinforceOptions& r = options_;
+  const AdamWOptions& o = r.adamw;
+  config["run"]["reinforce"] = {
+      {"gamma", r.gamma}, {"batch_episodes", r.batch_episodes},
+      {"variance_reduction", to_string(r.variance_reduction)},
+      {"normalisation_eps", r.normalisation_eps}, {"baseline_decay", r.baseline_decay},
+      {"max_grad_norm", r.max_grad_norm}, {"entropy_coef", r.entropy_coef}, {"init_seed", r.init_seed},
+      {"adamw", {{"lr", o.lr}, {"beta1", o.beta1}, {"beta2", o.beta2}, {"eps", o.eps},
+                 {"weight_decay", o.weight_decay}, {"maximize", o.maximize}}},
+      {"curriculum", {{"none_episodes", r.curriculum.none_episodes},
+                      {"stationary_episodes", r.curriculum.stationary_episodes}}}};
+}
+
+// ---- 8. The trainer's part of the state file -------------------------------------------
 
 namespace {
-
-constexpr char kStateMagic[8] = {'S', 'A', 'L', 'S', 'A', 'R', 'F', 'S'};
-constexpr std::uint64_t kMaxLogRows = 1ull << 32;
-
-// The doubles of a log row, in file order.
-std::vector<double*> row_doubles(ReinforceLogRow& r) {
-  RewardTotals& t = r.mean_rewards;
-  return {&r.wall_s, &r.mean_return, &r.success_rate, &t.progress, &t.speed, &t.heading, &t.input,
-          &t.input_change, &t.collision, &t.out_of_bounds, &t.finish, &t.timeout, &t.perceived_risk,
-          &r.mean_steps, &r.mean_max_norm_risk, &r.mean_cei_risk, &r.grad_norm, &r.objective,
-          &r.mean_std};
-}
-
-// Writes the counters and the log (BinaryWriter, hashed).
-void write_header(BinaryWriter& w, std::uint64_t seed, const ReinforceState& s) {
-  w.write_bytes(kStateMagic, sizeof kStateMagic);
-  w.write_u32(kReinforceStateVersion);
-  w.write_u64(seed);
-  w.write_u64(static_cast<std::uint64_t>(s.updates));
-  w.write_u64(static_cast<std::uint64_t>(s.episodes));
-  w.write_u64(static_cast<std::uint64_t>(s.env_steps));
-  w.write_f64(s.baseline);
-  w.write_f64(s.wall_s);
-  w.write_u64(s.log.size());
-  for (ReinforceLogRow row : s.log) {
-    w.write_u64(static_cast<std::uint64_t>(row.update));
-    w.write_u64(static_cast<std::uint64_t>(row.episodes));
-    w.write_u64(static_cast<std::uint64_t>(row.env_steps));
-    w.write_u32(static_cast<std::uint32_t>(row.stage_first));
-    w.write_u32(static_cast<std::uint32_t>(row.stage_last));
-    for (double* v : row_doubles(row)) w.write_f64(*v);
-  }
-  w.write_checksum();
-}
-
-// Reads one opponent code of the log.
-Opponent read_opponent(BinaryReader& r) {
-  const std::uint32_t v = r.read_u32("log");
-  if (v > static_cast<std::uint32_t>(Opponent::cei)) r.fail_corrupt("unknown stage code " + std::to_string(v));
-  return static_cast<Opponent>(v);
-}
-
-// Reads what write_header wrote; checks magic, version and seed.
-void read_header(BinaryReader& r, std::uint64_t seed, ReinforceState& s) {
-  char magic[8];
-  r.read_bytes(magic, sizeof magic, "header");
-  if (!std::equal(magic, magic + 8, kStateMagic))
-    throw std::runtime_error("'" + r.source() + "' is not a REINFORCE training state (wrong magic)");
-  const std::uint32_t version = r.read_u32("header");
-  if (version != kReinforceStateVersion)
-    throw std::runtime_error("'" + r.source() + "' has training-state version " + std::to_string(version) +
-                             "; this build reads version " + std::to_string(kReinforceStateVersion));
-  const std::uint64_t saved_seed = r.read_u64("header");
-  if (saved_seed != seed)
-    throw std::runtime_error("'" + r.source() + "' belongs to a run with seed " + std::to_string(saved_seed) +
-                             ", not " + std::to_string(seed) + "; resume with --seed " + std::to_string(saved_seed));
-  s.updates = static_cast<long>(r.read_u64("header"));
-  s.episodes = static_cast<long>(r.read_u64("header"));
-  s.env_steps = static_cast<long>(r.read_u64("header"));
-  s.baseline = r.read_f64("header");
-  s.wall_s = r.read_f64("header");
-  const std::uint64_t rows = r.read_u64("header");
-  if (rows > kMaxLogRows || rows != static_cast<std::uint64_t>(s.updates))
-    r.fail_corrupt("the log has " + std::to_string(rows) + " rows for " + std::to_string(s.updates) + " updates");
-  s.log.resize(rows);
-  for (ReinforceLogRow& row : s.log) {
-    row.update = static_cast<long>(r.read_u64("log"));
-    row.episodes = static_cast<long>(r.read_u64("log"));
-    row.env_steps = static_cast<long>(r.read_u64("log"));
-    row.stage_first = read_opponent(r);
-    row.stage_last = read_opponent(r);
-    for (double* v : row_doubles(row)) *v = r.read_f64("log");
-  }
-  r.verify_checksum();
-}
 
 // "" when the saved optimiser options equal `expected`; else the first difference.
 std::string adamw_mismatch(const AdamWOptions& saved, const AdamWOptions& expected) {
@@ -497,39 +357,85 @@ std::string adamw_mismatch(const AdamWOptions& saved, const AdamWOptions& expect
 
 }  // namespace
 
-void save_reinforce_state(const std::string& path, const ReinforceOptions& options,
-                          std::uint64_t seed, const ReinforceState& state) {
-  const Policy policy(options.policy);
-  const AdamW<float> optimiser(options.adamw, state.optimiser);
-  write_file_atomically(path, [&](std::ostream& out) {
-    BinaryWriter w(out);
-    write_header(w, seed, state);
-    write_policy(out, policy, state.params);
-    write_adamw(out, optimiser);
-  });
+void ReinforceTrainer::write_state(std::ostream& out) const {
+  BinaryWriter w(out);
+  w.write_f64(baseline_);
+  write_policy(out, policy_, params_);
+  write_adamw(out, optimiser_);
 }
 
-ReinforceState load_reinforce_state(const std::string& path, const ReinforceOptions& options,
-                                    std::uint64_t seed) {
-  std::ifstream in = open_for_reading(path);
-  BinaryReader r(in, path);
-  ReinforceState s;
-  read_header(r, seed, s);
-  PolicyCheckpoint<float> ckpt = read_policy<float>(in, path);
-  const std::string shape = architecture_mismatch(ckpt.options, options.policy);
-  if (!shape.empty()) throw std::runtime_error("'" + path + "': " + shape);
-  s.params = std::move(ckpt.params);
-  const AdamW<float> optimiser = read_adamw<float>(in, path);
-  const std::string opt = adamw_mismatch(optimiser.options(), options.adamw);
-  if (!opt.empty()) throw std::runtime_error("'" + path + "': " + opt);
-  s.optimiser = optimiser.state();
-  BinaryReader tail(in, path);
+void ReinforceTrainer::read_state(std::istream& in, const std::string& source, const TrainState&) {
+  BinaryReader r(in, source);
+  const double baseline = r.read_f64("REINFORCE state");
+  PolicyCheckpoint<float> ckpt = read_policy<float>(in, source);
+  const std::string shape = architecture_mismatch(ckpt.options, options_.policy);
+  if (!shape.empty()) throw std::runtime_error("'" + source + "': " + shape);
+  const Eigen::Index bad = first_non_finite(ckpt.params);
+  if (bad >= 0)
+    throw std::runtime_error("'" + source + "': parameter " + std::to_string(bad) + " is not finite");
+  AdamW<float> optimiser = read_adamw<float>(in, source);
+  const std::string opt = adamw_mismatch(optimiser.options(), options_.adamw);
+  if (!opt.empty()) throw std::runtime_error("'" + source + "': " + opt);
+  if (optimiser.state().m.size() != ckpt.params.size())
+    throw std::runtime_error("'" + source + "' is corrupt: the optimiser holds " +
+                             std::to_string(optimiser.state().m.size()) + " moments for " +
+                             std::to_string(ckpt.params.size()) + " parameters");
+  BinaryReader tail(in, source);
   tail.expect_end();
-  if (s.optimiser.m.size() != s.params.size())
-    throw std::runtime_error("'" + path + "' is corrupt: the optimiser holds " +
-                             std::to_string(s.optimiser.m.size()) + " moments for " +
-                             std::to_string(s.params.size()) + " parameters");
-  return s;
+  baseline_ = baseline;
+  params_ = std::move(ckpt.params);
+  optimiser_ = std::move(optimiser);
+}
+
+// ---- 9. The registry entry ---------------------------------------------------------------
+
+ReinforceOptions reinforce_options(const TrainerConfig& c) {
+  ReinforceOptions r;
+  r.policy = c.policy;
+  r.curriculum = c.curriculum;
+  r.episodes = c.episodes;
+  r.env_steps_budget = c.env_steps_budget;
+  r.batch_episodes = static_cast<int>(c.integer("batch", r.batch_episodes));
+  r.adamw.lr = c.real("lr", r.adamw.lr);
+  r.adamw.weight_decay = c.real("weight-decay", r.adamw.weight_decay);
+  r.gamma = c.real("gamma", r.gamma);
+  if (c.has("variance-reduction")) r.variance_reduction = parse_variance_reduction(c.text("variance-reduction", ""));
+  r.baseline_decay = c.real("baseline-decay", r.baseline_decay);
+  r.max_grad_norm = c.real("max-grad-norm", r.max_grad_norm);
+  r.entropy_coef = c.real("entropy-coef", r.entropy_coef);
+  r.init_seed = reinforce_init_seed(r, c.seed);
+  return r;
+}
+
+TrainerEntry reinforce_trainer_entry() {
+  TrainerEntry e;
+  e.name = "reinforce";
+  e.family = "reinforce";
+  e.description = "REINFORCE (Williams 1992): batches of sampled episodes, AdamW ascent (MODEL 7)";
+  using K = OptionKind;
+  e.options = {
+      {"batch", K::integer, "20", "reinforce: episodes per update (MODEL 7: 20)"},
+      {"lr", K::real, "", "reinforce: AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)"},
+      {"weight-decay", K::real, "", "reinforce: AdamW decoupled weight decay (default 0.01)"},
+      {"gamma", K::real, "0.99", "reinforce: discount of the returns-to-go (MODEL 7: 0.99)"},
+      {"variance-reduction", K::text, "normalise",
+       "reinforce: normalise (batch return normalisation) or baseline (running average)"},
+      {"baseline-decay", K::real, "0.9", "reinforce: running baseline: b <- decay b + (1 - decay) mean G"},
+      {"max-grad-norm", K::real, "0", "reinforce: clip the gradient to this L2 norm (0: no clipping)"},
+      {"entropy-coef", K::real, "0", "reinforce: weight of the per-step entropy bonus"}};
+  e.is_valid = [](const TrainerConfig& c) -> std::string {
+    try {
+      std::string error;
+      return reinforce_options(c).is_valid(&error) ? "" : error;
+    } catch (const std::invalid_argument& x) {
+      return x.what();
+    }
+  };
+  e.feasibility = [](const TrainerConfig&) { return std::string(); };
+  e.make = [](const TrainerConfig& c) -> std::unique_ptr<Trainer> {
+    return std::make_unique<ReinforceTrainer>(reinforce_options(c), c.seed);
+  };
+  return e;
 }
 
 }  // namespace salsa

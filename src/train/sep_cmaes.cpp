@@ -4,12 +4,17 @@
 // are shared with CmaEs (cmaes.hpp).
 #include "salsa/train/sep_cmaes.hpp"
 
+#include "salsa/train/cmaes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
+#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
+#include "strategy_codec.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -291,6 +296,33 @@ void SepCmaEs::read_fields(std::istream& in) {
     restart_causes_.push_back(get_termination(in, "restart cause"));
   termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
+}
+
+// ---- The registry entry ----------------------------------------------------------
+
+TrainerEntry sep_cmaes_trainer_entry() {
+  SearchStrategyPlugin p;
+  p.population = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) {
+    return o.population > 0 ? o.population : default_cma_population(d);
+  };
+  p.is_valid = [](const TrainerConfig& c) {
+    std::string error;
+    return cma_trainer_options(c).is_valid(&error) ? std::string() : error;
+  };
+  p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
+              const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
+    SepCmaesOptions x;
+    x.population = o.population;
+    x.sigma0 = s.sigma;
+    x.ipop_restarts = cma_trainer_options(c).ipop_restarts;
+    x.seed = s.seed;
+    return std::make_unique<SepCmaEs>(s.z0, x);
+  };
+  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
+    j["ipop_restarts"] = cma_trainer_options(c).ipop_restarts;
+  };
+  return search_trainer_entry("sep-cmaes", "sep-CMA-ES (Ros & Hansen 2008): diagonal covariance, O(d) per sample",
+                              {cma_ipop_option()}, p);
 }
 
 }  // namespace salsa

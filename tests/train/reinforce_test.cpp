@@ -32,12 +32,16 @@ std::string scratch_file(const std::string& name) {
   return (dir / name).string();
 }
 
-// Mean of `field` over log rows [first, last).
-double mean_return_of(const std::vector<ReinforceLogRow>& log, std::size_t first, std::size_t last) {
+// Mean return over log rows [first, last).
+double mean_return_of(const std::vector<CurveRow>& log, std::size_t first, std::size_t last) {
   double s = 0.0;
-  for (std::size_t i = first; i < last; ++i) s += log[i].mean_return;
+  for (std::size_t i = first; i < last; ++i) s += log[i].means.mean_return;
   return s / static_cast<double>(last - first);
 }
+
+// The trainer's own curve columns: grad_norm, objective, mean_std.
+double grad_norm(const CurveRow& r) { return r.extra.at(0); }
+double mean_std(const CurveRow& r) { return r.extra.at(2); }
 
 }  // namespace
 
@@ -123,34 +127,36 @@ TEST_CASE("REINFORCE learns to drive alone: the mean return rises clearly within
   o.policy.hidden_sizes = {32, 32};
   o.batch_episodes = 20;
   o.adamw.lr = 3e-3;
-  ReinforceState s = initial_reinforce_state(o, 1);
-  const ReinforceSummary sum = train_reinforce(o, training_env_params(), 1, 0, s);
-  REQUIRE(sum.termination == ReinforceTermination::budget_reached);
+  ReinforceTrainer t(o, 1);
+  TrainState s;
+  const TrainSummary sum = train(t, training_env_params(), 0, s);
+  REQUIRE(sum.termination == TrainTermination::budget_episodes);
   REQUIRE(s.log.size() == 30);
   const double first = mean_return_of(s.log, 0, 3), last = mean_return_of(s.log, 27, 30);
   double success = 0.0;
-  for (std::size_t i = 27; i < 30; ++i) success += s.log[i].success_rate / 3;
+  for (std::size_t i = 27; i < 30; ++i) success += s.log[i].means.success_rate / 3;
   MESSAGE("mean return of the first 3 batches " << first << ", of the last 3 " << last
           << ", their success rate " << success);
   CHECK(last > first + 40.0);
   CHECK(success >= 0.6);
-  CHECK(s.log.back().mean_std < s.log.front().mean_std);
+  CHECK(mean_std(s.log.back()) < mean_std(s.log.front()));
   CHECK(s.episodes == 600);
   CHECK(sum.episodes == 600);
-  CHECK(sum.brief_report().find("budget_reached after 30 updates") != std::string::npos);
+  CHECK(sum.brief_report().find("REINFORCE: budget_reached after 30 updates") != std::string::npos);
 }
 
 TEST_CASE("training is bitwise identical on 1 and 2 threads") {
   const ReinforceOptions o = tiny_options(30);
-  ReinforceState a = initial_reinforce_state(o, 3), b = a;
-  train_reinforce(o, training_env_params(), 3, 1, a);
-  const ReinforceSummary sb = train_reinforce(o, training_env_params(), 3, 2, b);
-  CHECK(sb.threads_used == 2);
-  CHECK(a.params == b.params);
-  CHECK(a.optimiser.m == b.optimiser.m);
-  REQUIRE(a.log.size() == 3);
-  for (std::size_t i = 0; i < a.log.size(); ++i) CHECK(a.log[i].mean_return == b.log[i].mean_return);
-  CHECK(a.params != initial_reinforce_state(o, 3).params);
+  ReinforceTrainer a(o, 3), b(o, 3);
+  TrainState sa, sb;
+  train(a, training_env_params(), 1, sa);
+  const TrainSummary sum = train(b, training_env_params(), 2, sb);
+  CHECK(sum.threads_used == 2);
+  CHECK(a.params() == b.params());
+  CHECK(a.optimiser().m == b.optimiser().m);
+  REQUIRE(sa.log.size() == 3);
+  for (std::size_t i = 0; i < sa.log.size(); ++i) CHECK(sa.log[i].means.mean_return == sb.log[i].means.mean_return);
+  CHECK(a.params() != ReinforceTrainer(o, 3).params());
 }
 
 TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted run") {
@@ -159,31 +165,35 @@ TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted r
     o.variance_reduction = vr;
     o.max_grad_norm = 0.5;
     o.entropy_coef = 0.01;
-    ReinforceState straight = initial_reinforce_state(o, 4);
-    train_reinforce(o, training_env_params(), 4, 0, straight);
-    ReinforceState part = initial_reinforce_state(o, 4);
-    ReinforceHooks hooks;
-    hooks.stop_requested = [&part] { return part.updates == 2; };
-    const ReinforceSummary s1 = train_reinforce(o, training_env_params(), 4, 0, part, hooks);
-    CHECK(s1.termination == ReinforceTermination::stop_requested);
-    CHECK(part.episodes == 20);
+    ReinforceTrainer straight(o, 4);
+    TrainState ss;
+    train(straight, training_env_params(), 0, ss);
+    ReinforceTrainer part(o, 4);
+    TrainState ps;
+    TrainHooks hooks;
+    hooks.stop_requested = [&ps] { return ps.steps == 2; };
+    const TrainSummary s1 = train(part, training_env_params(), 0, ps, hooks);
+    CHECK(s1.termination == TrainTermination::stop_requested);
+    CHECK(ps.episodes == 20);
     const std::string path = scratch_file("state.bin");
-    save_reinforce_state(path, o, 4, part);
-    ReinforceState resumed = load_reinforce_state(path, o, 4);
-    CHECK(resumed.episodes == 20);
-    CHECK(resumed.log.size() == 2);
-    train_reinforce(o, training_env_params(), 4, 0, resumed);
+    save_train_state(path, part, ps);
+    ReinforceTrainer resumed(o, 4);
+    TrainState rs = load_train_state(path, resumed);
+    CHECK(rs.episodes == 20);
+    CHECK(rs.log.size() == 2);
+    CHECK(resumed.params() == part.params());
+    train(resumed, training_env_params(), 0, rs);
     INFO(to_string(vr));
-    CHECK(resumed.params == straight.params);
-    CHECK(resumed.optimiser.v == straight.optimiser.v);
-    CHECK(resumed.optimiser.steps == 4);
-    CHECK(resumed.env_steps == straight.env_steps);
-    if (vr == VarianceReduction::running_baseline) CHECK(resumed.baseline == straight.baseline);
-    REQUIRE(resumed.log.size() == 4);
+    CHECK(resumed.params() == straight.params());
+    CHECK(resumed.optimiser().v == straight.optimiser().v);
+    CHECK(resumed.optimiser().steps == 4);
+    CHECK(rs.env_steps == ss.env_steps);
+    if (vr == VarianceReduction::running_baseline) CHECK(resumed.baseline() == straight.baseline());
+    REQUIRE(rs.log.size() == 4);
     for (std::size_t i = 0; i < 4; ++i) {
-      CHECK(resumed.log[i].grad_norm == straight.log[i].grad_norm);
-      CHECK(resumed.log[i].mean_rewards.input_change == straight.log[i].mean_rewards.input_change);
-      CHECK(resumed.log[i].update == static_cast<long>(i + 1));
+      CHECK(grad_norm(rs.log[i]) == grad_norm(ss.log[i]));
+      CHECK(rs.log[i].means.mean_rewards.input_change == ss.log[i].means.mean_rewards.input_change);
+      CHECK(rs.log[i].step == static_cast<long>(i + 1));
     }
   }
 }
@@ -192,50 +202,61 @@ TEST_CASE("an absurd learning rate stops training with a message naming the upda
   ReinforceOptions o = tiny_options(200);
   o.adamw.lr = 1e37;
   o.adamw.weight_decay = 0.0;
-  ReinforceState s = initial_reinforce_state(o, 5);
-  const ReinforceSummary sum = train_reinforce(o, training_env_params(), 5, 0, s);
-  REQUIRE(sum.termination == ReinforceTermination::non_finite);
+  ReinforceTrainer t(o, 5);
+  TrainState s;
+  const TrainSummary sum = train(t, training_env_params(), 0, s);
+  REQUIRE(sum.termination == TrainTermination::non_finite);
   MESSAGE(sum.message);
-  const std::string label = "update " + std::to_string(s.updates + 1) + ": ";
+  const std::string label = "update " + std::to_string(s.steps + 1) + ": ";
   CHECK(sum.message.rfind(label, 0) == 0);
-  CHECK(sum.message.find("the state keeps update " + std::to_string(s.updates)) != std::string::npos);
-  CHECK(s.params.allFinite());
-  CHECK(s.log.size() == static_cast<std::size_t>(s.updates));
-  CHECK(s.episodes == 10 * s.updates);
+  CHECK(sum.message.find("the state keeps update " + std::to_string(s.steps)) != std::string::npos);
+  CHECK(t.params().allFinite());
+  CHECK(s.log.size() == static_cast<std::size_t>(s.steps));
+  CHECK(s.episodes == 10 * s.steps);
   CHECK(sum.brief_report().find("non_finite") != std::string::npos);
 }
 
 TEST_CASE("the running baseline and clipping change the update as documented") {
   ReinforceOptions o = tiny_options(20);
   o.variance_reduction = VarianceReduction::running_baseline;
-  ReinforceState s = initial_reinforce_state(o, 6);
-  train_reinforce(o, training_env_params(), 6, 0, s);
+  ReinforceTrainer t(o, 6);
+  TrainState s;
+  CHECK(std::isnan(t.baseline()));
+  train(t, training_env_params(), 0, s);
   // b starts at batch 1's mean G and moves 10 % towards batch 2's.
-  CHECK(std::isfinite(s.baseline));
+  CHECK(std::isfinite(t.baseline()));
   ReinforceOptions c = tiny_options(10);
   c.max_grad_norm = 1e-12;  // far below AdamW's eps: the step shrinks to almost nothing
-  ReinforceState clipped = initial_reinforce_state(c, 6), free = clipped;
-  const PolicyVector start = clipped.params;
-  train_reinforce(c, training_env_params(), 6, 0, clipped);
-  train_reinforce(tiny_options(10), training_env_params(), 6, 0, free);
-  CHECK(clipped.log[0].grad_norm == free.log[0].grad_norm);  // logged before clipping
-  CHECK((clipped.params - start).norm() < 0.01 * (free.params - start).norm());
+  ReinforceTrainer clipped(c, 6), free(tiny_options(10), 6);
+  TrainState cs, fs;
+  const PolicyVector start = clipped.params();
+  train(clipped, training_env_params(), 0, cs);
+  train(free, training_env_params(), 0, fs);
+  CHECK(grad_norm(cs.log[0]) == grad_norm(fs.log[0]));  // logged before clipping
+  CHECK((clipped.params() - start).norm() < 0.01 * (free.params() - start).norm());
 }
 
 TEST_CASE("state files refuse another seed, another network, other AdamW options, damage") {
   const ReinforceOptions o = tiny_options(10);
-  ReinforceState s = initial_reinforce_state(o, 7);
-  train_reinforce(o, training_env_params(), 7, 0, s);
+  ReinforceTrainer t(o, 7);
+  TrainState s;
+  train(t, training_env_params(), 0, s);
   const std::string path = scratch_file("checked.bin");
-  save_reinforce_state(path, o, 7, s);
-  CHECK(load_reinforce_state(path, o, 7).params == s.params);
-  CHECK_THROWS_WITH_AS(load_reinforce_state(path, o, 8), doctest::Contains("seed 7, not 8"), std::runtime_error);
+  save_train_state(path, t, s);
+  ReinforceTrainer same(o, 7);
+  load_train_state(path, same);
+  CHECK(same.params() == t.params());
+  ReinforceTrainer other_seed(o, 8);
+  CHECK_THROWS_WITH_AS(load_train_state(path, other_seed), doctest::Contains("seed 7, not 8"), std::runtime_error);
   ReinforceOptions wide = o;
   wide.policy.hidden_sizes = {32, 16};
-  CHECK_THROWS_WITH_AS(load_reinforce_state(path, wide, 7), doctest::Contains("13-[16,16]-2"), std::runtime_error);
+  ReinforceTrainer wide_trainer(wide, 7);
+  CHECK_THROWS_WITH_AS(load_train_state(path, wide_trainer), doctest::Contains("13-[16,16]-2"), std::runtime_error);
   ReinforceOptions lr = o;
   lr.adamw.lr = 2e-3;
-  CHECK_THROWS_WITH_AS(load_reinforce_state(path, lr, 7), doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"), std::runtime_error);
+  ReinforceTrainer lr_trainer(lr, 7);
+  CHECK_THROWS_WITH_AS(load_train_state(path, lr_trainer), doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"),
+                       std::runtime_error);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
@@ -243,14 +264,11 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   }
   const std::string cut = scratch_file("cut.bin");
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, 40);
-  CHECK_THROWS_WITH_AS(load_reinforce_state(cut, o, 7), doctest::Contains("truncated"), std::runtime_error);
+  ReinforceTrainer fresh(o, 7);
+  CHECK_THROWS_WITH_AS(load_train_state(cut, fresh), doctest::Contains("truncated"), std::runtime_error);
   std::string flipped = bytes;
-  flipped[55] = static_cast<char>(flipped[55] ^ 0x40);  // inside wall_s
+  flipped[63] = static_cast<char>(flipped[63] ^ 0x40);  // inside wall_s (after magic, version, name, seed, counters)
   const std::string bad = scratch_file("bad.bin");
   std::ofstream(bad, std::ios::binary) << flipped;
-  CHECK_THROWS_WITH_AS(load_reinforce_state(bad, o, 7), doctest::Contains("checksum"), std::runtime_error);
-  ReinforceState wrong = s;
-  wrong.params.conservativeResize(5);
-  CHECK_THROWS_WITH_AS(train_reinforce(o, training_env_params(), 7, 0, wrong),
-                       doctest::Contains("the state holds 5 parameters"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(load_train_state(bad, fresh), doctest::Contains("checksum"), std::runtime_error);
 }

@@ -1,6 +1,7 @@
-// The search trainer loop on a tiny network: budgets stop exactly (or cut the
-// last generation), common random numbers, 1 vs 2 threads, bit-identical
-// resume through the state file, refusals, options; reward-term scaling.
+// The search trainer on a tiny network, made through its registry entries:
+// budgets stop exactly (or cut the last generation), common random numbers, 1
+// vs 2 threads, bit-identical resume through the state file, refusals,
+// options; reward-term scaling.
 #include "salsa/train/search_trainer.hpp"
 
 #include <doctest/doctest.h>
@@ -11,7 +12,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "salsa/train/nlopt_search.hpp"
 #include "salsa/train/reward_scale.hpp"
+#include "salsa/train/trainer_registry.hpp"
 
 using namespace salsa;
 namespace fs = std::filesystem;
@@ -19,15 +22,31 @@ namespace fs = std::filesystem;
 namespace {
 
 // A fast run: 13-[8]-2 on the `none` stage, K = 3 episodes per candidate.
-SearchTrainerOptions tiny(const std::string& trainer, long episodes) {
-  SearchTrainerOptions o;
-  o.trainer = trainer;
-  o.policy.hidden_sizes = {8};
-  o.curriculum.none_episodes = 1000000;
-  o.episodes = episodes;
-  o.eval_episodes = 3;
-  o.population = trainer.rfind("nlopt:", 0) == 0 ? 0 : 4;
-  return o;
+TrainerConfig tiny(const std::string& trainer, long episodes) {
+  TrainerConfig c;
+  c.trainer = trainer;
+  c.policy.hidden_sizes = {8};
+  c.curriculum.none_episodes = 1000000;
+  c.episodes = episodes;
+  c.values["eval-episodes"] = "3";
+  if (trainer.rfind("nlopt:", 0) != 0) c.values["population"] = "4";
+  return c;
+}
+
+// The registry entry of a trainer name.
+const TrainerEntry& entry_of(const std::string& trainer) {
+  static const TrainerRegistry registry = builtin_trainers();
+  const TrainerEntry* e = registry.find(trainer);
+  REQUIRE(e != nullptr);
+  return *e;
+}
+
+// The search trainer of a config (through its registry entry).
+std::unique_ptr<SearchTrainer> make(const TrainerConfig& c, std::uint64_t seed) {
+  TrainerConfig s = c;
+  s.seed = seed;
+  std::unique_ptr<Trainer> t = entry_of(c.trainer).make(s);
+  return std::unique_ptr<SearchTrainer>(dynamic_cast<SearchTrainer*>(t.release()));
 }
 
 // A scratch file path for one test.
@@ -37,24 +56,24 @@ std::string scratch_file(const std::string& name) {
   return (dir / name).string();
 }
 
-// The log without wall times (they differ between runs).
-std::vector<SearchLogRowCurve> without_wall(std::vector<SearchLogRowCurve> log) {
-  for (SearchLogRowCurve& r : log) r.wall_s = 0.0;
-  return log;
-}
+// The search trainer's own curve columns.
+double best_return(const CurveRow& r) { return r.extra.at(0); }
+double sigma(const CurveRow& r) { return r.extra.at(2); }
 
-// Field-by-field equality of two logs (NaN equal to NaN).
-bool same_log(const std::vector<SearchLogRowCurve>& a, const std::vector<SearchLogRowCurve>& b) {
+// Field-by-field equality of two logs without wall times (NaN equal to NaN).
+bool same_log(const std::vector<CurveRow>& a, const std::vector<CurveRow>& b) {
   if (a.size() != b.size()) return false;
   const auto eq = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
   for (std::size_t i = 0; i < a.size(); ++i) {
-    const SearchLogRowCurve& x = a[i];
-    const SearchLogRowCurve& y = b[i];
-    if (x.generation != y.generation || x.episodes != y.episodes || x.env_steps != y.env_steps ||
-        !eq(x.mean_return, y.mean_return) || !eq(x.success_rate, y.success_rate) ||
-        !eq(x.best_return, y.best_return) || !eq(x.sigma, y.sigma) || !eq(x.grad_norm, y.grad_norm) ||
-        !eq(x.mean_steps, y.mean_steps) || !eq(x.mean_rewards.progress, y.mean_rewards.progress))
+    const CurveRow& x = a[i];
+    const CurveRow& y = b[i];
+    if (x.step != y.step || x.episodes != y.episodes || x.env_steps != y.env_steps ||
+        !eq(x.means.mean_return, y.means.mean_return) || !eq(x.means.success_rate, y.means.success_rate) ||
+        !eq(x.means.mean_steps, y.means.mean_steps) ||
+        !eq(x.means.mean_rewards.progress, y.means.mean_rewards.progress) || x.extra.size() != y.extra.size())
       return false;
+    for (std::size_t k = 0; k < x.extra.size(); ++k)
+      if (!eq(x.extra[k], y.extra[k])) return false;
   }
   return true;
 }
@@ -63,126 +82,134 @@ using salsa::test::error_of;
 
 }  // namespace
 
-TEST_CASE("SearchTrainerOptions: each rule names its field, the trainer names") {
+TEST_CASE("SearchTrainerOptions and the strategies' options: each rule names its field") {
   std::string error;
-  CHECK(tiny("sep-cmaes", 100).is_valid(&error));
-  SearchTrainerOptions o = tiny("ppo", 100);
-  CHECK_FALSE(o.is_valid(&error));
-  CHECK(error.find("SearchTrainerOptions::trainer = ppo: must be one of cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH") !=
-        std::string::npos);
-  const auto rule = [&](auto change, const char* field) {
-    SearchTrainerOptions x = tiny("cmaes", 100);
-    change(x);
-    CHECK_FALSE(x.is_valid(&error));
-    CHECK(error.find(field) != std::string::npos);
+  CHECK(search_trainer_options(tiny("sep-cmaes", 100)).is_valid(&error));
+  const auto rule = [&](const char* trainer, const char* option, const char* value, const char* field) {
+    TrainerConfig c = tiny(trainer, 100);
+    c.values[option] = value;
+    const std::string message = entry_of(trainer).is_valid(c);
+    CHECK(message.find(field) != std::string::npos);
   };
-  rule([](SearchTrainerOptions& x) { x.episodes = 0; }, "SearchTrainerOptions::episodes");
-  rule([](SearchTrainerOptions& x) { x.env_steps = -1; }, "SearchTrainerOptions::env_steps");
-  rule([](SearchTrainerOptions& x) { x.eval_episodes = 0; }, "SearchTrainerOptions::eval_episodes");
-  rule([](SearchTrainerOptions& x) { x.population = -1; }, "SearchTrainerOptions::population");
-  rule([](SearchTrainerOptions& x) { x.sigma = -1; }, "SearchTrainerOptions::sigma");
-  rule([](SearchTrainerOptions& x) { x.box_half_width = -1; }, "SearchTrainerOptions::box_half_width");
-  rule([](SearchTrainerOptions& x) { x.ipop_restarts = -1; }, "SearchTrainerOptions::ipop_restarts");
-  rule([](SearchTrainerOptions& x) { x.learning_rate = 0; }, "SearchTrainerOptions::learning_rate");
-  rule([](SearchTrainerOptions& x) { x.weight_decay = -1; }, "SearchTrainerOptions::weight_decay");
-  rule([](SearchTrainerOptions& x) { x.max_memory_mb = 0; }, "SearchTrainerOptions::max_memory_mb");
-  rule([](SearchTrainerOptions& x) { x.policy.obs_size = 5; }, "SearchTrainerOptions::policy");
-  CHECK(search_trainer_names().size() == 10);
+  rule("cmaes", "eval-episodes", "0", "SearchTrainerOptions::eval_episodes");
+  rule("cmaes", "population", "-1", "SearchTrainerOptions::population");
+  rule("cmaes", "sigma", "-1", "SearchTrainerOptions::sigma");
+  rule("cmaes", "max-memory-mb", "0", "SearchTrainerOptions::max_memory_mb");
+  rule("cmaes", "ipop", "-1", "CmaTrainerOptions::ipop_restarts");
+  rule("sep-cmaes", "ipop", "-1", "CmaTrainerOptions::ipop_restarts");
+  rule("nlopt:LN_SBPLX", "box", "-1", "NloptTrainerOptions::box_half_width");
+  rule("openai-es", "lr", "0", "OpenAiEsTrainerOptions::learning_rate");
+  rule("openai-es", "weight-decay", "-1", "OpenAiEsTrainerOptions::weight_decay");
+  rule("cmaes", "population", "x", "--population 'x': expected an integer");
+  TrainerConfig c = tiny("cmaes", 0);
+  CHECK(entry_of("cmaes").is_valid(c).find("SearchTrainerOptions::episodes") != std::string::npos);
+  c = tiny("cmaes", 100);
+  c.env_steps_budget = -1;
+  CHECK(entry_of("cmaes").is_valid(c).find("SearchTrainerOptions::env_steps") != std::string::npos);
+  c = tiny("cmaes", 100);
+  c.policy.obs_size = 5;
+  CHECK(entry_of("cmaes").is_valid(c).find("SearchTrainerOptions::policy") != std::string::npos);
+  CHECK(entry_of("nlopt:LN_SBPLX").trainer_names().size() == 7);
 }
 
 TEST_CASE("refusals say why and which space would work") {
-  SearchTrainerOptions o = tiny("cmaes", 12000);
-  const std::string cma = search_feasibility(o, 137732);
+  TrainerConfig o = tiny("cmaes", 12000);
+  o.policy.hidden_sizes = {256, 256, 256};  // d = 137732 in --space full
+  const std::string cma = entry_of("cmaes").feasibility(o);
   CHECK(cma.find("cmaes needs 304 GB for d = 137732 (C and B: 16 d^2 bytes") != std::string::npos);
   CHECK(cma.find("use --space subspace:500 or --trainer sep-cmaes") != std::string::npos);
-  CHECK(search_feasibility(o, 500).empty());
+  o.values["space"] = "subspace:500";
+  CHECK(entry_of("cmaes").feasibility(o).empty());
   o = tiny("nlopt:LN_BOBYQA", 12000);
-  const std::string bobyqa = search_feasibility(o, 137732);
+  o.policy.hidden_sizes = {256, 256, 256};
+  const std::string bobyqa = entry_of("nlopt:LN_BOBYQA").feasibility(o);
   CHECK(bobyqa.find("nlopt:LN_BOBYQA needs 1.1 TB for d = 137732") != std::string::npos);
   CHECK(bobyqa.find("use --space subspace:") != std::string::npos);
   // The initial design over the episode budget: 2 d + 1 evaluations of K = 3 episodes.
-  const std::string design = search_feasibility(o, 5000);
+  o.values["space"] = "subspace:5000";
+  const std::string design = entry_of("nlopt:LN_BOBYQA").feasibility(o);
   CHECK(design.find("needs 10001 evaluations (30003 episodes at --eval-episodes 3) before its first step") !=
         std::string::npos);
   CHECK(design.find("use --space subspace:1999 (or smaller)") != std::string::npos);  // 3 (2 d + 1) <= 12000
   o = tiny("sep-cmaes", 10);
-  CHECK(search_feasibility(o, 50).find("needs 12 episodes per generation (population 4 x --eval-episodes 3) but "
-                                       "the budget is 10 episodes") != std::string::npos);
-  // The run refuses at construction with the same message.
-  SearchTrainerOptions big = tiny("cmaes", 1000);
+  CHECK(entry_of("sep-cmaes").feasibility(o).find("needs 12 episodes per generation (population 4 x "
+                                                  "--eval-episodes 3) but the budget is 10 episodes") !=
+        std::string::npos);
+  // The trainer refuses at construction with the same message.
+  TrainerConfig big = tiny("cmaes", 1000);
   big.policy.hidden_sizes = {64, 64};
-  CHECK(error_of([&] { SearchRun run(big, 1); }).find("cmaes needs") != std::string::npos);
-  big.space = parse_search_space("subspace:50");
-  CHECK(error_of([&] { SearchRun run(big, 1); }).empty());
+  CHECK(error_of([&] { make(big, 1); }).find("cmaes needs") != std::string::npos);
+  big.values["space"] = "subspace:50";
+  CHECK(error_of([&] { make(big, 1); }).empty());
 }
 
 TEST_CASE("the loop: P K episodes per generation, the episode budget stops exactly, or cuts the last generation") {
-  SearchRun run(tiny("sep-cmaes", 36), 3);  // 3 generations of 4 x 3
-  SearchTrainerState state;
+  auto run = make(tiny("sep-cmaes", 36), 3);  // 3 generations of 4 x 3
+  TrainState state;
   long seen = 0;
-  SearchHooks hooks;
-  hooks.on_generation = [&](const SearchTrainerState& s) { seen = s.generations; };
-  const SearchTrainSummary s = train_search(run, training_env_params(), 1, state, hooks);
-  CHECK(s.termination == SearchTrainTermination::budget_episodes);
+  TrainHooks hooks;
+  hooks.on_step = [&](const TrainState& s) { seen = s.steps; };
+  const TrainSummary s = train(*run, training_env_params(), 1, state, hooks);
+  CHECK(s.termination == TrainTermination::budget_episodes);
   CHECK(state.episodes == 36);
-  CHECK(state.generations == 3);
+  CHECK(state.steps == 3);
   CHECK(seen == 3);
   REQUIRE(state.log.size() == 3);
   CHECK(state.log[0].episodes == 12);
   CHECK(state.log[2].env_steps == state.env_steps);
-  CHECK(run.strategy->evaluations() == 12);
-  CHECK(state.log[0].stage_first == Opponent::none);
+  CHECK(run->strategy().evaluations() == 12);
+  CHECK(state.log[0].means.stage_first == Opponent::none);
   CHECK(s.brief_report().find("sep-cmaes: budget_episodes after 3 generations (36 episodes") != std::string::npos);
   // best_return is the best candidate's mean return, never below the generation's mean.
-  for (const SearchLogRowCurve& r : state.log) CHECK(r.best_return >= r.mean_return - 1e-9);
+  for (const CurveRow& r : state.log) CHECK(best_return(r) >= r.means.mean_return - 1e-9);
   // 40 episodes: the fourth generation (12) does not fit in the 4 left.
-  SearchRun cut(tiny("sep-cmaes", 40), 3);
-  SearchTrainerState cs;
-  const SearchTrainSummary c = train_search(cut, training_env_params(), 1, cs);
-  CHECK(c.termination == SearchTrainTermination::budget_cut);
+  auto cut = make(tiny("sep-cmaes", 40), 3);
+  TrainState cs;
+  const TrainSummary c = train(*cut, training_env_params(), 1, cs);
+  CHECK(c.termination == TrainTermination::budget_cut);
   CHECK(cs.episodes == 36);
   CHECK(c.message.find("the next generation needs 12 episodes but 4 of the budget of 40 remain") != std::string::npos);
-  CHECK(same_log(without_wall(cs.log), without_wall(state.log)));
+  CHECK(same_log(cs.log, state.log));
 }
 
 TEST_CASE("the env-step budget stops after the generation that reaches it") {
-  SearchTrainerOptions o = tiny("openai-es", 1000);
-  o.env_steps = 1;
-  SearchRun run(o, 3);
-  SearchTrainerState state;
-  const SearchTrainSummary s = train_search(run, training_env_params(), 1, state);
-  CHECK(s.termination == SearchTrainTermination::budget_env_steps);
-  CHECK(state.generations == 1);
+  TrainerConfig o = tiny("openai-es", 1000);
+  o.env_steps_budget = 1;
+  auto run = make(o, 3);
+  TrainState state;
+  const TrainSummary s = train(*run, training_env_params(), 1, state);
+  CHECK(s.termination == TrainTermination::budget_env_steps);
+  CHECK(state.steps == 1);
   CHECK(state.episodes == 12);
 }
 
 TEST_CASE("common random numbers: every candidate meets the same episodes, the curriculum follows the episode count") {
   // With sigma tiny, every candidate is theta0 in float: same specs, so the same returns.
-  SearchTrainerOptions o = tiny("openai-es", 24);
-  o.sigma = 1e-30;
+  TrainerConfig o = tiny("openai-es", 24);
+  o.values["sigma"] = "1e-30";
   o.curriculum.none_episodes = 12;
   o.curriculum.stationary_episodes = 1000;
-  SearchRun run(o, 5);
-  SearchTrainerState state;
-  train_search(run, training_env_params(), 2, state);
+  auto run = make(o, 5);
+  TrainState state;
+  train(*run, training_env_params(), 2, state);
   REQUIRE(state.log.size() == 2);
-  CHECK(state.log[0].best_return == doctest::Approx(state.log[0].mean_return).epsilon(1e-12));
-  CHECK(state.log[1].best_return == doctest::Approx(state.log[1].mean_return).epsilon(1e-12));
-  CHECK(state.log[0].stage_first == Opponent::none);
-  CHECK(state.log[1].stage_first == Opponent::stationary);  // the generation starting at episode 12
+  CHECK(best_return(state.log[0]) == doctest::Approx(state.log[0].means.mean_return).epsilon(1e-12));
+  CHECK(best_return(state.log[1]) == doctest::Approx(state.log[1].means.mean_return).epsilon(1e-12));
+  CHECK(state.log[0].means.stage_first == Opponent::none);
+  CHECK(state.log[1].means.stage_first == Opponent::stationary);  // the generation starting at episode 12
 }
 
 TEST_CASE("1 and 2 threads give identical runs") {
   for (const char* trainer : {"sep-cmaes", "nlopt:LN_SBPLX"}) {
     CAPTURE(trainer);
-    SearchTrainerOptions o = tiny(trainer, 24);
-    o.space = parse_search_space("subspace:6");
-    SearchRun a(o, 9), b(o, 9);
-    SearchTrainerState sa, sb;
-    train_search(a, training_env_params(), 1, sa);
-    train_search(b, training_env_params(), 2, sb);
-    CHECK(same_log(without_wall(sa.log), without_wall(sb.log)));
-    CHECK(deployed_params(a.space, *a.strategy) == deployed_params(b.space, *b.strategy));
+    TrainerConfig o = tiny(trainer, 24);
+    o.values["space"] = "subspace:6";
+    auto a = make(o, 9), b = make(o, 9);
+    TrainState sa, sb;
+    train(*a, training_env_params(), 1, sa);
+    train(*b, training_env_params(), 2, sb);
+    CHECK(same_log(sa.log, sb.log));
+    CHECK(a->deployed_params() == b->deployed_params());
   }
 }
 
@@ -191,49 +218,62 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
       {"sep-cmaes", "full"}, {"openai-es", "layers:head"}, {"cmaes", "subspace:5"}, {"nlopt:LN_SBPLX", "subspace:3"}};
   for (const auto& [trainer, space] : cases) {
     CAPTURE(trainer);
-    SearchTrainerOptions o = tiny(trainer, 24);
-    o.space = parse_search_space(space);
-    SearchRun straight(o, 4);
-    SearchTrainerState ss;
-    train_search(straight, training_env_params(), 1, ss);
-    // Half the budget, save, a fresh run loads it and goes on with the full budget.
-    SearchTrainerOptions half = o;
+    TrainerConfig o = tiny(trainer, 24);
+    o.values["space"] = space;
+    auto straight = make(o, 4);
+    TrainState ss;
+    train(*straight, training_env_params(), 1, ss);
+    // Half the budget, save, a fresh trainer loads it and goes on with the full budget.
+    TrainerConfig half = o;
     half.episodes = 12;
-    SearchRun first(half, 4);
-    SearchTrainerState fs1;
-    train_search(first, training_env_params(), 2, fs1);
+    auto first = make(half, 4);
+    TrainState fs1;
+    train(*first, training_env_params(), 2, fs1);
     const std::string path = scratch_file(std::string("state_") + std::to_string(o.trainer.size()) + ".bin");
-    save_search_state(path, first, fs1);
-    SearchRun second(o, 4);
-    SearchTrainerState fs2 = load_search_state(path, second);
+    save_train_state(path, *first, fs1);
+    auto second = make(o, 4);
+    TrainState fs2 = load_train_state(path, *second);
     CHECK(fs2.episodes == 12);
-    train_search(second, training_env_params(), 1, fs2);
+    train(*second, training_env_params(), 1, fs2);
     CHECK(fs2.episodes == ss.episodes);
-    CHECK(same_log(without_wall(fs2.log), without_wall(ss.log)));
-    CHECK(deployed_params(second.space, *second.strategy) == deployed_params(straight.space, *straight.strategy));
-    // Another seed or trainer is refused, naming both.
-    SearchRun other_seed(o, 5);
-    CHECK_THROWS_WITH_AS(load_search_state(path, other_seed), doctest::Contains("resume with --seed 4"),
+    CHECK(same_log(fs2.log, ss.log));
+    CHECK(second->deployed_params() == straight->deployed_params());
+    // Another seed is refused, naming both.
+    auto other_seed = make(o, 5);
+    CHECK_THROWS_WITH_AS(load_train_state(path, *other_seed), doctest::Contains("resume with --seed 4"),
                          std::runtime_error);
+    // A fresh trainer refuses to continue a state it did not load.
+    CHECK_THROWS_AS(train(*make(o, 4), training_env_params(), 1, fs1), std::invalid_argument);
   }
-  SearchRun sep(tiny("sep-cmaes", 24), 4);
+  auto sep = make(tiny("sep-cmaes", 24), 4);
   const std::string path = scratch_file("state_9.bin");
-  save_search_state(path, sep, {});
-  SearchRun oes(tiny("openai-es", 24), 4);
-  CHECK_THROWS_WITH_AS(load_search_state(path, oes), doctest::Contains("holds sep-cmaes in full"), std::runtime_error);
+  save_train_state(path, *sep, {});
+  auto oes = make(tiny("openai-es", 24), 4);
+  CHECK_THROWS_WITH_AS(load_train_state(path, *oes), doctest::Contains("holds a sep-cmaes run, not openai-es"),
+                       std::runtime_error);
+  TrainerConfig layers = tiny("sep-cmaes", 24);
+  layers.values["space"] = "layers:head";
+  auto other_space = make(layers, 4);
+  CHECK_THROWS_WITH_AS(load_train_state(path, *other_space), doctest::Contains("holds sep-cmaes in full"),
+                       std::runtime_error);
 }
 
 TEST_CASE("the deployed point is theta0 + P mean, sigma auto is 0.02 per parameter") {
-  SearchTrainerOptions o = tiny("sep-cmaes", 24);
-  o.space = parse_search_space("subspace:4");
-  SearchRun run(o, 2);
-  CHECK(deployed_params(run.space, *run.strategy) == run.theta0);  // mean 0 before training
-  const Eigen::Index n = run.policy.num_params();
-  CHECK(resolved_sigma(o, n, 4) == doctest::Approx(0.02 * std::sqrt(n / 4.0)));
-  CHECK(resolved_sigma(tiny("cmaes", 1), n, static_cast<int>(n)) == 0.02);
-  CHECK(resolved_box(tiny("nlopt:LN_SBPLX", 1), n, static_cast<int>(n)) == doctest::Approx(0.2));
-  CHECK(run.options.init_seed != 0);
-  CHECK(run.options.space.projection_seed != 0);
+  TrainerConfig o = tiny("sep-cmaes", 24);
+  o.values["space"] = "subspace:4";
+  auto run = make(o, 2);
+  CHECK(run->deployed_params() == run->theta0());  // mean 0 before training
+  const Eigen::Index n = run->policy().num_params();
+  CHECK(resolved_sigma(run->options(), n, 4) == doctest::Approx(0.02 * std::sqrt(n / 4.0)));
+  CHECK(resolved_sigma(search_trainer_options(tiny("cmaes", 1)), n, static_cast<int>(n)) == 0.02);
+  CHECK(resolved_box(NloptTrainerOptions{}, 0.02) == doctest::Approx(0.2));
+  CHECK(run->options().init_seed != 0);
+  CHECK(run->options().space.projection_seed != 0);
+  nlohmann::json config;
+  run->describe(config);
+  CHECK(config["run"]["search"]["dimension"] == 4);
+  CHECK(config["run"]["search"]["ipop_restarts"] == 0);
+  CHECK(config.contains("search_space"));
 }
 
 TEST_CASE("reward scale: TERM=FACTOR items scale the MODEL 6 weights, errors list the valid terms") {

@@ -18,6 +18,10 @@
 
 namespace salsa {
 
+struct TrainerConfig;
+struct TrainerEntry;
+struct TrainerOption;
+
 // Options of CmaEs. Defaults: Hansen (2016) Table 1 and Appendix B.3.
 struct CmaesOptions {
   int population = 0;        // [-] lambda, candidates per generation; 0: auto = 4 + floor(3 ln n) (Hansen 2016, Table 1); else >= 2
@@ -151,5 +155,20 @@ class CmaEs final : public SearchStrategy {
   SearchTermination termination_ = SearchTermination::running;
   std::string stop_reason_;
 };
+
+// The trainer options of the CMA-ES family (cmaes, sep-cmaes) beyond the shared search options.
+struct CmaTrainerOptions {
+  int ipop_restarts = 0;  // [-] --ipop: IPOP restarts with doubled population after a convergence stop; 0: none
+
+  // Ceres-style validation: false and a message naming the field, value and rule.
+  bool is_valid(std::string* error) const;
+};
+
+// The CMA trainer options of a config (--ipop); std::invalid_argument for an unreadable value.
+CmaTrainerOptions cma_trainer_options(const TrainerConfig& config);
+// The --ipop option both CMA entries read.
+TrainerOption cma_ipop_option();
+// The registry entry "cmaes" (full covariance; refused above kMaxDimension or --max-memory-mb).
+TrainerEntry cmaes_trainer_entry();
 
 }  // namespace salsa

@@ -25,6 +25,9 @@
 
 namespace salsa {
 
+struct TrainerConfig;
+struct TrainerEntry;
+
 // Options of NloptSearch.
 struct NloptSearchOptions {
   std::string algorithm = "LN_SBPLX";  // [-] one of nlopt_search_algorithms(); see docs/search.md
@@ -117,5 +120,20 @@ class NloptSearch final : public SearchStrategy {
   Eigen::VectorXd upper_;   // (n) x0 + box_half_width
   std::unique_ptr<NloptRun> run_;  // worker, channel and main-thread view of the run
 };
+
+// The trainer options of the nlopt family beyond the shared search options.
+struct NloptTrainerOptions {
+  double box_half_width = 0.0;  // [-] --box: bounds z0 -/+ this; 0: auto = 10 sigma
+
+  // Ceres-style validation: false and a message naming the field, value and rule.
+  bool is_valid(std::string* error) const;
+};
+
+// The NLopt trainer options of a config (--box); std::invalid_argument for an unreadable value.
+NloptTrainerOptions nlopt_trainer_options(const TrainerConfig& config);
+// The resolved box half-width: box_half_width, or 10 sigma.
+double resolved_box(const NloptTrainerOptions& options, double sigma);
+// The registry family "nlopt" (nlopt:ALGORITHM, one of nlopt_search_algorithms()).
+TrainerEntry nlopt_trainer_entry();
 
 }  // namespace salsa

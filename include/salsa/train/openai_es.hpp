@@ -16,6 +16,9 @@
 
 namespace salsa {
 
+struct TrainerConfig;
+struct TrainerEntry;
+
 // Options of OpenAiEs. Defaults: Salimans et al. (2017) and their starter code.
 struct OpenAiEsOptions {
   int population = 0;            // [-] candidates per generation, even (antithetic pairs); 0: auto = max(8, 4 + floor(3 ln n) rounded up to even)
@@ -92,5 +95,19 @@ class OpenAiEs final : public SearchStrategy {
   SearchTermination termination_ = SearchTermination::running;
   std::string stop_reason_;
 };
+
+// The trainer options of openai-es beyond the shared search options.
+struct OpenAiEsTrainerOptions {
+  double learning_rate = OpenAiEsOptions{}.learning_rate;  // [-] --lr: Adam step size (starter code: 0.01)
+  double weight_decay = OpenAiEsOptions{}.weight_decay;    // [-] --weight-decay: L2 coefficient (starter code: 0.005)
+
+  // Ceres-style validation: false and a message naming the field, value and rule.
+  bool is_valid(std::string* error) const;
+};
+
+// The OpenAI-ES trainer options of a config; std::invalid_argument for an unreadable value.
+OpenAiEsTrainerOptions openai_es_trainer_options(const TrainerConfig& config);
+// The registry entry "openai-es".
+TrainerEntry openai_es_trainer_entry();
 
 }  // namespace salsa

@@ -6,13 +6,14 @@
 // step (lr 3e-4; MODEL 7: 1e-3). The curriculum (1000 none, 1000 stationary, then CEI) picks
 // each episode's opponent by its index. docs/training.md has the details.
 //
-// Files (save_reinforce_state): one record holding everything a run needs to
-// continue bit for bit: counters, baseline, wall time, the per-update log, the
-// policy record (checkpoint.hpp) and the AdamW record (adamw.hpp).
+// ReinforceTrainer is REINFORCE behind the trainer boundary (trainer.hpp): the
+// loop, the log and train_state.bin are the shared ones; its own state bytes
+// are the baseline, the policy record (checkpoint.hpp) and the AdamW record.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -26,10 +27,10 @@
 #include "salsa/rl/episode_record.hpp"
 #include "salsa/rl/robot_env.hpp"
 #include "salsa/train/curriculum.hpp"
+#include "salsa/train/trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
 
 namespace salsa {
-
-inline constexpr std::uint32_t kReinforceStateVersion = 1;  // [-] the training-state format this build writes and reads
 
 // How the returns-to-go G_t become the weights A_t of log pi.
 enum class VarianceReduction {
@@ -66,103 +67,68 @@ struct ReinforceOptions {
   bool is_valid(std::string* error) const;
 };
 
-// One row of the log (curve.csv): one update.
-struct ReinforceLogRow {
-  long update = 0;                   // [-] updates done, this one included (1-based)
-  long episodes = 0;                 // [-] episodes done, this batch included
-  long env_steps = 0;                // [-] environment steps done, this batch included
-  double wall_s = 0.0;               // [s] training wall time so far (summed over resumed sessions)
-  double mean_return = 0.0;          // [-] mean undiscounted return of the batch
-  double success_rate = 0.0;         // [-] fraction of the batch whose robot finished safely
-  Opponent stage_first = Opponent::none;  // [-] opponent of the batch's first episode
-  Opponent stage_last = Opponent::none;   // [-] opponent of its last (differs only across a stage boundary)
-  RewardTotals mean_rewards;         // [-] per-term totals, averaged over the batch
-  double mean_steps = 0.0;           // [-] mean episode length in steps
-  double mean_max_norm_risk = kNotApplicable;  // [-] mean of the CEI agent's max risk / theta; NaN: no CEI episode
-  double mean_cei_risk = kNotApplicable;       // [-] mean per-step CEI risk_before; NaN: no CEI episode
-  double grad_norm = 0.0;            // [-] L2 norm of the gradient before clipping
-  double objective = 0.0;            // [-] J of the update (the surrogate, not a return)
-  double mean_std = 0.0;             // [-] mean policy std over the batch's steps and actions
+// REINFORCE as a Trainer: one step is one update (a batch of sampled
+// episodes, then the checked AdamW step). Episode i of the run is EpisodeSpec
+// {seed, i, curriculum_opponent(i)} on the env (training randomisation); the
+// last batch is shortened to fit the episode budget. A NaN or inf anywhere in
+// an update leaves the trainer at its last good update (StepResult::failure).
+class ReinforceTrainer final : public Trainer {
+ public:
+  // Validates `options` (std::invalid_argument naming the field) and starts
+  // from init_params(policy, reinforce_init_seed) and a fresh optimiser.
+  ReinforceTrainer(const ReinforceOptions& options, std::uint64_t seed);
+  ~ReinforceTrainer() override;
+
+  std::string name() const override { return "reinforce"; }
+  std::string label() const override { return "REINFORCE"; }
+  const CurveLayout& layout() const override { return layout_; }
+  std::uint64_t seed() const override { return seed_; }
+  TrainBudget budget() const override { return {options_.episodes, options_.env_steps_budget}; }
+  const Policy& policy() const override { return policy_; }
+  PolicyVector deployed_params() const override { return params_; }
+  long next_step_episodes(const TrainState& state, long remaining) const override;
+  StepResult step(const EnvParams& env, int threads, const TrainState& state,
+                  const std::function<void(int)>& on_episode) override;
+  // Both budgets are "budget_reached" (the last batch is shortened, never cut).
+  std::string termination_name(TrainTermination t) const override;
+  void describe(nlohmann::json& config) const override;
+  // The running baseline, the policy record (checkpoint.hpp) and the AdamW record (adamw.hpp).
+  void write_state(std::ostream& out) const override;
+  // Refuses another network or other AdamW options, naming both values.
+  void read_state(std::istream& in, const std::string& source, const TrainState& state) override;
+
+  // The options, with init_seed resolved.
+  const ReinforceOptions& options() const { return options_; }
+  // (num_params) the flat parameter vector.
+  const PolicyVector& params() const { return params_; }
+  // AdamW steps and moments.
+  const AdamWState<float>& optimiser() const { return optimiser_.state(); }
+  // running_baseline: b; NaN before the first batch.
+  double baseline() const { return baseline_; }
+
+ private:
+  struct Buffers;                     // the update's buffers, reused from batch to batch
+  ReinforceOptions options_;          // as given, init_seed resolved
+  std::uint64_t seed_;                // [-] run seed
+  Policy policy_;                     // the network
+  CurveLayout layout_;                // counter "update"; grad_norm, objective, mean_std
+  PolicyVector params_;               // (num_params) the parameters
+  AdamW<float> optimiser_;            // AdamW and its state
+  double baseline_ = kNotApplicable;  // [-] running_baseline: b; NaN before the first batch
+  std::unique_ptr<Buffers> buffers_;  // see Buffers
 };
 
-// Everything that changes during training; saving it and training on gives the
-// same parameters as never stopping.
-struct ReinforceState {
-  PolicyVector params;               // (num_params) the flat parameter vector
-  AdamWState<float> optimiser;       // AdamW steps and moments
-  long updates = 0;                  // [-] updates done
-  long episodes = 0;                 // [-] episodes done; the next episode has this index
-  long env_steps = 0;                // [-] environment steps done
-  double baseline = kNotApplicable;  // [-] running_baseline: b; NaN before the first batch
-  double wall_s = 0.0;               // [s] training wall time so far
-  std::vector<ReinforceLogRow> log;  // one row per update
-};
+// The REINFORCE options of a config (--batch, --lr, --gamma, ...); throws
+// std::invalid_argument for an unreadable value (not for an invalid one: is_valid).
+ReinforceOptions reinforce_options(const TrainerConfig& config);
 
-// Why train_reinforce returned.
-enum class ReinforceTermination {
-  not_run,         // train_reinforce was not called (the summary's initial value)
-  budget_reached,  // options.episodes episodes (or options.env_steps_budget env steps) done
-  stop_requested,  // hooks.stop_requested() returned true between updates (SIGINT)
-  non_finite,      // a NaN or inf in a return, the objective, the gradient or the parameters
-};
-
-// "not_run", "budget_reached", "stop_requested", "non_finite".
-std::string_view to_string(ReinforceTermination t);
-
-// What one call of train_reinforce did (Ceres' Solver::Summary).
-struct ReinforceSummary {
-  ReinforceTermination termination = ReinforceTermination::not_run;
-  std::string message = "train_reinforce was not called";  // why it stopped; names the update for non_finite
-  long updates = 0;            // [-] updates done in this call
-  long episodes = 0;           // [-] episodes done in this call
-  long env_steps = 0;          // [-] environment steps done in this call
-  long total_episodes = 0;     // [-] episodes done by the run, earlier sessions included
-  double wall_s = 0.0;         // [s] wall time of this call
-  double rollout_wall_s = 0.0; // [s] of which running episodes
-  double update_wall_s = 0.0;  // [s] of which returns, gradient and AdamW steps
-  int threads_given = -1;      // [-] requested threads; 0: all cores
-  int threads_used = -1;       // [-] threads the rollouts ran on
-  double last_mean_return = kNotApplicable;   // [-] mean return of the last batch
-  double last_success_rate = kNotApplicable;  // [-] success rate of the last batch
-
-  // One line for stdout.
-  std::string brief_report() const;
-};
-
-// Callbacks of a run; all optional, all called on the calling thread except
-// on_episode (under the rollout loop's lock).
-struct ReinforceHooks {
-  std::function<void(long episodes_done)> on_episode;            // after each episode (run total)
-  std::function<void(const ReinforceState& state)> on_update;   // after each good update; state.log.back() is its row
-  std::function<bool()> stop_requested;                          // polled before each batch
-};
-
-// A fresh state: init_params(policy, seed) and an empty optimiser.
-ReinforceState initial_reinforce_state(const ReinforceOptions& options, std::uint64_t seed);
+// The registry entry "reinforce".
+TrainerEntry reinforce_trainer_entry();
 
 // The seed init_params gets: options.init_seed, or one derived from the run seed.
 std::uint64_t reinforce_init_seed(const ReinforceOptions& options, std::uint64_t seed);
 
-// Trains from `state` (fresh or loaded) until the budget, a stop request or a
-// non-finite value, updating `state` after every good update only: on
-// non_finite it holds the last good update. Episode i of the run is EpisodeSpec
-// {seed, i, curriculum_opponent(i)} on `env` (training randomisation).
-// Throws std::invalid_argument before any episode for invalid options or env,
-// or a state of the wrong size.
-ReinforceSummary train_reinforce(const ReinforceOptions& options, const EnvParams& env,
-                                 std::uint64_t seed, int threads, ReinforceState& state,
-                                 const ReinforceHooks& hooks = {});
-
 // Discounted returns-to-go: G_t = r_t + gamma G_{t+1}, G_{T-1} = r_{T-1}.
 Eigen::VectorXd returns_to_go(const Eigen::Ref<const Eigen::VectorXd>& rewards, double gamma);
-
-// Saves `state` of a run with `seed` (through path.tmp, then rename).
-void save_reinforce_state(const std::string& path, const ReinforceOptions& options,
-                          std::uint64_t seed, const ReinforceState& state);
-
-// Loads a state file; throws std::runtime_error when it is truncated or corrupt,
-// of another version, seed, network shape or AdamW options (naming both values).
-ReinforceState load_reinforce_state(const std::string& path, const ReinforceOptions& options,
-                                    std::uint64_t seed);
 
 }  // namespace salsa

@@ -6,7 +6,9 @@
 // Every candidate of a generation meets the same K episode specs (common random
 // numbers). Budgets are counted in episodes and environment steps, as for
 // REINFORCE; a generation that does not fit in the remaining episode budget is
-// not started. docs/search.md ("The trainer loop").
+// not started. Each strategy joins the registry through search_trainer_entry
+// (cmaes.hpp, sep_cmaes.hpp, openai_es.hpp, nlopt_search.hpp). docs/search.md
+// ("The trainer loop").
 #pragma once
 
 #include <cstdint>
@@ -26,17 +28,14 @@
 #include "salsa/train/curriculum.hpp"
 #include "salsa/train/search_space.hpp"
 #include "salsa/train/search_strategy.hpp"
+#include "salsa/train/trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
 
 namespace salsa {
 
-inline constexpr std::uint32_t kSearchStateVersion = 1;  // [-] the search-state format this build writes and reads
-
-// The trainer names of `--trainer` that run here: cmaes, sep-cmaes, openai-es, nlopt:ALGORITHM.
-const std::vector<std::string>& search_trainer_names();
-
-// Every option of a search run.
+// Options every search trainer shares; a strategy's own options (CMA's IPOP
+// restarts, OpenAI-ES's Adam step, NLopt's box) are its entry's options struct.
 struct SearchTrainerOptions {
-  std::string trainer = "sep-cmaes";  // [-] one of search_trainer_names()
   PolicyOptions policy;               // [-] the network (MODEL 7: 13-[256,256,256]-2)
   CurriculumOptions curriculum;       // [-] opponent by the run's episode count (MODEL 7)
   SearchSpaceOptions space;           // [-] full, layers:..., subspace:d
@@ -45,10 +44,6 @@ struct SearchTrainerOptions {
   int eval_episodes = 10;             // [-] K: episodes per candidate (mean-action policy)
   int population = 0;                 // [-] candidates per generation; 0: the strategy's default (NLopt: its GN_* population)
   double sigma = 0.0;                 // [-] initial step (CMA sigma0, OpenAI-ES sigma, NLopt initial_step) in z units; 0: auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
-  double box_half_width = 0.0;        // [-] NLopt: bounds z0 -/+ this; 0: auto = 10 sigma
-  int ipop_restarts = 0;              // [-] cmaes, sep-cmaes: IPOP restarts after a convergence stop
-  double learning_rate = 0.01;        // [-] openai-es: Adam step size (starter code)
-  double weight_decay = 0.005;        // [-] openai-es: L2 coefficient (starter code)
   double max_memory_mb = 4096.0;      // [MB] refuse a strategy whose working memory exceeds this
   std::uint64_t init_seed = 0;        // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
 
@@ -56,130 +51,105 @@ struct SearchTrainerOptions {
   bool is_valid(std::string* error) const;
 };
 
+// The shared search options of a config (--space, --eval-episodes, ...); throws
+// std::invalid_argument for an unreadable value.
+SearchTrainerOptions search_trainer_options(const TrainerConfig& config);
+
 // The resolved sigma (auto: 0.02 per parameter) for a space of dimension d over n parameters.
 double resolved_sigma(const SearchTrainerOptions& options, Eigen::Index num_params, int d);
-// The resolved NLopt box half-width (auto: 10 sigma).
-double resolved_box(const SearchTrainerOptions& options, Eigen::Index num_params, int d);
 // The seed init_params gets: options.init_seed, or the one REINFORCE derives from the run seed.
 std::uint64_t search_init_seed(const SearchTrainerOptions& options, std::uint64_t seed);
+// "152 GB", "44 MB" (feasibility messages).
+std::string format_bytes(double bytes);
 
-// "" when `trainer` can run in a space of dimension d under the budget; else why
-// not and which space would work ("cmaes needs 303 GB for d = 137732 (C and B:
+// Where a strategy starts: what its factory gets besides the config.
+struct StrategyStart {
+  Eigen::VectorXd z0;           // (d) the starting point in the space
+  Eigen::Index num_params = 0;  // [-] n, parameters of the network
+  double sigma = 0.0;           // [-] the resolved initial step (resolved_sigma)
+  std::uint64_t seed = 0;       // [-] the strategy's seed, derived from the run seed
+};
+
+// A search strategy behind the trainer boundary: what its registry entry adds
+// to the shared search loop. Only `population` and `make` are required.
+struct SearchStrategyPlugin {
+  // Candidates per generation at dimension d (options.population 0: the strategy's default).
+  std::function<int(const TrainerConfig&, const SearchTrainerOptions&, int d)> population;
+  // "" when the strategy's own options are valid; else the message naming Struct::field.
+  std::function<std::string(const TrainerConfig&)> is_valid;
+  // "" when it can run at dimension d (memory, evaluations before its first
+  // step); else why not and what would work. The shared check (one generation
+  // fits the budget) follows it.
+  std::function<std::string(const TrainerConfig&, const SearchTrainerOptions&, int d)> feasibility;
+  // The strategy at `start`; throws std::invalid_argument for invalid options.
+  std::function<std::unique_ptr<SearchStrategy>(const TrainerConfig&, const SearchTrainerOptions&,
+                                                const StrategyStart&)> make;
+  // Adds its resolved options to config.json's run.search (beside the shared ones).
+  std::function<void(const TrainerConfig&, const StrategyStart&, nlohmann::json&)> describe;
+};
+
+// The registry entry of a search trainer: the shared search options and loop,
+// `own_options` and `plugin`. `variants` makes it a family (nlopt:ALGORITHM).
+TrainerEntry search_trainer_entry(std::string name, std::string description, std::vector<TrainerOption> own_options,
+                                  SearchStrategyPlugin plugin, std::vector<std::string> variants = {});
+
+// "" when the plugin's strategy can run at dimension d as configured; else why
+// not and which space would work ("cmaes needs 304 GB for d = 137732 (C and B:
 // 16 d^2 bytes) ...; use --space subspace:500 or --trainer sep-cmaes").
-std::string search_feasibility(const SearchTrainerOptions& options, int d);
+std::string search_feasibility(const TrainerConfig& config, const SearchStrategyPlugin& plugin, int d);
 
-// Makes the strategy for `options` starting at z0 (sigma, population, seeds
-// resolved); throws std::invalid_argument when it cannot run (search_feasibility).
-std::unique_ptr<SearchStrategy> make_search_strategy(const SearchTrainerOptions& options,
-                                                     const Eigen::VectorXd& z0, Eigen::Index num_params,
-                                                     std::uint64_t seed);
+// A search run behind the trainer boundary: the network, theta0, the space and
+// the strategy. One step is one generation: ask, z -> theta, one run_rollouts
+// call over every candidate on the same K specs, tell.
+class SearchTrainer final : public Trainer {
+ public:
+  // Validates, resolves the seeds (init_seed, space.projection_seed) and builds
+  // everything; throws std::invalid_argument (with search_feasibility's
+  // message when the strategy cannot run).
+  SearchTrainer(const TrainerConfig& config, SearchStrategyPlugin plugin);
 
-// One row of curve.csv: one generation.
-struct SearchLogRowCurve {
-  long generation = 0;               // [-] generations done, this one included (1-based)
-  long episodes = 0;                 // [-] episodes done, this generation included
-  long env_steps = 0;                // [-] environment steps done, this generation included
-  double wall_s = 0.0;               // [s] training wall time so far (summed over resumed sessions)
-  double mean_return = 0.0;          // [-] mean return over the generation's population x K episodes
-  double success_rate = 0.0;         // [-] fraction of those episodes whose robot finished safely
-  double best_return = 0.0;          // [-] best candidate's mean return in this generation
-  double best_ever_return = 0.0;     // [-] best candidate's mean return so far (minus best_ever fitness)
-  double sigma = kNotApplicable;     // [-] step size that sampled this generation; NaN: NLopt
-  double grad_norm = kNotApplicable; // [-] openai-es gradient norm; NaN otherwise
-  Opponent stage_first = Opponent::none;  // [-] opponent of the generation's first spec
-  Opponent stage_last = Opponent::none;   // [-] opponent of its last spec
-  RewardTotals mean_rewards;         // [-] per-term totals averaged over the generation's episodes
-  double mean_steps = 0.0;           // [-] mean episode length in steps
-  double mean_max_norm_risk = kNotApplicable;  // [-] mean CEI max risk / theta; NaN: no CEI episode
-  double mean_cei_risk = kNotApplicable;       // [-] mean per-step CEI risk_before; NaN: no CEI episode
+  std::string name() const override { return strategy_->name(); }
+  const CurveLayout& layout() const override { return layout_; }
+  std::uint64_t seed() const override { return config_.seed; }
+  TrainBudget budget() const override { return {options_.episodes, options_.env_steps}; }
+  const Policy& policy() const override { return policy_; }
+  // theta of the strategy's mean().
+  PolicyVector deployed_params() const override;
+  long next_step_episodes(const TrainState& state, long remaining) const override;
+  // A stopped strategy: trainer_stopped, or trainer_failed for solver_failure.
+  std::string stop_reason(TrainTermination& t) const override;
+  StepResult step(const EnvParams& env, int threads, const TrainState& state,
+                  const std::function<void(int)>& on_episode) override;
+  // Minus the best fitness so far (the best candidate's mean return).
+  double best_return() const override { return -strategy_->best_fitness(); }
+  void describe(nlohmann::json& config) const override;
+  // The space, d, n and the strategy's save_state() bytes.
+  void write_state(std::ostream& out) const override;
+  // Refuses another space, d or n; load_state()s the strategy and checks its generations.
+  void read_state(std::istream& in, const std::string& source, const TrainState& state) override;
+
+  // The shared options, seeds resolved.
+  const SearchTrainerOptions& options() const { return options_; }
+  // (num_params) init_params(policy, search_init_seed).
+  const PolicyVector& theta0() const { return theta0_; }
+  // The map z -> theta.
+  const SearchSpace& space() const { return space_; }
+  // The strategy.
+  const SearchStrategy& strategy() const { return *strategy_; }
+  // The strategy, for callers that drive ask/tell themselves (bench-search);
+  // the trainer then no longer continues a TrainState.
+  SearchStrategy& strategy() { return *strategy_; }
+
+ private:
+  TrainerConfig config_;                      // as given
+  SearchStrategyPlugin plugin_;               // the strategy's part
+  SearchTrainerOptions options_;              // shared options, seeds resolved
+  Policy policy_;                             // the network
+  PolicyVector theta0_;                       // (num_params) the starting parameters
+  SearchSpace space_;                         // z -> theta
+  StrategyStart start_;                       // where the strategy started
+  std::unique_ptr<SearchStrategy> strategy_;  // the ask/tell strategy
+  CurveLayout layout_;                        // counter "generation"; best_return, best_ever_return, sigma, grad_norm
 };
-
-// Everything that changes during a search run.
-struct SearchTrainerState {
-  long generations = 0;              // [-] generations done
-  long episodes = 0;                 // [-] episodes done (population x K per generation)
-  long env_steps = 0;                // [-] environment steps done
-  double wall_s = 0.0;               // [s] training wall time so far
-  std::string strategy_state;        // the strategy's save_state() bytes ("" before the first generation)
-  std::vector<SearchLogRowCurve> log;  // one row per generation
-};
-
-// Why train_search returned.
-enum class SearchTrainTermination {
-  not_run,              // train_search was not called
-  budget_episodes,      // the episode budget is used up exactly
-  budget_cut,           // the next generation (population x K episodes) does not fit in the remaining episode budget
-  budget_env_steps,     // the env-step budget is reached (checked between generations)
-  strategy_stopped,     // the strategy stopped itself (convergence, NLopt's end); see the message
-  stop_requested,       // hooks.stop_requested() returned true between generations (SIGINT)
-};
-
-// "not_run", "budget_episodes", ...
-std::string_view to_string(SearchTrainTermination t);
-
-// What one call of train_search did.
-struct SearchTrainSummary {
-  SearchTrainTermination termination = SearchTrainTermination::not_run;
-  std::string message = "train_search was not called";
-  std::string trainer;          // [-] the strategy's name
-  long generations = 0;         // [-] generations done in this call
-  long episodes = 0;            // [-] episodes done in this call
-  long env_steps = 0;           // [-] environment steps done in this call
-  long total_episodes = 0;      // [-] episodes done by the run
-  double wall_s = 0.0;          // [s] wall time of this call
-  double rollout_wall_s = 0.0;  // [s] of which running episodes
-  double strategy_wall_s = 0.0; // [s] of which ask, tell and z -> theta (the strategy's overhead)
-  int threads_given = -1;       // [-] requested threads; 0: all cores
-  int threads_used = -1;        // [-] threads the rollouts ran on
-  double last_mean_return = kNotApplicable;  // [-] mean return of the last generation's episodes
-  double last_success_rate = kNotApplicable; // [-] its success rate
-  double best_ever_return = kNotApplicable;  // [-] best candidate's mean return so far
-
-  // One line for stdout.
-  std::string brief_report() const;
-};
-
-// Callbacks of a run; all optional, called on the calling thread except on_episode.
-struct SearchHooks {
-  std::function<void(long episodes_done)> on_episode;                  // after each episode (run total)
-  std::function<void(const SearchTrainerState& state)> on_generation;  // after each generation
-  std::function<bool()> stop_requested;                                // polled before each generation
-};
-
-// The policy parameters to deploy: theta of the strategy's mean() (policy.bin).
-PolicyVector deployed_params(const SearchSpace& space, const SearchStrategy& strategy);
-
-// A search run: the network, theta0, the space and the strategy, made from options.
-struct SearchRun {
-  // Validates, resolves the seeds and builds everything; throws std::invalid_argument
-  // (with search_feasibility's message when the strategy cannot run).
-  SearchRun(const SearchTrainerOptions& options, std::uint64_t seed);
-  SearchTrainerOptions options;              // as given, with init_seed and space.projection_seed resolved
-  std::uint64_t seed;
-  Policy policy;
-  PolicyVector theta0;                       // (num_params) init_params(policy, search_init_seed)
-  SearchSpace space;
-  std::unique_ptr<SearchStrategy> strategy;  // restored from the state by train_search
-};
-
-// Puts run.strategy into the state's generation (load_state of a loaded state's
-// strategy bytes; nothing when it is there already). Throws std::invalid_argument
-// when the bytes are missing or do not match the counters, std::runtime_error
-// when the strategy refuses them (other options, NLopt's replay diverged).
-void restore_search_strategy(SearchRun& run, const SearchTrainerState& state);
-
-// Trains from `state` (fresh or loaded) until a budget, the strategy's stop or a
-// stop request. Generation g with E episodes done runs specs E .. E+K-1 (opponent
-// curriculum_opponent(E + e), the same for every candidate) and counts P K
-// episodes. Throws std::invalid_argument before any episode for invalid
-// options, env or an infeasible strategy.
-SearchTrainSummary train_search(SearchRun& run, const EnvParams& env, int threads, SearchTrainerState& state,
-                                const SearchHooks& hooks = {});
-
-// Saves `state` (through path.tmp, then rename).
-void save_search_state(const std::string& path, const SearchRun& run, const SearchTrainerState& state);
-// Loads a state file; throws std::runtime_error when it is truncated, corrupt, of
-// another version, seed, trainer or dimension.
-SearchTrainerState load_search_state(const std::string& path, const SearchRun& run);
 
 }  // namespace salsa

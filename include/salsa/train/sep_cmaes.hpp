@@ -18,6 +18,9 @@
 
 namespace salsa {
 
+struct TrainerConfig;
+struct TrainerEntry;
+
 // Options of SepCmaEs. Defaults: Hansen (2016) Table 1 and B.3, Ros & Hansen (2008).
 struct SepCmaesOptions {
   int population = 0;        // [-] lambda, candidates per generation; 0: auto = 4 + floor(3 ln n) (Hansen 2016, Table 1); else >= 2
@@ -109,5 +112,8 @@ class SepCmaEs final : public SearchStrategy {
   SearchTermination termination_ = SearchTermination::running;
   std::string stop_reason_;
 };
+
+// The registry entry "sep-cmaes" (diagonal covariance; --ipop as cmaes).
+TrainerEntry sep_cmaes_trainer_entry();
 
 }  // namespace salsa
