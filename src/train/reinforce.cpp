@@ -1,6 +1,8 @@
-// REINFORCE, top to bottom (CleanRL style): 0. options, 1. preamble, 2. one
-// batch of episodes, 3. returns-to-go and advantages, 4. gradient, 5. checks,
-// clipping and the AdamW step, 6. the log row, 7. the loop, 8. the state file.
+// REINFORCE, top to bottom (CleanRL style): 0. options, 2. one batch of
+// episodes, 3. returns-to-go and advantages, 4. gradient, 5. checks, clipping
+// and the AdamW step, 6. the trainer, 7. one step (batch, then update), 8. its
+// part of the state file, 9. the registry entry. The loop, the log and
+// train_state.bin are the shared ones (trainer.cpp).
 #include "salsa/train/reinforce.hpp"
 
 #include <algorithm>

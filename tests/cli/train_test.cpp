@@ -273,3 +273,19 @@ TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files")
     CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
   }
 }
+
+TEST_CASE("--resume refuses a train_state.bin of the old format, naming the version found and the one expected") {
+  const fs::path dir = test::scratch_dir("train_old_state");
+  REQUIRE(test::run_salsa(kTiny + "--episodes 10 --batch 10" + out_arg(dir / "o"), dir).exit_code == 0);
+  {
+    // The header of a version-1 REINFORCE state (before the trainer boundary): magic, then version 1.
+    std::ofstream out(dir / "o" / "train_state.bin", std::ios::binary | std::ios::trunc);
+    const std::uint32_t version = 1;
+    out.write("SALSARFS", 8);
+    out.write(reinterpret_cast<const char*>(&version), sizeof version);
+  }
+  const auto r = test::run_salsa(kTiny + "--episodes 20 --batch 10 --resume" + out_arg(dir / "o"), dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--resume: '") != std::string::npos);
+  CHECK(r.err.find("is a training state of format version 1; this build reads version 2") != std::string::npos);
+}
