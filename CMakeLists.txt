@@ -38,7 +38,8 @@ file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/train/*.cpp
      ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
 add_library(salsa_core STATIC ${SALSA_LIB_SOURCES})
-target_include_directories(salsa_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_include_directories(salsa_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:include>)
 target_compile_options(salsa_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenMP_CXX
                       nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
@@ -51,7 +52,7 @@ target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
 file(GLOB SALSA_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 list(FILTER SALSA_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(salsa_cli STATIC ${SALSA_CLI_SOURCES})
-target_include_directories(salsa_cli PUBLIC ${CMAKE_SOURCE_DIR}/src/cli)
+target_include_directories(salsa_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src/cli>)
 target_link_libraries(salsa_cli PUBLIC salsa_core cxxopts::cxxopts)
 target_compile_options(salsa_cli PRIVATE -Wall -Wextra)
 add_executable(salsa ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
@@ -72,6 +73,19 @@ if(SALSA_BENCH_SOURCES)
   target_link_libraries(salsa-bench PRIVATE salsa_cli)
   target_compile_options(salsa-bench PRIVATE -Wall -Wextra)
 endif()
+
+# ---- install: the headers, the libraries and a CMake package, so that
+# find_package(salsa) works for projects outside the tree (examples/).
+# salsa_cli is installed too: its public entry is salsa/cli/train_command.hpp.
+include(CMakePackageConfigHelpers)
+install(TARGETS salsa_core salsa_cli EXPORT salsaTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/ DESTINATION include)
+install(EXPORT salsaTargets NAMESPACE salsa:: DESTINATION lib/cmake/salsa)
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/salsaConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/salsaConfig.cmake INSTALL_DESTINATION lib/cmake/salsa)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/salsaConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/salsaConfig.cmake ${CMAKE_BINARY_DIR}/salsaConfigVersion.cmake
+        DESTINATION lib/cmake/salsa)
 
 # ---- tests: one doctest executable per layer, each case its own ctest -------
 enable_testing()
