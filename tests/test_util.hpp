@@ -1,8 +1,13 @@
 // Small helpers shared by the unit tests of several layers.
 #pragma once
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
+
+#include "salsa/world/body.hpp"
 
 namespace salsa::test {
 
@@ -15,6 +20,28 @@ std::string error_of(F&& f) {
     return e.what();
   }
   return "";
+}
+
+// A fresh, empty folder SALSA_TEST_TMP/suite/name for one test.
+inline std::filesystem::path fresh_dir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(SALSA_TEST_TMP) / suite / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// The whole file as a string ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A body at (x, y), at rest, heading 0.
+inline Body body_at(double x, double y) {
+  Body b;
+  b.x = x;
+  b.y = y;
+  return b;
 }
 
 }  // namespace salsa::test

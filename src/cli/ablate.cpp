@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "experiment_config.hpp"
 #include "salsa/eval/csv.hpp"
+#include "salsa/rl/reward_terms.hpp"
 #include "salsa/train/reward_scale.hpp"
 
 namespace salsa::cli {
@@ -27,12 +28,8 @@ const std::vector<std::string> kAblationMetrics = {"success_rate", "max_norm_ris
 
 // A reward term name; UsageError listing the valid ones otherwise.
 void check_term(const std::string& term, const std::string& where) {
-  std::string valid;
-  for (const std::string& t : reward_term_names()) {
-    if (t == term) return;
-    valid += (valid.empty() ? "" : ", ") + t;
-  }
-  throw UsageError(where + ": '" + term + "' is not a reward term; valid: " + valid);
+  if (find_reward_term(term) == nullptr)
+    throw UsageError(where + ": '" + term + "' is not a reward term; valid: " + reward_term_list());
 }
 
 // The variant of base with `scale` ({"term": factor, ...}) as --reward-scale.

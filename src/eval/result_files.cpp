@@ -1,10 +1,12 @@
 #include "salsa/eval/result_files.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
 
 #include "salsa/eval/csv.hpp"
+#include "salsa/rl/reward_terms.hpp"
 
 namespace salsa {
 
@@ -33,6 +35,14 @@ void append_cei(std::vector<CsvField>& row, const std::optional<CeiMetrics>& m) 
   row.emplace_back(m->solver_failures);
 }
 
+// The number under `key` of a JSON object; throws std::invalid_argument if it is missing or not a number.
+double json_number(const nlohmann::json& j, const std::string& key) {
+  if (!j.contains(key) || !j[key].is_number())
+    throw std::invalid_argument("reward weights: '" + key + "' must be a number" +
+                                (j.contains(key) ? ", got " + j[key].dump() : " and is missing"));
+  return j[key].get<double>();
+}
+
 const char* algorithm_name(PlannerAlgorithm a) {
   switch (a) {
     case PlannerAlgorithm::slsqp: return "slsqp";
@@ -46,18 +56,31 @@ const char* algorithm_name(PlannerAlgorithm a) {
 }  // namespace
 
 const std::vector<std::string>& episode_columns() {
-  // clang-format off
-  static const std::vector<std::string> columns = {
-      "episode", "seed", "robot", "scenario", "end_state", "failed_agent", "duration_s",
-      "threshold_0", "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
-      "solver_failures_0", "threshold_1", "max_norm_risk_1", "steer_input_1", "sidestep_input_1",
-      "replans_1", "solver_failures_1", "switches_0", "switches_1", "min_distance",
-      "lateral_distance_at_pass", "lateral_difference_at_pass", "robot_finish_s", "wall_s",
-      "return", "reward_progress", "reward_speed", "reward_heading", "reward_input",
-      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
-      "reward_timeout", "reward_perceived_risk"};
-  // clang-format on
+  static const std::vector<std::string> columns = [] {
+    // clang-format off
+    std::vector<std::string> c = {
+        "episode", "seed", "robot", "scenario", "end_state", "failed_agent", "duration_s",
+        "threshold_0", "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
+        "solver_failures_0", "threshold_1", "max_norm_risk_1", "steer_input_1", "sidestep_input_1",
+        "replans_1", "solver_failures_1", "switches_0", "switches_1", "min_distance",
+        "lateral_distance_at_pass", "lateral_difference_at_pass", "robot_finish_s", "wall_s",
+        "return"};
+    // clang-format on
+    const std::vector<std::string> terms = reward_columns();
+    c.insert(c.end(), terms.begin(), terms.end());
+    return c;
+  }();
   return columns;
+}
+
+std::vector<std::string> reward_columns() {
+  std::vector<std::string> columns;
+  for (const RewardTerm& t : reward_terms()) columns.push_back("reward_" + std::string(t.name));
+  return columns;
+}
+
+void append_reward_fields(std::vector<CsvField>& row, const RewardTotals& totals) {
+  for (const RewardTerm& t : reward_terms()) row.emplace_back(totals.*t.total);
 }
 
 void write_episodes_csv(const std::filesystem::path& path,
@@ -84,12 +107,10 @@ void write_episodes_csv(const std::filesystem::path& path,
     row.push_back(number_or_empty(r.robot_finish_s));
     row.push_back(options.wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt));
     if (r.rewards) {
-      const RewardTotals& t = *r.rewards;
-      for (double v : {t.total(), t.progress, t.speed, t.heading, t.input, t.input_change,
-                       t.collision, t.out_of_bounds, t.finish, t.timeout, t.perceived_risk})
-        row.emplace_back(v);
+      row.emplace_back(r.rewards->total());
+      append_reward_fields(row, *r.rewards);
     } else {
-      row.insert(row.end(), 11, CsvField(std::nullopt));
+      row.insert(row.end(), 1 + kRewardTermCount, CsvField(std::nullopt));  // return, reward_*
     }
     out.write_row(row);
   }
@@ -157,6 +178,33 @@ nlohmann::json to_json(const CeiParams& p) {
             {"xtol_rel", p.planner.xtol_rel},
             {"max_evaluations", p.planner.max_evaluations},
             {"max_time_ms", p.planner.max_time_ms}}}};
+}
+
+nlohmann::json to_json(const RewardWeights& w) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const RewardTerm& t : reward_terms()) j[std::string(t.weight_name)] = w.*t.weight;
+  j["risk_averse"] = w.risk_averse;
+  j["target_speed_mps"] = w.target_speed_mps;
+  return j;
+}
+
+RewardWeights reward_weights_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw std::invalid_argument("reward weights: expected a JSON object, got " + j.dump());
+  std::string valid;  // the keys to_json writes
+  for (const RewardTerm& t : reward_terms()) valid += std::string(t.weight_name) + ", ";
+  valid += "risk_averse, target_speed_mps";
+  for (const auto& [key, value] : j.items())
+    if (key != "risk_averse" && key != "target_speed_mps" &&
+        std::none_of(reward_terms().begin(), reward_terms().end(),
+                     [&key](const RewardTerm& t) { return t.weight_name == key; }))
+      throw std::invalid_argument("reward weights: unknown key '" + key + "'; valid: " + valid);
+  RewardWeights w;
+  for (const RewardTerm& t : reward_terms()) w.*t.weight = json_number(j, std::string(t.weight_name));
+  w.target_speed_mps = json_number(j, "target_speed_mps");
+  if (!j.contains("risk_averse") || !j["risk_averse"].is_boolean())
+    throw std::invalid_argument("reward weights: 'risk_averse' must be true or false");
+  w.risk_averse = j["risk_averse"].get<bool>();
+  return w;
 }
 
 void write_json(const std::filesystem::path& path, const nlohmann::json& value) {

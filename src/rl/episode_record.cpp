@@ -3,31 +3,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "salsa/rl/reward_terms.hpp"
+
 namespace salsa {
 
 double RewardTotals::total() const {
-  return progress + speed + heading + input + input_change + collision + out_of_bounds + finish +
-         timeout + perceived_risk;
+  // Summed left to right from the first term, as a hand-written a + b + ... would.
+  const auto& terms = reward_terms();
+  double sum = this->*terms[0].total;
+  for (std::size_t k = 1; k < terms.size(); ++k) sum += this->*terms[k].total;
+  return sum;
 }
 
 RewardTotals& RewardTotals::operator+=(const RewardTotals& o) {
-  progress += o.progress;
-  speed += o.speed;
-  heading += o.heading;
-  input += o.input;
-  input_change += o.input_change;
-  collision += o.collision;
-  out_of_bounds += o.out_of_bounds;
-  finish += o.finish;
-  timeout += o.timeout;
-  perceived_risk += o.perceived_risk;
+  for (const RewardTerm& term : reward_terms()) this->*term.total += o.*term.total;
   return *this;
 }
 
 RewardTotals& RewardTotals::operator/=(double n) {
-  for (double* v : {&progress, &speed, &heading, &input, &input_change, &collision, &out_of_bounds, &finish,
-                    &timeout, &perceived_risk})
-    *v /= n;
+  for (const RewardTerm& term : reward_terms()) this->*term.total /= n;
   return *this;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "salsa/rl/reward_terms.hpp"
 #include "salsa/rl/seeding.hpp"
 #include "salsa/world/validate.hpp"
 
@@ -128,16 +129,10 @@ std::string_view to_string(Opponent o) {
 }
 
 bool RewardWeights::is_valid(std::string* error) const {
-  SALSA_OPTION_FINITE(RewardWeights, progress_per_m);
-  SALSA_OPTION_FINITE(RewardWeights, speed_deviation);
-  SALSA_OPTION_FINITE(RewardWeights, heading_deviation);
-  SALSA_OPTION_FINITE(RewardWeights, input_magnitude);
-  SALSA_OPTION_FINITE(RewardWeights, input_change);
-  SALSA_OPTION_FINITE(RewardWeights, collision);
-  SALSA_OPTION_FINITE(RewardWeights, out_of_bounds);
-  SALSA_OPTION_FINITE(RewardWeights, finish);
-  SALSA_OPTION_FINITE(RewardWeights, timeout);
-  SALSA_OPTION_FINITE(RewardWeights, perceived_risk);
+  for (const RewardTerm& term : reward_terms())
+    if (!std::isfinite(this->*term.weight))
+      return detail::option_fails(error, ("RewardWeights::" + std::string(term.weight_name)).c_str(),
+                                  this->*term.weight, "finite");
   SALSA_OPTION_GE(RewardWeights, target_speed_mps, 0.0);
   return true;
 }

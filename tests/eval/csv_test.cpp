@@ -15,18 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "test_util.hpp"
+
 using namespace salsa;
 namespace fs = std::filesystem;
 
 namespace {
 
 // A fresh, empty folder for one test under the build's test_tmp.
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(SALSA_TEST_TMP) / "eval_csv" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("eval_csv", name); }
 
 // Writes `text` to `path` byte for byte.
 void write_text(const fs::path& path, const std::string& text) {
@@ -34,11 +31,7 @@ void write_text(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-// The whole file as a string.
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::read_text;
 
 // The message of the std::runtime_error that `f` throws ("" if none).
 template <typename F>

@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_util.hpp"
+
 using namespace salsa;
 
 namespace {
@@ -15,12 +17,7 @@ std::array<AgentStatus, 2> two_walkers() {
   return s;
 }
 
-Body at(double x, double y) {
-  Body b;
-  b.x = x;
-  b.y = y;
-  return b;
-}
+Body at(double x, double y) { return test::body_at(x, y); }
 
 }  // namespace
 

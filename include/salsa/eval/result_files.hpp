@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "salsa/agents/cei_params.hpp"
+#include "salsa/eval/csv.hpp"
 #include "salsa/rl/episode_record.hpp"
+#include "salsa/rl/robot_env.hpp"
 #include "salsa/world/sidewalk.hpp"
 
 namespace salsa {
@@ -28,12 +30,26 @@ void write_episodes_csv(const std::filesystem::path& path, const std::vector<Epi
 void write_traces_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                       const std::vector<std::vector<TraceRow>>& traces);
 
-// Column names of episodes.csv, in order.
+// Column names of episodes.csv, in order: DESIGN's, then "return" and reward_columns().
 const std::vector<std::string>& episode_columns();
+
+// "reward_progress", ...: one column per entry of reward_terms(), in table order
+// (episodes.csv and curve.csv).
+std::vector<std::string> reward_columns();
+
+// Appends one field per entry of reward_terms() (the columns of reward_columns()).
+void append_reward_fields(std::vector<CsvField>& row, const RewardTotals& totals);
 
 // Every parameter as JSON (config.json).
 nlohmann::json to_json(const SidewalkParams& p);
 nlohmann::json to_json(const CeiParams& p);
+// The reward weights under the RewardWeights field names (config.json's env.reward):
+// one key per entry of reward_terms(), then risk_averse and target_speed_mps.
+nlohmann::json to_json(const RewardWeights& w);
+
+// Reads what to_json(RewardWeights) wrote; throws std::invalid_argument naming a
+// missing, unknown or mistyped key (and listing the valid keys for an unknown one).
+RewardWeights reward_weights_from_json(const nlohmann::json& j);
 
 // Writes `value` pretty-printed to `path` atomically.
 void write_json(const std::filesystem::path& path, const nlohmann::json& value);

@@ -28,7 +28,8 @@ struct CeiMetrics {
   int switches = 0;             // [-] strategy switches until the agents pass
 };
 
-// Per-term reward totals of an episode (MODEL 6; an ablation reads these).
+// Per-term reward totals of an episode (MODEL 6; an ablation reads these): one
+// slot per entry of reward_terms() (rl/reward_terms.hpp), which drives the operators.
 struct RewardTotals {
   double progress = 0, speed = 0, heading = 0, input = 0, input_change = 0;
   double collision = 0, out_of_bounds = 0, finish = 0, timeout = 0, perceived_risk = 0;

@@ -29,7 +29,8 @@ enum class RobotKind {
   social_forces,  // the baseline: moves by itself, actions are ignored (MODEL 5.2)
 };
 
-// Reward weights of MODEL 6; the reward of a step is the sum of the terms.
+// Reward weights of MODEL 6; the reward of a step is the sum of the terms. Each
+// term's weight is named by an entry of reward_terms() (rl/reward_terms.hpp).
 struct RewardWeights {
   double progress_per_m = 1.0;        // [1/m] times the metres gained towards y = 0 this step
   double speed_deviation = -0.05;     // [s^2/m^2] times (v - target_speed)^2

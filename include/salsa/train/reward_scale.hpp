@@ -15,8 +15,8 @@ namespace salsa {
 // (term, factor) pairs in the order given.
 using RewardScale = std::vector<std::pair<std::string, double>>;
 
-// The valid term names: progress, speed, heading, input, input_change, collision,
-// out_of_bounds, finish, timeout, perceived_risk.
+// The valid term names, those of reward_terms() in table order: progress, speed,
+// heading, input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk.
 const std::vector<std::string>& reward_term_names();
 
 // Parses "collision=2,perceived_risk=0" ("" gives none); throws std::invalid_argument
