@@ -109,7 +109,7 @@ TEST_CASE("result files: an episode row carries the return and every term in its
   CHECK(CsvTable::read(path).column("wall_s")[0] == "");
 }
 
-TEST_CASE("result files: episodes.csv is written atomically; a bad row leaves the old file") {
+TEST_CASE("result files: episodes.csv is written atomically, a bad row leaves the old file") {
   const fs::path dir = fresh_dir("atomic");
   const fs::path path = dir / "episodes.csv";
   write_text(path, "old\n");

@@ -1,7 +1,9 @@
 // The reward terms of MODEL 6 as one table: each entry names a term and points
 // at its weight in RewardWeights and its slot in RewardTotals. The table drives
 // the totals, RewardWeights::is_valid, --reward-scale, the reward_* columns of
-// episodes.csv and curve.csv, config.json and the state files' log rows.
+// episodes.csv (eval/result_files: reward_columns, append_reward_fields) and the
+// reward weights' JSON (to_json(RewardWeights), reward_weights_from_json); curve.csv
+// and the state files' log rows are to read it the same way (issue 10 item 1).
 // Adding a term: a field in RewardWeights and in RewardTotals, one line in the
 // table (src/rl/reward_terms.cpp), and its computation in robot_env.cpp.
 #pragma once
