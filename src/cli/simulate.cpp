@@ -11,7 +11,6 @@
 #include "commands.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/statistics.hpp"
-#include "salsa/rl/parallel.hpp"
 #include "salsa/rl/pedestrian_scenarios.hpp"
 
 namespace salsa::cli {
@@ -107,17 +106,12 @@ int run_simulate(int argc, char** argv) {
   write_json(common.out / "config.json", config);
 
   const int total = episodes * static_cast<int>(scenarios.size());
-  std::vector<EpisodeRecord> records(total);
-  std::vector<std::vector<TraceRow>> trace_slots(traces ? total : 0);
+  std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("simulate", total);
-  const ParallelSummary run = parallel_for(
-      total, common.threads,
-      [&](int k) {
-        const PedestrianScenario& sc = scenarios[k / episodes];
-        records[k] = run_pedestrian_episode(world, cei, sc, common.seed, k % episodes,
-                                            traces ? &trace_slots[k] : nullptr);
-      },
-      [&](int done) { progress.update(done); });
+  ParallelSummary run;
+  const std::vector<EpisodeRecord> records = run_pedestrian_episodes(
+      world, cei, scenarios, episodes, common.seed, common.threads, traces ? &trace_slots : nullptr,
+      [&](int done) { progress.update(done); }, &run);
   progress.finish();
 
   ResultFileOptions file_options;

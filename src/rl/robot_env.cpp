@@ -1,8 +1,10 @@
 #include "salsa/rl/robot_env.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "salsa/rl/seeding.hpp"
 #include "salsa/world/validate.hpp"
@@ -88,31 +90,108 @@ TraceRow trace_row(const EnvState& s, double dt_s, int agent, const Body& b) {
   return r;
 }
 
+// The row of a CEI agent about to move with input `u`.
+TraceRow cei_trace_row(const EnvState& s, double dt_s, int agent, const CeiState& cei,
+                       const PedestrianInput& u) {
+  TraceRow r = trace_row(s, dt_s, agent, body_of(cei.self));
+  r.u0 = static_cast<float>(u.u_lon);
+  r.u1 = static_cast<float>(u.u_lat);
+  r.u2 = static_cast<float>(u.u_omega);
+  r.risk_before = static_cast<float>(cei.risk_before.risk);
+  r.risk_after = static_cast<float>(cei.risk_after.risk);
+  r.replanned = cei.replanned ? 1 : 0;
+  r.plan_mean_x = static_cast<float>(plan_mean_x(cei));
+  return r;
+}
+
+// The inputs of one step's agents (MODEL 1: all from the states before anyone moves).
+struct StepInputs {
+  bool ped_walking = false;    // agent 0 is a CEI pedestrian that still walks
+  bool robot_cei = false;      // agent 1 is a CEI pedestrian that still walks
+  PedestrianInput u_ped;       // agent 0's input when ped_walking
+  PedestrianInput u_robot_cei; // agent 1's input when robot_cei
+  BicycleInput u;              // the robot's clipped action
+};
+
 // Rows of the agents about to move (called before the move).
-void append_trace(const EnvParams& params, const EnvState& s, bool ped_walking,
-                  const PedestrianInput& u_ped, const Body& robot, const BicycleInput& u,
-                  std::vector<TraceRow>& trace) {
+void append_trace(const EnvParams& params, const EnvState& s, const StepInputs& in,
+                  const Body& robot, std::vector<TraceRow>& trace) {
   const double dt = params.world.dt_s;
-  if (ped_walking) {
-    TraceRow r = trace_row(s, dt, 0, body_of(s.pedestrian));
-    r.u0 = static_cast<float>(u_ped.u_lon);
-    r.u1 = static_cast<float>(u_ped.u_lat);
-    r.u2 = static_cast<float>(u_ped.u_omega);
-    r.risk_before = static_cast<float>(s.cei.risk_before.risk);
-    r.risk_after = static_cast<float>(s.cei.risk_after.risk);
-    r.replanned = s.cei.replanned ? 1 : 0;
-    r.plan_mean_x = static_cast<float>(plan_mean_x(s.cei));
-    trace.push_back(r);
-  } else if (s.status[0].present && !s.status[0].finished) {
+  if (in.ped_walking)
+    trace.push_back(cei_trace_row(s, dt, 0, s.cei, in.u_ped));
+  else if (s.status[0].present && !s.status[0].finished)
     trace.push_back(trace_row(s, dt, 0, body_of(s.pedestrian)));  // standing pedestrian
-  }
-  if (!s.status[1].finished) {
+  if (in.robot_cei) {
+    trace.push_back(cei_trace_row(s, dt, 1, s.robot_cei, in.u_robot_cei));
+  } else if (!s.status[1].finished) {
     TraceRow r = trace_row(s, dt, 1, robot);
     const bool driven = s.spec.robot == RobotKind::bicycle;
-    r.u0 = driven ? static_cast<float>(u.u_a) : kNaN;
-    r.u1 = driven ? static_cast<float>(u.u_delta) : kNaN;
+    r.u0 = driven ? static_cast<float>(in.u.u_a) : kNaN;
+    r.u1 = driven ? static_cast<float>(in.u.u_delta) : kNaN;
     r.u2 = kNaN;
     trace.push_back(r);
+  }
+}
+
+// One CEI agent of the episode: its parameters and what changes.
+struct CeiAgent {
+  const CeiParams& params;
+  CeiState& state;
+  std::mt19937_64& rng;
+  CeiMetrics& metrics;
+};
+
+// A CEI agent's decision of this step against `other` (MODEL 3.1-3.4), its side
+// update until the agents pass (MODEL 4) and its metrics; times every decision
+// that ran no solve into s.step_wall_us.
+PedestrianInput decide_cei_agent(const SidewalkParams& world, EnvState& s, const CeiAgent& a,
+                                 const Body& other) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const PedestrianInput u = decide_cei(a.params, world, a.state, other, a.rng);
+  if (!a.state.replanned && a.state.initialised && s.step > 0)
+    s.step_wall_us.push_back(static_cast<float>(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count()));
+  if (!s.tracker.passed) update_plan_side(a.params, a.state);
+  accumulate_cei_step(a.state, u, world.dt_s, a.metrics);
+  return u;
+}
+
+// Every agent's input of this step, from the current states (MODEL 1).
+StepInputs decide_inputs(const EnvParams& params, EnvState& s, const BicycleInput& action,
+                         const Body& robot_before, const std::optional<Body>& ped_before) {
+  StepInputs in;
+  in.ped_walking = s.spec.opponent == Opponent::cei && !s.status[0].finished;
+  in.robot_cei = s.spec.robot == RobotKind::cei_pedestrian && !s.status[1].finished;
+  if (in.ped_walking)
+    in.u_ped = decide_cei_agent(params.world, s, {s.cei_params, s.cei, s.cei_rng, s.cei_metrics},
+                                robot_before);
+  if (in.robot_cei)
+    in.u_robot_cei = decide_cei_agent(
+        params.world, s, {s.robot_cei_params, s.robot_cei, s.robot_cei_rng, s.robot_cei_metrics},
+        *ped_before);
+  in.u = {std::clamp(action.u_a, -1.0, 1.0), std::clamp(action.u_delta, -1.0, 1.0)};
+  return in;
+}
+
+// Advances every agent that still walks by one step.
+void advance_agents(const EnvParams& params, EnvState& s, const StepInputs& in,
+                    const std::optional<Body>& ped_before) {
+  const SidewalkParams& world = params.world;
+  if (in.ped_walking) {
+    s.cei.self = step_pedestrian(s.cei.self, in.u_ped, s.cei_params.limits, world.dt_s);
+    s.pedestrian = s.cei.self;
+  }
+  if (s.status[1].finished) return;
+  if (s.spec.robot == RobotKind::bicycle) {
+    s.bicycle = step_bicycle(params.bicycle, s.bicycle, in.u, world.dt_s);
+    s.last_input = in.u;
+  } else if (s.spec.robot == RobotKind::social_forces) {
+    const std::optional<Body> seen =
+        s.status[0].finished ? std::nullopt : ped_before;  // a finished pedestrian repels no more
+    s.social = step_social_forces(params.social_forces, s.social, seen, world.width_m / 2, world.dt_s);
+  } else {
+    s.robot_cei.self =
+        step_pedestrian(s.robot_cei.self, in.u_robot_cei, s.robot_cei_params.limits, world.dt_s);
   }
 }
 
@@ -170,6 +249,9 @@ EnvParams evaluation_env_params() {
 }
 
 EnvState reset_env(const EnvParams& params, const EpisodeSpec& spec) {
+  if (spec.robot == RobotKind::cei_pedestrian)
+    throw std::invalid_argument("reset_env: a CEI pedestrian as agent 1 starts from reset_pedestrian_pair "
+                                "(the scenarios of MODEL 4), not from a randomised robot episode");
   EnvState s;
   s.spec = spec;
   s.seed = episode_seed(spec.run_seed, static_cast<std::uint64_t>(spec.index));
@@ -200,8 +282,12 @@ EnvState reset_env(const EnvParams& params, const EpisodeSpec& spec) {
 }
 
 Body robot_body(const EnvParams& params, const EnvState& s) {
-  return s.spec.robot == RobotKind::bicycle ? body_of(s.bicycle, s.last_input, params.bicycle)
-                                            : body_of(s.social, params.social_forces);
+  switch (s.spec.robot) {
+    case RobotKind::bicycle: return body_of(s.bicycle, s.last_input, params.bicycle);
+    case RobotKind::social_forces: return body_of(s.social, params.social_forces);
+    case RobotKind::cei_pedestrian: return body_of(s.robot_cei.self);
+  }
+  return body_of(s.robot_cei.self);
 }
 
 void observe(const EnvParams& params, const EnvState& s, float* obs) {
@@ -235,31 +321,12 @@ EnvStep step_env(const EnvParams& params, EnvState& s, const BicycleInput& actio
   // Every agent decides from the states before anyone moves (MODEL 1).
   const Body robot_before = robot_body(params, s);
   const std::optional<Body> ped_before = pedestrian_body(s);
-  const bool ped_walking = cei && !s.status[0].finished;
-  PedestrianInput u_ped{};
-  if (ped_walking) {
-    u_ped = decide_cei(s.cei_params, world, s.cei, robot_before, s.cei_rng);
-    if (!s.tracker.passed) update_plan_side(s.cei_params, s.cei);
-    accumulate_cei_step(s.cei, u_ped, world.dt_s, s.cei_metrics);
-  }
-  const BicycleInput u{std::clamp(action.u_a, -1.0, 1.0), std::clamp(action.u_delta, -1.0, 1.0)};
+  const StepInputs in = decide_inputs(params, s, action, robot_before, ped_before);
+  const BicycleInput& u = in.u;
   const BicycleInput u_prev = s.last_input;
-  if (trace != nullptr) append_trace(params, s, ped_walking, u_ped, robot_before, u, *trace);
-  // Advance every agent that still walks.
-  if (ped_walking) {
-    s.cei.self = step_pedestrian(s.cei.self, u_ped, s.cei_params.limits, world.dt_s);
-    s.pedestrian = s.cei.self;
-  }
-  if (!s.status[1].finished) {
-    if (s.spec.robot == RobotKind::bicycle) {
-      s.bicycle = step_bicycle(params.bicycle, s.bicycle, u, world.dt_s);
-      s.last_input = u;
-    } else {
-      const std::optional<Body> seen =
-          s.status[0].finished ? std::nullopt : ped_before;  // a finished pedestrian repels no more
-      s.social = step_social_forces(params.social_forces, s.social, seen, world.width_m / 2, world.dt_s);
-    }
-  }
+  if (trace != nullptr) append_trace(params, s, in, robot_before, *trace);
+  // Advance every agent that still walks, then the checks.
+  advance_agents(params, s, in, ped_before);
   ++s.step;
   const Body robot_after = robot_body(params, s);
   const std::array<Body, 2> moved = {body_of(s.pedestrian), robot_after};
@@ -272,7 +339,7 @@ EnvStep step_env(const EnvParams& params, EnvState& s, const BicycleInput& actio
   EnvStep out;
   if (!robot_was_finished)
     out.reward += add_step_terms(params.reward, robot_before, robot_after, u, u_prev, s.rewards);
-  if (params.reward.risk_averse && ped_walking) {
+  if (params.reward.risk_averse && in.ped_walking) {
     const double r = params.reward.perceived_risk * s.cei.risk_before.risk;
     s.rewards.perceived_risk += r;
     out.reward += r;
@@ -297,6 +364,12 @@ EpisodeRecord episode_record(const EnvParams& params, const EnvState& s, const s
     rec.cei[0] = s.cei_metrics;
     rec.replan_wall_us = s.cei.replan_wall_us;
   }
+  if (s.spec.robot == RobotKind::cei_pedestrian) {
+    rec.cei[1] = s.robot_cei_metrics;
+    rec.replan_wall_us.insert(rec.replan_wall_us.end(), s.robot_cei.replan_wall_us.begin(),
+                              s.robot_cei.replan_wall_us.end());
+  }
+  rec.step_wall_us = s.step_wall_us;
   if (s.status[0].present) {
     rec.min_distance_m = s.tracker.min_distance_m;
     rec.lateral_distance_at_pass_m = s.tracker.lateral_distance_at_pass_m;
@@ -304,7 +377,7 @@ EpisodeRecord episode_record(const EnvParams& params, const EnvState& s, const s
   }
   rec.robot_finish_s = s.status[1].finished ? s.status[1].finish_time_s : kNotApplicable;
   rec.wall_s = s.wall_s;
-  rec.rewards = s.rewards;
+  if (s.spec.robot != RobotKind::cei_pedestrian) rec.rewards = s.rewards;
   return rec;
 }
 

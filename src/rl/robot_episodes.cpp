@@ -1,28 +1,18 @@
 #include "salsa/rl/robot_episodes.hpp"
 
-#include <chrono>
+#include "salsa/rl/episode_loop.hpp"
 
 namespace salsa {
-
 
 EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec,
                                 const RobotDriver& driver, const std::string& scenario,
                                 std::vector<TraceRow>* trace) {
-  const auto t0 = std::chrono::steady_clock::now();
   EnvState s = reset_env(params, spec);
-  const RobotPolicy policy = driver.make_policy ? driver.make_policy() : RobotPolicy();
-  float obs[kObservationSize];
-  const int max_steps = params.world.max_steps();
-  bool done = false;
-  while (!done && s.step < max_steps) {
-    BicycleInput u;
-    if (policy) {
-      observe(params, s, obs);
-      u = policy(obs);
-    }
-    done = step_env(params, s, u, trace).done;
-  }
-  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EpisodeHooks hooks;
+  hooks.trace = trace;
+  if (driver.make_policy)
+    hooks.act = [policy = driver.make_policy()](int, const float* obs) { return policy(obs); };
+  run_episode(params, s, hooks);
   return episode_record(params, s, driver.name, scenario);
 }
 

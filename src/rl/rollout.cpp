@@ -1,12 +1,12 @@
 #include "salsa/rl/rollout.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
 #include <omp.h>
 
+#include "salsa/rl/episode_loop.hpp"
 #include "salsa/rl/seeding.hpp"
 
 namespace salsa {
@@ -52,11 +52,11 @@ void choose_action(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>
   sample_action<float>(policy, params, o, t.noise, t.ws, t.action);
 }
 
-// Runs one episode of one candidate; fills `result` and, when given, `traj`.
+// Runs one episode of one candidate on the episode loop; fills `result` and,
+// when given, `traj`.
 void run_one(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& params,
              const EnvParams& env, const EpisodeSpec& spec, ActionMode mode, ThreadScratch& t,
              RolloutResult& result, Trajectory* traj) {
-  const auto t0 = std::chrono::steady_clock::now();
   EnvState s = reset_env(env, spec);
   std::mt19937_64 rng = make_rng(s.seed, RngStream::policy);
   const int max_steps = env.world.max_steps();
@@ -65,34 +65,23 @@ void run_one(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& para
     traj->actions.resize(2, max_steps);
     traj->rewards.resize(max_steps);
   }
-  double ret = 0.0, risk_sum = 0.0;
-  int risk_steps = 0;
-  bool done = false;
-  while (!done && s.step < max_steps) {
-    const int k = s.step;
-    float* obs = traj != nullptr ? traj->observations.col(k).data() : t.obs.data();
-    observe(env, s, obs);
+  EpisodeHooks hooks;
+  hooks.act = [&](int k, const float* obs) {
     choose_action(policy, params, obs, mode, rng, t);
-    const bool ped_walking = spec.opponent == Opponent::cei && !s.status[0].finished;
-    const EnvStep r = step_env(env, s, BicycleInput{t.action(0), t.action(1)});
-    if (ped_walking) {
-      risk_sum += s.cei.risk_before.risk;
-      ++risk_steps;
-    }
     if (traj != nullptr) {
+      traj->observations.col(k) = Eigen::Map<const Eigen::VectorXf>(obs, kObservationSize);
       traj->actions.col(k) = t.action;
-      traj->rewards(k) = r.reward;
     }
-    ret += r.reward;
-    done = r.done;
-  }
-  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return BicycleInput{t.action(0), t.action(1)};
+  };
+  if (traj != nullptr) hooks.after_step = [traj](int k, const EnvStep& r) { traj->rewards(k) = r.reward; };
+  const EpisodeTotals totals = run_episode(env, s, hooks);
   if (traj != nullptr) traj->steps = s.step;
-  result.ret = ret;
+  result.ret = totals.ret;
   result.steps = s.step;
   result.opponent = spec.opponent;
   result.episode = spec.index;
-  result.mean_cei_risk = risk_steps > 0 ? risk_sum / risk_steps : kNotApplicable;
+  result.mean_cei_risk = totals.mean_cei_risk;
   result.record = episode_record(env, s, "policy", std::string(to_string(spec.opponent)));
   const EndState end = result.record.end_state;
   result.success = std::isfinite(result.record.robot_finish_s) && end != EndState::collision &&

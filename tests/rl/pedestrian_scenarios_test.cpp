@@ -7,7 +7,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "salsa/rl/parallel.hpp"
 #include "salsa/rl/seeding.hpp"
 
 using namespace salsa;
@@ -38,31 +37,51 @@ TEST_CASE("an episode is a function of (seed, episode index)") {
   CHECK(a.cei[0]->steer_input != c.cei[0]->steer_input);  // other noise draws
 }
 
-TEST_CASE("parallel_for over episodes gives the same records on 1 and 2 threads") {
+TEST_CASE("run_pedestrian_episodes: slot s * episodes + e, the same records on 1 and 2 threads") {
   SidewalkParams world;
   CeiParams cei;
-  const auto& sc = find_pedestrian_scenario("different_sides");
-  auto run = [&](int threads) {
-    std::vector<EpisodeRecord> r(4);
-    const ParallelSummary s = parallel_for(4, threads, [&](int i) {
-      r[i] = run_pedestrian_episode(world, cei, sc, 9, i, nullptr);
-    });
+  const std::vector<PedestrianScenario> scenarios = {find_pedestrian_scenario("different_sides"),
+                                                     find_pedestrian_scenario("symmetric")};
+  auto run = [&](int threads, std::vector<std::vector<TraceRow>>* traces) {
+    ParallelSummary s;
+    std::vector<int> progress;
+    const auto r = run_pedestrian_episodes(world, cei, scenarios, 2, 9, threads, traces,
+                                           [&](int done) { progress.push_back(done); }, &s);
     CHECK(s.threads_used == threads);
+    CHECK(progress == std::vector<int>{1, 2, 3, 4});
     return r;
   };
-  const auto one = run(1), two = run(2);
-  for (int i = 0; i < 4; ++i) {
-    CHECK(one[i].duration_s == two[i].duration_s);
-    CHECK(one[i].cei[0]->sidestep_input == two[i].cei[0]->sidestep_input);
-    CHECK(one[i].min_distance_m == two[i].min_distance_m);
+  std::vector<std::vector<TraceRow>> traces;
+  const auto one = run(1, &traces), two = run(2, nullptr);
+  REQUIRE(one.size() == 4);
+  REQUIRE(traces.size() == 4);
+  for (int k = 0; k < 4; ++k) {
+    CHECK(one[k].scenario == scenarios[k / 2].name);
+    CHECK(one[k].episode == k % 2);
+    CHECK(one[k].seed == episode_seed(9, k % 2));
+    CHECK(traces[k].front().episode == k % 2);
+    CHECK(one[k].duration_s == two[k].duration_s);
+    CHECK(one[k].cei[0]->sidestep_input == two[k].cei[0]->sidestep_input);
+    CHECK(one[k].min_distance_m == two[k].min_distance_m);
   }
+  CHECK(one[0].cei[0]->steer_input ==
+        run_pedestrian_episode(world, cei, scenarios[0], 9, 0, nullptr).cei[0]->steer_input);
 }
 
-TEST_CASE("parallel_for rethrows the first error after the loop") {
-  CHECK_THROWS_WITH(parallel_for(8, 2, [](int i) {
-                      if (i == 3) throw std::runtime_error("episode 3 broke");
-                    }),
-                    "episode 3 broke");
+TEST_CASE("a scenario episode starts both agents as MODEL 4 says") {
+  SidewalkParams world;
+  CeiParams cei;
+  const EnvState s = reset_pedestrian_pair(world, cei, find_pedestrian_scenario("different_risk_thresholds"), 1, 0);
+  CHECK(s.cei_params.risk_threshold == 0.6);
+  CHECK(s.robot_cei_params.risk_threshold == 0.7);
+  CHECK(s.cei_metrics.threshold == 0.6);
+  CHECK(s.robot_cei_metrics.threshold == 0.7);
+  CHECK(s.pedestrian.y == 0.0);
+  CHECK(s.robot_cei.self.y == world.length_m);
+  CHECK(s.pedestrian.v_lon == cei.preferred_speed_mps);
+  CHECK(s.robot_cei.self.v_lon == cei.preferred_speed_mps);
+  CHECK(s.status[0].finish == FinishLine::at_length);
+  CHECK(s.status[1].finish == FinishLine::at_zero);
 }
 
 TEST_CASE("a different-sides episode passes without collision and records its metrics") {

@@ -2,11 +2,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "salsa/agents/cei_params.hpp"
 #include "salsa/rl/episode_record.hpp"
+#include "salsa/rl/parallel.hpp"
+#include "salsa/rl/robot_env.hpp"
 #include "salsa/world/sidewalk.hpp"
 
 namespace salsa {
@@ -25,12 +28,28 @@ const std::vector<PedestrianScenario>& pedestrian_scenarios();
 // The scenario called `name`; throws std::invalid_argument listing the valid names.
 const PedestrianScenario& find_pedestrian_scenario(const std::string& name);
 
-// Runs one episode of two CEI pedestrians (agent 0 from (x0, 0) towards +y,
-// agent 1 from (x1, L) towards -y) until both finish or one fails.
-// `base` holds every CEI parameter that the scenario does not set. Appends
-// the per-step trace to `trace` when given.
+// A fresh scenario episode for the episode loop: two CEI pedestrians, agent 0
+// from (x0, 0) towards +y, agent 1 (RobotKind::cei_pedestrian) from (x1, L)
+// towards -y, each with its own stream (RngStream::agent0, agent1). `base`
+// holds every CEI parameter that the scenario does not set.
+EnvState reset_pedestrian_pair(const SidewalkParams& world, const CeiParams& base,
+                               const PedestrianScenario& scenario, std::uint64_t run_seed,
+                               int episode);
+
+// Runs one scenario episode on the episode loop until both finish or one
+// fails. Appends the per-step trace to `trace` when given.
 EpisodeRecord run_pedestrian_episode(const SidewalkParams& world, const CeiParams& base,
                                      const PedestrianScenario& scenario, std::uint64_t run_seed,
                                      int episode, std::vector<TraceRow>* trace);
+
+// Runs episodes 0 .. episodes - 1 of every scenario on the one parallel loop;
+// slot s * episodes + e holds episode e of scenarios[s]. traces (optional)
+// gets one slot per episode; `progress(done)` (optional) counts finished episodes.
+std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, const CeiParams& base,
+                                                   const std::vector<PedestrianScenario>& scenarios,
+                                                   int episodes, std::uint64_t run_seed, int threads,
+                                                   std::vector<std::vector<TraceRow>>* traces,
+                                                   const std::function<void(int)>& progress = {},
+                                                   ParallelSummary* summary = nullptr);
 
 }  // namespace salsa

@@ -1,6 +1,7 @@
 // The RL environment (MODEL 6) and the robot-pedestrian episode it runs:
 // agent 0 is the pedestrian (CEI, stationary, or none), agent 1 the robot
-// (a bicycle driven by actions, or the social-forces baseline).
+// (a bicycle driven by actions, the social-forces baseline, or, in the
+// pedestrian-pedestrian scenarios of MODEL 4, a second CEI pedestrian).
 #pragma once
 
 #include <array>
@@ -27,6 +28,7 @@ std::string_view to_string(Opponent o);
 enum class RobotKind {
   bicycle,        // the RL robot: actions (u_a, u_delta) drive the bicycle (MODEL 5.1)
   social_forces,  // the baseline: moves by itself, actions are ignored (MODEL 5.2)
+  cei_pedestrian, // a second CEI pedestrian (MODEL 4): moves by itself; reset_pedestrian_pair starts it
 };
 
 // Reward weights of MODEL 6; the reward of a step is the sum of the terms.
@@ -99,7 +101,12 @@ struct EnvState {
   int step = 0;
   StepCheck check;
   RewardTotals rewards;
-  double wall_s = 0.0;               // [s] accumulated by the caller
+  CeiParams robot_cei_params;        // agent 1 when it is a CEI pedestrian (MODEL 4)
+  CeiState robot_cei;                // agent 1 when it is a CEI pedestrian
+  CeiMetrics robot_cei_metrics;      // agent 1 when it is a CEI pedestrian
+  std::mt19937_64 robot_cei_rng;     // agent 1's stream (RngStream::agent1) when it is a CEI pedestrian
+  std::vector<float> step_wall_us;   // [us] every CEI decision without a solve (benchmarks)
+  double wall_s = 0.0;               // [s] accumulated by the episode loop
 };
 
 // One step's outcome.
@@ -112,6 +119,7 @@ struct EnvStep {
 constexpr int kObservationSize = 13;
 
 // A fresh episode: start offsets, theta, generators from (run seed, index).
+// Throws std::invalid_argument for RobotKind::cei_pedestrian (reset_pedestrian_pair starts those).
 EnvState reset_env(const EnvParams& params, const EpisodeSpec& spec);
 
 // The observation (MODEL 6), normalised so that every entry is O(1):
@@ -123,13 +131,16 @@ EnvState reset_env(const EnvParams& params, const EpisodeSpec& spec);
 // With no pedestrian (curriculum `none`) entries 5-10 are 0.
 void observe(const EnvParams& params, const EnvState& state, float* obs);
 
-// Advances one step with the robot's action (clipped to [-1, 1]; ignored by
-// social forces) and returns the reward. With `trace`, appends one row per
-// agent that moved: its state before the move and the input it applied.
+// The world step of MODEL 1: every agent's input from the current states
+// (the CEI pedestrians decide, the robot's action is clipped to [-1, 1]; it is
+// ignored by social forces and a CEI agent 1), then every agent that still walks
+// advances, then the checks; returns the reward. With `trace`, appends one row
+// per agent that moved: its state before the move and the input it applied.
 EnvStep step_env(const EnvParams& params, EnvState& state, const BicycleInput& action,
                  std::vector<TraceRow>* trace = nullptr);
 
-// The episode's row of episodes.csv (`robot` names agent 1).
+// The episode's row of episodes.csv (`robot` names agent 1; no reward totals
+// when agent 1 is a CEI pedestrian).
 EpisodeRecord episode_record(const EnvParams& params, const EnvState& state,
                              const std::string& robot, const std::string& scenario);
 

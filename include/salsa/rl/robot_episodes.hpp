@@ -1,5 +1,6 @@
-// Robot-pedestrian episodes: one episode loop for every robot, and the
-// parallel runner that evaluation (and, later, training) uses.
+// Robot-pedestrian episodes for evaluation: a robot chosen by name (its
+// driver) on the one episode loop (rl/episode_loop), and the parallel runner
+// `salsa evaluate` uses. Training runs the same loop through run_rollouts.
 #pragma once
 
 #include <functional>

@@ -8,7 +8,8 @@
 // (RngStream::policy). The candidate does not enter, so every candidate meets
 // the same episodes (common random numbers), and no result depends on the
 // thread count. Every trainer (REINFORCE, the search trainers) runs its
-// episodes here.
+// episodes here; each episode runs on the one episode loop (rl/episode_loop)
+// that simulate and evaluate use too.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,37 @@
+#include "salsa/rl/episode_loop.hpp"
+
+#include <chrono>
+
+namespace salsa {
+
+EpisodeTotals run_episode(const EnvParams& params, EnvState& s, const EpisodeHooks& hooks) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int max_steps = params.world.max_steps();
+  EpisodeTotals totals;
+  double risk_sum = 0.0;
+  int risk_steps = 0;
+  float obs[kObservationSize];
+  bool done = false;
+  while (!done && s.step < max_steps) {
+    const int k = s.step;
+    BicycleInput u;
+    if (hooks.act) {
+      observe(params, s, obs);
+      u = hooks.act(k, obs);
+    }
+    const bool ped_walking = s.spec.opponent == Opponent::cei && !s.status[0].finished;
+    const EnvStep r = step_env(params, s, u, hooks.trace);
+    if (ped_walking) {
+      risk_sum += s.cei.risk_before.risk;
+      ++risk_steps;
+    }
+    if (hooks.after_step) hooks.after_step(k, r);
+    totals.ret += r.reward;
+    done = r.done;
+  }
+  totals.mean_cei_risk = risk_steps > 0 ? risk_sum / risk_steps : kNotApplicable;
+  s.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return totals;
+}
+
+}  // namespace salsa
