@@ -65,6 +65,16 @@ bool CeiParams::is_valid(std::string* error) const {
   SALSA_OPTION_GE(CeiParams, braking_rows, 0);
   SALSA_OPTION_GE(CeiParams, braking_gain, 0.0);
   SALSA_OPTION_GE(CeiParams, strategy_threshold_m, 0.0);
+  // State weights may be 0 (the term is off); input weights > 0 keep the SQP's
+  // Gauss-Newton blocks positive definite; k > 0 keeps g a gate that opens at v_lon > 0.
+  SALSA_OPTION_GE(CeiParams, cost_speed_weight, 0.0);
+  SALSA_OPTION_GE(CeiParams, cost_lateral_weight, 0.0);
+  SALSA_OPTION_GE(CeiParams, cost_backward_weight, 0.0);
+  SALSA_OPTION_GE(CeiParams, cost_heading_weight, 0.0);
+  SALSA_OPTION_GT(CeiParams, cost_input_lon_weight, 0.0);
+  SALSA_OPTION_GT(CeiParams, cost_input_lat_weight, 0.0);
+  SALSA_OPTION_GT(CeiParams, cost_input_omega_weight, 0.0);
+  SALSA_OPTION_GT(CeiParams, cost_gate_steepness, 0.0);
   if (std::abs(time_horizon_s * planning_frequency_hz - belief_points()) > 1e-9)
     return detail::option_fails(error, "CeiParams::time_horizon_s", time_horizon_s,
                                 "a whole number of planning steps (T * f integral)");

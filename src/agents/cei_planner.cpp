@@ -168,6 +168,11 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
   // dx[3j+k], dy[3j+k]: sensitivities of the current x, y to z[3j+k] (j < i).
   std::vector<double> dx(sens ? nz : 0, 0.0), dy(sens ? nz : 0, 0.0);
   std::vector<double> q_vl(n), q_vt(n), q_psi(n);  // cost partials at state i+1
+  // Twice each cost weight: the slopes of the squared terms (MODEL 3.4).
+  const double two_speed = 2.0 * p.cost_speed_weight, two_lateral = 2.0 * p.cost_lateral_weight,
+               two_backward = 2.0 * p.cost_backward_weight, two_heading = 2.0 * p.cost_heading_weight;
+  const double two_lon = 2.0 * p.cost_input_lon_weight, two_lat = 2.0 * p.cost_input_lat_weight,
+               two_omega = 2.0 * p.cost_input_omega_weight;
   if (jac != nullptr) std::fill(jac, jac + static_cast<size_t>(n) * nz, 0.0);
   for (int i = 0; i < n; ++i) {
     const PedestrianState& s = out.states[i];
@@ -194,17 +199,17 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
     }
     out.states[i + 1] = next;
     // Cost of step i: state terms at x_{i+1}, input terms of u_i (MODEL 3.4).
-    const double th = std::tanh(100.0 * next.v_lon);
-    const double f = (0.5 - 0.5 * th) * next.v_lon;  // (1 - g) v_lon
-    const double df = (0.5 - 0.5 * th) - 50.0 * next.v_lon * (1.0 - th * th);
+    const auto [f, df] = backward_factor(p, next.v_lon);  // (1 - g) v_lon and its slope
     const double dv = next.v_lon - p.preferred_speed_mps;
     const double dpsi = next.psi - p.preferred_heading_rad;
-    out.step_costs[i] = dv * dv + 2.0 * next.v_lat * next.v_lat + 100.0 * f * f + 5.0 * dpsi * dpsi +
-                        u[2] * u[2] + u[0] * u[0] + u[1] * u[1];
+    out.step_costs[i] = p.cost_speed_weight * dv * dv + p.cost_lateral_weight * next.v_lat * next.v_lat +
+                        p.cost_backward_weight * f * f + p.cost_heading_weight * dpsi * dpsi +
+                        p.cost_input_omega_weight * u[2] * u[2] + p.cost_input_lon_weight * u[0] * u[0] +
+                        p.cost_input_lat_weight * u[1] * u[1];
     out.cost += out.step_costs[i];
-    q_vl[i] = 2.0 * dv + 200.0 * f * df;
-    q_vt[i] = 4.0 * next.v_lat;
-    q_psi[i] = 10.0 * dpsi;
+    q_vl[i] = two_speed * dv + two_backward * f * df;
+    q_vt[i] = two_lateral * next.v_lat;
+    q_psi[i] = two_heading * dpsi;
     // Risk constraint i at x_{i+1}, t_{i+1} (MODEL 3.4).
     double dpx = 0.0, dpy = 0.0, dsx = 0.0;
     out.collision[i] =
@@ -225,9 +230,9 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
     s_vt += q_vt[j];
     s_psi += q_psi[j];
     s_ipsi += q_psi[j] * j;
-    g[3 * j] = 2.0 * z[3 * j] + al * h * s_vl;
-    g[3 * j + 1] = 2.0 * z[3 * j + 1] + at * h * s_vt;
-    g[3 * j + 2] = 2.0 * z[3 * j + 2] + aw * h * h * (s_ipsi - (j - 0.5) * s_psi);
+    g[3 * j] = two_lon * z[3 * j] + al * h * s_vl;
+    g[3 * j + 1] = two_lat * z[3 * j + 1] + at * h * s_vt;
+    g[3 * j + 2] = two_omega * z[3 * j + 2] + aw * h * h * (s_ipsi - (j - 0.5) * s_psi);
   }
 }
 

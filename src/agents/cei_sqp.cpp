@@ -18,27 +18,31 @@ using Clock = std::chrono::steady_clock;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Weights of (v_lon_{i+1})^2 in the Gauss-Newton model of the cost: 2 from
-// (v - v*)^2 and 200 f'^2 from 100 f^2, f = (1 - g) v (MODEL 3.4).
+// Weights of (v_lon_{i+1})^2 in the Gauss-Newton model of the cost: 2 w_speed
+// from w_speed (v - v*)^2 and 2 w_backward f'^2 from w_backward f^2, f = (1 - g) v
+// (MODEL 3.4; the weights are CeiParams::cost_*).
 std::vector<double> lon_weights(const CeiParams& p, const NlpEvaluation& eval) {
   const int n = p.belief_points();
+  const double two_speed = 2.0 * p.cost_speed_weight, two_backward = 2.0 * p.cost_backward_weight;
   std::vector<double> w(n);
   for (int i = 0; i < n; ++i) {
-    const double v = eval.states[i + 1].v_lon, th = std::tanh(100.0 * v);
-    const double df = (0.5 - 0.5 * th) - 50.0 * v * (1.0 - th * th);
-    w[i] = 2.0 + 200.0 * df * df;
+    const double df = backward_factor(p, eval.states[i + 1].v_lon).df;
+    w[i] = two_speed + two_backward * df * df;
   }
   return w;
 }
 
 // Block of input channel k (0 lon, 1 lat, 2 omega) of the Gauss-Newton cost
 // Hessian (N x N): velocities and heading are linear in the inputs, so each
-// block is sum_i weight_i a_i a_i' + 2 I with a_i = d state_{i+1} / d u.
+// block is sum_i weight_i a_i a_i' + 2 w_input I with a_i = d state_{i+1} / d u.
 Eigen::MatrixXd channel_block(const CeiParams& p, int k, const std::vector<double>& w_lon) {
   const int n = p.belief_points();
   const double h = 1.0 / p.planning_frequency_hz;
   const double kl = p.limits.max_lon_acc_mps2 * h, kt = p.limits.max_lat_acc_mps2 * h,
                kw = p.limits.max_angular_acc_radps2 * h * h;
+  const double input_weights[3] = {p.cost_input_lon_weight, p.cost_input_lat_weight,
+                                   p.cost_input_omega_weight};
+  const double two_input = 2.0 * input_weights[k];
   std::vector<double> suffix(n + 1, 0.0);  // sum_{i >= j} w_lon[i]
   for (int i = n - 1; i >= 0; --i) suffix[i] = suffix[i + 1] + w_lon[i];
   Eigen::MatrixXd b(n, n);
@@ -48,15 +52,15 @@ Eigen::MatrixXd channel_block(const CeiParams& p, int k, const std::vector<doubl
       if (k == 0) {
         v = kl * kl * suffix[l];  // d v_lon_{i+1} / d u_lon_j = kl for i >= j
       } else if (k == 1) {
-        v = 4.0 * kt * kt * (n - l);  // weight 2 of v_lat^2, d v_lat / d u_lat = kt
+        v = 2.0 * p.cost_lateral_weight * kt * kt * (n - l);  // d v_lat / d u_lat = kt
       } else {
         double s_psi = 0.0;  // d psi_{i+1} / d u_omega_j = kw (i - j + 1/2) for i >= j
         for (int i = l; i < n; ++i) s_psi += (i - j + 0.5) * (i - l + 0.5);
-        v = 10.0 * kw * kw * s_psi;  // weight 5 of (psi - psi*)^2
+        v = 2.0 * p.cost_heading_weight * kw * kw * s_psi;  // of w_heading (psi - psi*)^2
       }
       b(j, l) = b(l, j) = v;
     }
-    b(j, j) += 2.0;  // |u|^2
+    b(j, j) += two_input;  // w_input u^2
   }
   return b;
 }

@@ -71,6 +71,16 @@ struct CeiParams {
   int braking_rows = 10;               // [-] rows of the braking plan (0.5 s at 50 ms, MODEL 3.4)
   double braking_gain = 2.0;           // [1/s] braking input = -gain * velocity / max acceleration
   double strategy_threshold_m = 0.2;   // [m] |mean(plan x) - x| that names a side (MODEL 4)
+  // The replan cost (MODEL 3.4), summed over the planning steps i: state terms at x_{i+1},
+  // input terms of u_i. Every backend (NLopt, SQP, IPOPT) minimises this one cost.
+  double cost_speed_weight = 1.0;      // [s^2/m^2] weight of (v_lon - v*)^2 (MODEL 3.4)
+  double cost_lateral_weight = 2.0;    // [s^2/m^2] weight of v_lat^2 (MODEL 3.4)
+  double cost_backward_weight = 100.0; // [s^2/m^2] weight of ((1 - g) v_lon)^2, the walking-backwards penalty (MODEL 3.4)
+  double cost_heading_weight = 5.0;    // [1/rad^2] weight of (psi - psi*)^2 (MODEL 3.4)
+  double cost_input_lon_weight = 1.0;  // [-] weight of u_lon^2 (MODEL 3.4)
+  double cost_input_lat_weight = 1.0;  // [-] weight of u_lat^2 (MODEL 3.4)
+  double cost_input_omega_weight = 1.0;  // [-] weight of u_omega^2 (MODEL 3.4)
+  double cost_gate_steepness = 100.0;  // [s/m] k of the gate g = 1/2 + tanh(k v_lon)/2 (MODEL 3.4)
   PedestrianLimits limits;             // input scaling of the trunk model (MODEL 2)
   PlannerOptions planner;              // the replanning optimisation (MODEL 3.4)
 

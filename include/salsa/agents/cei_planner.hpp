@@ -2,6 +2,7 @@
 // N planning steps of h = 1/f, solved with NLopt (MODEL 3.4).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,18 @@ struct NlpEvaluation {
   std::vector<double> side;             // (N) S at state i+1, t = (i+1) h
   std::vector<double> risk;             // (N) collision + side: constraint i is risk[i] <= bound
 };
+
+// The walking-backwards factor of the replan cost at longitudinal speed v
+// (MODEL 3.4): f = (1 - g) v with the gate g = 1/2 + tanh(k v)/2, k =
+// CeiParams::cost_gate_steepness, and its derivative df/dv. Every backend uses it.
+struct BackwardFactor {
+  double f = 0.0;   // [m/s] (1 - g) v
+  double df = 0.0;  // [-] d f / d v
+};
+inline BackwardFactor backward_factor(const CeiParams& p, double v) {
+  const double th = std::tanh(p.cost_gate_steepness * v);
+  return {(0.5 - 0.5 * th) * v, (0.5 - 0.5 * th) - 0.5 * p.cost_gate_steepness * v * (1.0 - th * th)};
+}
 
 // Evaluates the NLP at controls z = (u_lon_0, u_lat_0, u_omega_0, u_lon_1, ...)
 // (3N numbers). When given, fills grad_cost (3N) and jac (N x 3N, row-major:
