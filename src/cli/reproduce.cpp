@@ -22,6 +22,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "salsa/eval/csv.hpp"
+#include "salsa/eval/paper_claims.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/run_metrics.hpp"
 #include "salsa/rl/parallel.hpp"
@@ -39,9 +40,6 @@ constexpr long kPaperTrainEpisodes = 12000;
 constexpr int kPaperEvalEpisodes = 200;
 constexpr long kQuickTrainEpisodes = 3000;
 constexpr int kQuickEvalEpisodes = 50;
-
-// The paper's reported numbers (MODEL 7 "The paper's result to reproduce").
-constexpr double kPaperRiskH = 427.55;
 
 struct ReproduceArgs {
   CommonArgs common;
@@ -243,8 +241,6 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-std::string yes_no(bool b) { return b ? "yes" : "**no**"; }
-
 // report.md: set-up, per-robot table, statistics, figures, paper comparison, stage times.
 std::string report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
                             const EvaluationComparison& c, const std::vector<RunMetrics>& training,
@@ -327,54 +323,8 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
     md << "Not drawn (`--no-figures`).\n\n";
   }
 
-  // The paper comparison: each claim checked against our numbers, not asserted.
-  const MetricComparison& risk = c.metric("max_norm_risk_0");
-  const MetricComparison& steer = c.metric("steer_input_0");
-  const MetricComparison& side = c.metric("sidestep_input_0");
-  int finished = 0, episodes = 0, collisions = 0, out_of_bounds = 0;
-  for (const auto& s : c.samples) {
-    finished += s.finished;
-    episodes += s.episodes;
-    collisions += s.collision;
-    out_of_bounds += s.out_of_bounds;
-  }
-  const bool risk_ordered = risk.median[0] > risk.median[1] && risk.median[1] > risk.median[2];
-  bool all_pairs = risk.dunn.defined;
-  std::string pair_ps;
-  for (const auto& p : risk.dunn.pairs) {
-    all_pairs = all_pairs && p.p_adjusted < 1e-3;
-    pair_ps += (pair_ps.empty() ? "" : "; ") + c.samples[p.i].label + " vs " + c.samples[p.j].label + " " +
-               format_p_value(p.p_adjusted);
-  }
-  auto effort_ordered = [&](const MetricComparison& m) {
-    return m.median[0] >= m.median[1] && m.median[0] >= m.median[2] && m.median[0] > 0.0;
-  };
-  md << "## Beside the paper\n\n| claim | paper | here | agrees |\n|---|---|---|---|\n"
-     << "| episodes finished | 600/600 | " << finished << "/" << episodes << " | " << yes_no(finished == episodes) << " |\n"
-     << "| collisions, out of bounds | 0, 0 | " << collisions << ", " << out_of_bounds << " | "
-     << yes_no(collisions == 0 && out_of_bounds == 0) << " |\n"
-     << "| normalised max risk: social forces > basic > risk-averse (medians) | yes | " << fmt("%.3f", risk.median[0])
-     << " > " << fmt("%.3f", risk.median[1]) << " > " << fmt("%.3f", risk.median[2]) << " | " << yes_no(risk_ordered) << " |\n"
-     << "| social forces: almost all at the threshold (1.0) | yes | " << c.samples[0].threshold_reached << "/"
-     << c.samples[0].episodes << " | " << yes_no(c.samples[0].threshold_reached >= 0.9 * c.samples[0].episodes) << " |\n"
-     << "| risk-averse: almost none at the threshold | yes | " << c.samples[2].threshold_reached << "/"
-     << c.samples[2].episodes << " | " << yes_no(c.samples[2].threshold_reached <= 0.1 * c.samples[2].episodes) << " |\n"
-     << "| Kruskal-Wallis on the risk | H(2) = 427.55, p < .001 | "
-     << (risk.kruskal_wallis.defined ? "H(2) = " + fmt("%.2f", risk.kruskal_wallis.h) + ", p = " +
-                                           format_p_value(risk.kruskal_wallis.p_value)
-                                     : "undefined")
-     << " | " << yes_no(risk.kruskal_wallis.defined && risk.kruskal_wallis.p_value < 1e-3) << " (H differs by "
-     << fmt("%.1f", risk.kruskal_wallis.h - kPaperRiskH) << ") |\n"
-     << "| every Dunn pair on the risk p < .001 | yes | " << pair_ps << " | " << yes_no(all_pairs) << " |\n"
-     << "| CEI steering effort highest against social forces | yes | medians " << fmt("%.3g", steer.median[0]) << ", "
-     << fmt("%.3g", steer.median[1]) << ", " << fmt("%.3g", steer.median[2]) << " s | " << yes_no(effort_ordered(steer)) << " |\n"
-     << "| CEI sidestepping effort highest against social forces | yes | medians " << fmt("%.3g", side.median[0]) << ", "
-     << fmt("%.3g", side.median[1]) << ", " << fmt("%.3g", side.median[2]) << " s | " << yes_no(effort_ordered(side)) << " |\n"
-     << "| CEI effort near zero against risk-averse | yes | steering q75 " << fmt("%.3g", steer.q75[2])
-     << " s, sidestepping q75 " << fmt("%.3g", side.q75[2]) << " s | " << yes_no(steer.q75[2] < 0.01 && side.q75[2] < 0.01)
-     << " |\n\n"
-     << "Medians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper quartile "
-        "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n";
+  // The paper comparison: each claim checked against our numbers, not asserted (eval/paper_claims).
+  md << paper_claims_markdown(check_paper_claims(c));
 
   md << "## Where the maximum risk occurs\n\nThe normalised max risk is max_t risk_before / theta. Episodes in which "
         "no later step exceeds the CEI pedestrian's risk at its first step (from each `traces.csv`, agent 0): there "
