@@ -12,7 +12,7 @@
 
 using namespace salsa;
 
-TEST_CASE("act and after_step see every step once, in order; the return is the sum of the rewards") {
+TEST_CASE("act and after_step see every step once, in order, and the return is the sum of the rewards") {
   const EnvParams p = training_env_params();
   EnvState s = reset_env(p, {4, 2, Opponent::cei, RobotKind::bicycle});
   std::vector<int> acted, seen;
@@ -40,7 +40,7 @@ TEST_CASE("act and after_step see every step once, in order; the return is the s
   CHECK(s.wall_s > 0.0);
 }
 
-TEST_CASE("without a pedestrian the mean CEI risk is not applicable; the step limit ends an episode") {
+TEST_CASE("without a pedestrian the mean CEI risk is not applicable, and the step limit ends an episode") {
   EnvParams p = training_env_params();
   p.world.max_time_s = 0.5;  // 10 steps, too short to finish
   EnvState s = reset_env(p, {1, 0, Opponent::none, RobotKind::bicycle});

@@ -32,7 +32,7 @@ std::vector<double> run_items(int count, int threads, ParallelSummary* summary) 
 
 }  // namespace
 
-TEST_CASE("every item runs once; 1 and 2 threads give identical results") {
+TEST_CASE("every item runs once, and 1 and 2 threads give identical results") {
   ParallelSummary s1, s2;
   const std::vector<double> one = run_items(33, 1, &s1), two = run_items(33, 2, &s2);
   CHECK(one == two);
@@ -86,7 +86,7 @@ TEST_CASE("an error in the progress callback is rethrown after the loop too") {
                     "progress broke");
 }
 
-TEST_CASE("no items: no call, no error; 0 threads resolves to OpenMP's maximum") {
+TEST_CASE("no items: no call, no error, and 0 threads resolves to OpenMP's maximum") {
   int calls = 0;
   const ParallelSummary s = parallel_for(0, 2, [&](int) { ++calls; }, [&](int) { ++calls; });
   CHECK(calls == 0);
