@@ -19,6 +19,7 @@
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/nn/checkpoint.hpp"
+#include "salsa/rl/reward_terms.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/train/reinforce.hpp"
 #include "salsa/train/reward_scale.hpp"
@@ -71,8 +72,7 @@ void add_train_options(cxxopts::Options& options, const TrainerRegistry& registr
   options.add_options()
       ("trainer", "trainer: " + trainer_list(registry), cxxopts::value<std::string>()->default_value(first))
       ("reward", "reward: basic or risk-averse (adds the CEI perceived-risk term, MODEL 6)", cxxopts::value<std::string>()->default_value("basic"))
-      ("reward-scale", "scale MODEL 6 reward terms, TERM=FACTOR[,TERM=FACTOR...]; terms: progress, speed, heading, "
-                       "input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk",
+      ("reward-scale", "scale MODEL 6 reward terms, TERM=FACTOR[,TERM=FACTOR...]; terms: " + reward_term_list(),
                        cxxopts::value<std::string>()->default_value(""))
       ("episodes", "training budget in episodes (MODEL 7: 12000)", cxxopts::value<long>()->default_value(std::to_string(d.episodes)))
       ("budget-env-steps", "also stop once this many environment steps are done, checked between updates "
@@ -202,17 +202,11 @@ nlohmann::json to_json(const PolicyOptions& p) {
 }
 
 nlohmann::json to_json(const EnvParams& e) {
-  const RewardWeights& w = e.reward;
   const BicycleParams& b = e.bicycle;
   return {{"world", salsa::to_json(e.world)}, {"cei", salsa::to_json(e.cei)},
           {"bicycle", {{"wheelbase_m", b.wheelbase_m}, {"max_acc_mps2", b.max_acc_mps2},
                        {"max_steering_rad", b.max_steering_rad}, {"initial_speed_mps", b.initial_speed_mps}}},
-          {"reward", {{"progress_per_m", w.progress_per_m}, {"speed_deviation", w.speed_deviation},
-                      {"heading_deviation", w.heading_deviation}, {"input_magnitude", w.input_magnitude},
-                      {"input_change", w.input_change}, {"collision", w.collision},
-                      {"out_of_bounds", w.out_of_bounds}, {"finish", w.finish}, {"timeout", w.timeout},
-                      {"perceived_risk", w.perceived_risk}, {"risk_averse", w.risk_averse},
-                      {"target_speed_mps", w.target_speed_mps}}},
+          {"reward", salsa::to_json(e.reward)},
           {"threshold", {e.threshold.min, e.threshold.max}},
           {"offset_x_m", {e.offset_x_m.min, e.offset_x_m.max}},
           {"offset_y_m", {e.offset_y_m.min, e.offset_y_m.max}},
@@ -253,11 +247,10 @@ std::string json_difference(const nlohmann::json& saved, const nlohmann::json& n
 // Column names of curve.csv: DESIGN's five first, the step counter, the stage,
 // the mean length, the reward terms, the CEI risks, then the trainer's own.
 std::vector<std::string> curve_columns(const CurveLayout& layout) {
-  std::vector<std::string> columns = {
-      "episodes", "env_steps", "wall_s", "mean_return", "success_rate", layout.counter, "stage",
-      "mean_steps", "reward_progress", "reward_speed", "reward_heading", "reward_input",
-      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
-      "reward_timeout", "reward_perceived_risk", "mean_max_norm_risk", "mean_cei_risk"};
+  std::vector<std::string> columns = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
+                                      layout.counter, "stage", "mean_steps"};
+  for (const RewardTerm& t : reward_terms()) columns.push_back("reward_" + std::string(t.name));
+  columns.insert(columns.end(), {"mean_max_norm_risk", "mean_cei_risk"});
   columns.insert(columns.end(), layout.extra_columns.begin(), layout.extra_columns.end());
   return columns;
 }
@@ -269,17 +262,15 @@ CsvField value_or_empty(double v) { return std::isfinite(v) ? CsvField(v) : CsvF
 // "stationary+cei" across a boundary.
 std::vector<CsvField> curve_fields(const CurveRow& r, bool wall_time) {
   const BatchMeans& m = r.means;
-  const RewardTotals& t = m.mean_rewards;
   std::string stage(to_string(m.stage_first));
   if (m.stage_last != m.stage_first) {
     stage += '+';
     stage += to_string(m.stage_last);
   }
-  std::vector<CsvField> fields = {
-      r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt), m.mean_return,
-      m.success_rate, r.step, stage, m.mean_steps, t.progress, t.speed, t.heading, t.input, t.input_change,
-      t.collision, t.out_of_bounds, t.finish, t.timeout, t.perceived_risk, value_or_empty(m.mean_max_norm_risk),
-      value_or_empty(m.mean_cei_risk)};
+  std::vector<CsvField> fields = {r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
+                                  m.mean_return, m.success_rate, r.step, stage, m.mean_steps};
+  for (const RewardTerm& term : reward_terms()) fields.push_back(m.mean_rewards.*term.total);
+  fields.insert(fields.end(), {value_or_empty(m.mean_max_norm_risk), value_or_empty(m.mean_cei_risk)});
   for (double v : r.extra) fields.push_back(value_or_empty(v));
   return fields;
 }

@@ -427,7 +427,7 @@ TrainerOption cma_ipop_option() {
           "cmaes, sep-cmaes: IPOP restarts with doubled population after a convergence stop"};
 }
 
-TrainerEntry cmaes_trainer_entry() {
+SearchStrategyPlugin cma_family_plugin() {
   SearchStrategyPlugin p;
   p.population = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) {
     return o.population > 0 ? o.population : default_cma_population(d);
@@ -436,6 +436,14 @@ TrainerEntry cmaes_trainer_entry() {
     std::string error;
     return cma_trainer_options(c).is_valid(&error) ? std::string() : error;
   };
+  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
+    j["ipop_restarts"] = cma_trainer_options(c).ipop_restarts;
+  };
+  return p;
+}
+
+TrainerEntry cmaes_trainer_entry() {
+  SearchStrategyPlugin p = cma_family_plugin();
   // The trainer owns the budget (episodes): the strategy's own limits stay off,
   // so a resumed run with a larger --episodes keeps the same options.
   p.feasibility = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) -> std::string {
@@ -455,9 +463,6 @@ TrainerEntry cmaes_trainer_entry() {
     x.ipop_restarts = cma_trainer_options(c).ipop_restarts;
     x.seed = s.seed;
     return std::make_unique<CmaEs>(s.z0, x);
-  };
-  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
-    j["ipop_restarts"] = cma_trainer_options(c).ipop_restarts;
   };
   return search_trainer_entry("cmaes", "CMA-ES (Hansen 2016): full covariance, IPOP restarts; d <= 4000",
                               {cma_ipop_option()}, p);

@@ -11,11 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/nn/binary_io.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
 #include "salsa/train/reinforce.hpp"
 #include "salsa/world/validate.hpp"
+#include "strategy_codec.hpp"
 
 namespace salsa {
 
@@ -233,48 +233,27 @@ void SearchTrainer::describe(nlohmann::json& config) const {
   config["search_space"] = space_.describe();
 }
 
-namespace {
-
-constexpr std::uint64_t kMaxStrategyBytes = 1ull << 36;
-
-// Writes a length-prefixed string.
-void write_string(BinaryWriter& w, const std::string& s) {
-  w.write_u64(s.size());
-  w.write_bytes(s.data(), s.size());
-}
-
-// Reads a length-prefixed string of at most `limit` bytes.
-std::string read_string(BinaryReader& r, const char* section, std::uint64_t limit) {
-  const std::uint64_t size = r.read_u64(section);
-  if (size > limit) r.fail_corrupt(std::string("implausible length of the ") + section);
-  std::string s(size, '\0');
-  r.read_bytes(s.data(), size, section);
-  return s;
-}
-
-}  // namespace
-
 void SearchTrainer::write_state(std::ostream& out) const {
-  BinaryWriter w(out);
-  write_string(w, to_string(options_.space));
-  w.write_u64(static_cast<std::uint64_t>(space_.dimension()));
-  w.write_u64(static_cast<std::uint64_t>(policy_.num_params()));
-  write_string(w, strategy_->save_state());
+  using namespace search_detail;
+  put_string(out, to_string(options_.space));
+  put<std::uint64_t>(out, static_cast<std::uint64_t>(space_.dimension()));
+  put<std::uint64_t>(out, static_cast<std::uint64_t>(policy_.num_params()));
+  put_string(out, strategy_->save_state());
 }
 
 void SearchTrainer::read_state(std::istream& in, const std::string& source, const TrainState& state) {
-  BinaryReader r(in, source);
-  const std::string space = read_string(r, "search state", 1 << 20);
-  const std::uint64_t d = r.read_u64("search state"), n = r.read_u64("search state");
+  using namespace search_detail;
+  const std::string space = get_string(in, "space");
+  const auto d = get<std::uint64_t>(in, "dimension"), n = get<std::uint64_t>(in, "parameters");
   if (space != to_string(options_.space) || d != static_cast<std::uint64_t>(space_.dimension()) ||
       n != static_cast<std::uint64_t>(policy_.num_params()))
     throw std::runtime_error("'" + source + "' holds " + name() + " in " + space + " (d = " + std::to_string(d) +
                              ", " + std::to_string(n) + " parameters), not " + name() + " in " +
                              to_string(options_.space) + " (d = " + std::to_string(space_.dimension()) + ", " +
                              std::to_string(policy_.num_params()) + " parameters)");
-  const std::string bytes = read_string(r, "strategy state", kMaxStrategyBytes);
-  BinaryReader tail(in, source);
-  tail.expect_end();
+  const std::string bytes = get_string(in, "strategy state");
+  if (in.peek() != std::char_traits<char>::eof())
+    throw std::runtime_error("'" + source + "' is corrupt: bytes after the search state");
   if (state.steps == 0 && bytes.empty()) return;
   strategy_->load_state(bytes);
   if (strategy_->generations() != state.steps)

@@ -301,14 +301,7 @@ void SepCmaEs::read_fields(std::istream& in) {
 // ---- The registry entry ----------------------------------------------------------
 
 TrainerEntry sep_cmaes_trainer_entry() {
-  SearchStrategyPlugin p;
-  p.population = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) {
-    return o.population > 0 ? o.population : default_cma_population(d);
-  };
-  p.is_valid = [](const TrainerConfig& c) {
-    std::string error;
-    return cma_trainer_options(c).is_valid(&error) ? std::string() : error;
-  };
+  SearchStrategyPlugin p = cma_family_plugin();
   p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
               const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
     SepCmaesOptions x;
@@ -317,9 +310,6 @@ TrainerEntry sep_cmaes_trainer_entry() {
     x.ipop_restarts = cma_trainer_options(c).ipop_restarts;
     x.seed = s.seed;
     return std::make_unique<SepCmaEs>(s.z0, x);
-  };
-  p.describe = [](const TrainerConfig& c, const StrategyStart&, nlohmann::json& j) {
-    j["ipop_restarts"] = cma_trainer_options(c).ipop_restarts;
   };
   return search_trainer_entry("sep-cmaes", "sep-CMA-ES (Ros & Hansen 2008): diagonal covariance, O(d) per sample",
                               {cma_ipop_option()}, p);

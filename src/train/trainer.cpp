@@ -12,6 +12,7 @@
 
 #include "salsa/nn/binary_io.hpp"
 #include "salsa/rl/parallel.hpp"
+#include "salsa/rl/reward_terms.hpp"
 
 namespace salsa {
 
@@ -171,13 +172,13 @@ constexpr std::uint64_t kMaxLogRows = 1ull << 32;
 constexpr std::uint64_t kMaxExtraColumns = 1024;
 constexpr std::uint64_t kMaxTrainerBytes = 1ull << 36;
 
-// The doubles of a log row's shared part, in file order.
+// The doubles of a log row's shared part, in file order (the reward terms in reward_terms() order).
 std::vector<double*> row_doubles(CurveRow& r) {
   BatchMeans& m = r.means;
-  RewardTotals& t = m.mean_rewards;
-  return {&r.wall_s, &m.mean_return, &m.success_rate, &m.mean_steps, &t.progress, &t.speed, &t.heading,
-          &t.input, &t.input_change, &t.collision, &t.out_of_bounds, &t.finish, &t.timeout,
-          &t.perceived_risk, &m.mean_max_norm_risk, &m.mean_cei_risk};
+  std::vector<double*> v = {&r.wall_s, &m.mean_return, &m.success_rate, &m.mean_steps};
+  for (const RewardTerm& t : reward_terms()) v.push_back(&(m.mean_rewards.*t.total));
+  v.insert(v.end(), {&m.mean_max_norm_risk, &m.mean_cei_risk});
+  return v;
 }
 
 // Writes a length-prefixed string.

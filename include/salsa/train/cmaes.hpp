@@ -21,6 +21,7 @@ namespace salsa {
 struct TrainerConfig;
 struct TrainerEntry;
 struct TrainerOption;
+struct SearchStrategyPlugin;
 
 // Options of CmaEs. Defaults: Hansen (2016) Table 1 and Appendix B.3.
 struct CmaesOptions {
@@ -168,6 +169,9 @@ struct CmaTrainerOptions {
 CmaTrainerOptions cma_trainer_options(const TrainerConfig& config);
 // The --ipop option both CMA entries read.
 TrainerOption cma_ipop_option();
+// What the CMA entries share: their population (0: default_cma_population),
+// CmaTrainerOptions::is_valid and config.json's ipop_restarts; each adds `make`.
+SearchStrategyPlugin cma_family_plugin();
 // The registry entry "cmaes" (full covariance; refused above kMaxDimension or --max-memory-mb).
 TrainerEntry cmaes_trainer_entry();
 
