@@ -45,19 +45,20 @@ Row measure(Opponent stage, long episodes, int threads, std::uint64_t seed) {
   o.episodes = episodes;
   o.curriculum.none_episodes = stage == Opponent::none ? episodes : 0;
   o.curriculum.stationary_episodes = stage == Opponent::stationary ? episodes : 0;
-  ReinforceState state = initial_reinforce_state(o, seed);
-  const ReinforceSummary s = train_reinforce(o, training_env_params(), seed, threads, state);
+  ReinforceTrainer trainer(o, seed);
+  TrainState state;
+  const TrainSummary s = train(trainer, training_env_params(), threads, state);
   Row r;
   r.stage = std::string(to_string(stage));
   r.threads = s.threads_used;
   r.episodes = s.episodes;
-  r.updates = s.updates;
+  r.updates = s.steps;
   r.mean_steps = static_cast<double>(s.env_steps) / static_cast<double>(s.episodes);
   r.wall_s = s.wall_s;
   r.episodes_per_s = static_cast<double>(s.episodes) / s.wall_s;
   r.steps_per_s = static_cast<double>(s.env_steps) / s.wall_s;
-  r.update_ms = 1e3 * s.update_wall_s / static_cast<double>(s.updates);
-  r.rollout_ms = 1e3 * s.rollout_wall_s / static_cast<double>(s.updates);
+  r.update_ms = 1e3 * s.overhead_wall_s / static_cast<double>(s.steps);
+  r.rollout_ms = 1e3 * s.rollout_wall_s / static_cast<double>(s.steps);
   return r;
 }
 

@@ -48,7 +48,7 @@ TEST_CASE("builtin_trainers: reinforce, cmaes, sep-cmaes, openai-es, then the nl
   }
 }
 
-TEST_CASE("add: a caller extends the registry; taken names and entries without a factory are refused") {
+TEST_CASE("add extends the registry, refusing a taken name and an entry without a factory") {
   TrainerRegistry r = builtin_trainers();
   TrainerEntry mine;
   mine.name = "mine";
