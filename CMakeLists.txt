@@ -84,6 +84,9 @@ foreach(layer world agents nn rl train eval cli)
     add_executable(salsa_${layer}_tests ${layer_tests} $<TARGET_OBJECTS:salsa_test_main>)
     target_include_directories(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_link_libraries(salsa_${layer}_tests PRIVATE salsa_core doctest::doctest)
+    if(layer STREQUAL "cli")  # unit tests of src/cli/ sources (cli_common, experiment_config)
+      target_link_libraries(salsa_cli_tests PRIVATE salsa_cli)
+    endif()
     target_compile_definitions(salsa_${layer}_tests PRIVATE
       SALSA_SHARED_DIR="${SALSA_SHARED_DIR}"
       SALSA_BINARY="$<TARGET_FILE:salsa>"
