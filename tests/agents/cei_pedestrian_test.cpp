@@ -253,7 +253,7 @@ TEST_CASE("decide_cei: repeated failures are all counted, the first plan's inclu
   CHECK(st.plan.topRows(10).col(0).isConstant(-1.3, 1e-15));
 }
 
-TEST_CASE("decide_cei: the noise switch; with noise, the rng only feeds perception") {
+TEST_CASE("decide_cei: the noise switch, and with noise the rng only feeds perception") {
   const SidewalkParams w;
   const Body other = oncoming(8.0, 0.3);
   CeiParams quiet = quiet_params();

@@ -5,6 +5,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_util.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,14 +21,6 @@ using namespace salsa::cli;
 namespace fs = std::filesystem;
 
 namespace {
-
-// A fresh folder under the build tree for this test's files.
-fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::path(SALSA_TEST_TMP) / "cli_common" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
@@ -47,17 +41,6 @@ cxxopts::Options test_options() {
   add_common_options(options, "out/default");
   options.add_options()("episodes", "episodes", cxxopts::value<int>()->default_value("5"));
   return options;
-}
-
-// The message of the UsageError that f throws ("" if none).
-template <typename F>
-std::string usage_error_of(F&& f) {
-  try {
-    f();
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // Sends stderr (fd 2) to a file while alive, so that it is not a terminal.
@@ -113,16 +96,16 @@ TEST_CASE("common options: defaults, and values read back") {
 
 TEST_CASE("common options: bad values are usage errors naming the option") {
   cxxopts::Options a = test_options();
-  CHECK(usage_error_of([&] { read_common(parse(a, {"salsa-test", "--threads", "-1"})); }) ==
+  CHECK(test::message_of<UsageError>([&] { read_common(parse(a, {"salsa-test", "--threads", "-1"})); }) ==
         "--threads -1: must be >= 0 (0: all cores)");
   cxxopts::Options b = test_options();
-  CHECK(usage_error_of([&] { read_common(parse(b, {"salsa-test", "--out", ""})); }) == "--out: must name a folder");
+  CHECK(test::message_of<UsageError>([&] { read_common(parse(b, {"salsa-test", "--out", ""})); }) == "--out: must name a folder");
   cxxopts::Options c = test_options();
-  const std::string unknown = usage_error_of([&] { parse(c, {"salsa-test", "--sede", "3"}); });
+  const std::string unknown = test::message_of<UsageError>([&] { parse(c, {"salsa-test", "--sede", "3"}); });
   CHECK(unknown.find("sede") != std::string::npos);
   CHECK(unknown.find("(see 'salsa-test --help')") != std::string::npos);
   cxxopts::Options d = test_options();
-  CHECK(usage_error_of([&] { read_common(parse(d, {"salsa-test", "--seed", "many"})); }).find("many") !=
+  CHECK(test::message_of<UsageError>([&] { read_common(parse(d, {"salsa-test", "--seed", "many"})); }).find("many") !=
         std::string::npos);
 }
 
@@ -130,10 +113,10 @@ TEST_CASE("read_positive: > 0 passes, 0 and negatives name the option") {
   cxxopts::Options a = test_options();
   CHECK(read_positive(parse(a, {"salsa-test", "--episodes", "7"}), "episodes") == 7);
   cxxopts::Options b = test_options();
-  CHECK(usage_error_of([&] { read_positive(parse(b, {"salsa-test", "--episodes", "0"}), "episodes"); }) ==
+  CHECK(test::message_of<UsageError>([&] { read_positive(parse(b, {"salsa-test", "--episodes", "0"}), "episodes"); }) ==
         "--episodes 0: must be a positive number");
   cxxopts::Options c = test_options();
-  CHECK(usage_error_of([&] { read_positive(parse(c, {"salsa-test", "--episodes", "-4"}), "episodes"); }) ==
+  CHECK(test::message_of<UsageError>([&] { read_positive(parse(c, {"salsa-test", "--episodes", "-4"}), "episodes"); }) ==
         "--episodes -4: must be a positive number");
 }
 
@@ -151,36 +134,36 @@ TEST_CASE("episode output options: --planner defaults to sqp, the flags are off 
   CHECK(r.count("no-wall-time") == 1);
 }
 
-TEST_CASE("parse_planner: the four solver names; another lists them") {
+TEST_CASE("parse_planner: the four solver names, and another name lists them") {
   CHECK(parse_planner("sqp") == PlannerAlgorithm::sqp);
   CHECK(parse_planner("slsqp") == PlannerAlgorithm::slsqp);
   CHECK(parse_planner("mma") == PlannerAlgorithm::mma);
   CHECK(parse_planner("ccsaq") == PlannerAlgorithm::ccsaq);
-  CHECK(usage_error_of([] { parse_planner("SQP"); }) == "--planner 'SQP': unknown; valid: sqp, slsqp, mma, ccsaq");
+  CHECK(test::message_of<UsageError>([] { parse_planner("SQP"); }) == "--planner 'SQP': unknown; valid: sqp, slsqp, mma, ccsaq");
 }
 
 TEST_CASE("prepare_out_dir: creates the folder and its parents, leaves no probe behind") {
-  const fs::path root = temp_dir("prepare");
+  const fs::path root = test::fresh_dir("cli_common/prepare");
   const fs::path out = root / "a" / "b" / "c";
   prepare_out_dir(out);
   CHECK(fs::is_directory(out));
   CHECK(fs::is_empty(out));
   prepare_out_dir(out);  // an existing folder is fine
   std::ofstream(root / "file") << "x";
-  CHECK(usage_error_of([&] { prepare_out_dir(root / "file"); }).find("--out " + (root / "file").string() + ":") == 0);
-  CHECK(usage_error_of([&] { prepare_out_dir(root / "file" / "sub"); }).find("cannot create the folder") !=
+  CHECK(test::message_of<UsageError>([&] { prepare_out_dir(root / "file"); }).find("--out " + (root / "file").string() + ":") == 0);
+  CHECK(test::message_of<UsageError>([&] { prepare_out_dir(root / "file" / "sub"); }).find("cannot create the folder") !=
         std::string::npos);
   if (geteuid() != 0) {  // root writes anywhere
     const fs::path locked = root / "locked";
     fs::create_directories(locked);
     fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
-    CHECK(usage_error_of([&] { prepare_out_dir(locked); }) == "--out " + locked.string() + ": folder is not writable");
+    CHECK(test::message_of<UsageError>([&] { prepare_out_dir(locked); }) == "--out " + locked.string() + ": folder is not writable");
     fs::permissions(locked, fs::perms::owner_all);
   }
 }
 
 TEST_CASE("RedirectStdout: stdout goes to the descriptor while alive, nested ones restore in order") {
-  const fs::path dir = temp_dir("redirect");
+  const fs::path dir = test::fresh_dir("cli_common/redirect");
   std::FILE* outer_file = std::fopen((dir / "outer.txt").c_str(), "w");
   std::FILE* inner_file = std::fopen((dir / "inner.txt").c_str(), "w");
   {
@@ -207,7 +190,7 @@ TEST_CASE("run_in_process: the words become a null-terminated argv, the exit cod
 }
 
 TEST_CASE("Progress off a terminal: the first update, one line per 10 %, then the final count") {
-  const fs::path dir = temp_dir("progress");
+  const fs::path dir = test::fresh_dir("cli_common/progress");
   std::string full, stopped;
   {
     const CaptureStderr capture(dir / "full.txt");

@@ -6,6 +6,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_util.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -28,17 +30,6 @@ fs::path write_file(const std::string& name, const std::string& text) {
   return p;
 }
 
-// The message of the UsageError that f throws ("" if none).
-template <typename F>
-std::string usage_error_of(F&& f) {
-  try {
-    f();
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST_CASE("read_config_file: an object is returned as parsed") {
@@ -51,28 +42,28 @@ TEST_CASE("read_config_file: an object is returned as parsed") {
 TEST_CASE("read_config_file: malformed JSON names the line and column of the error") {
   // The '}' that closes too early is byte 21: line 3, column 1.
   const fs::path p = write_file("trailing.json", "{\n  \"seeds\": [1, 2,\n}");
-  const std::string e = usage_error_of([&] { read_config_file(p); });
+  const std::string e = test::message_of<UsageError>([&] { read_config_file(p); });
   CHECK(e.find(p.string() + ": malformed JSON at line 3, column 1: ") == 0);
   CHECK(e.find("syntax error") != std::string::npos);
   const fs::path q = write_file("second_line.json", "{\"a\": 1,\n \"b\" 2}");  // the '2' at line 2, column 6
-  CHECK(usage_error_of([&] { read_config_file(q); }).find("at line 2, column 6: ") != std::string::npos);
+  CHECK(test::message_of<UsageError>([&] { read_config_file(q); }).find("at line 2, column 6: ") != std::string::npos);
 }
 
 TEST_CASE("read_config_file: a missing file and a non-object top level are refused") {
   const fs::path missing = fs::path(SALSA_TEST_TMP) / "experiment_config" / "none.json";
-  CHECK(usage_error_of([&] { read_config_file(missing); }) ==
+  CHECK(test::message_of<UsageError>([&] { read_config_file(missing); }) ==
         "--config " + missing.string() + ": cannot be read (does the file exist?)");
   const fs::path array = write_file("array.json", "[1, 2]");
-  CHECK(usage_error_of([&] { read_config_file(array); }) ==
+  CHECK(test::message_of<UsageError>([&] { read_config_file(array); }) ==
         array.string() + ": the top level must be a JSON object {...}, not array");
   const fs::path number = write_file("number.json", "7");
-  CHECK(usage_error_of([&] { read_config_file(number); }).find("not number") != std::string::npos);
+  CHECK(test::message_of<UsageError>([&] { read_config_file(number); }).find("not number") != std::string::npos);
 }
 
 TEST_CASE("check_keys: known keys pass, an unknown one is named with the valid list") {
   const json config = {{"base", json::object()}, {"grid", json::object()}};
   CHECK_NOTHROW(check_keys(config, {"description", "base", "grid"}, "f.json"));
-  CHECK(usage_error_of([&] { check_keys(config, {"description", "base"}, "f.json"); }) ==
+  CHECK(test::message_of<UsageError>([&] { check_keys(config, {"description", "base"}, "f.json"); }) ==
         "f.json: key 'grid' is unknown; valid keys: description, base");
   CHECK_NOTHROW(check_keys(json::object(), {}, "f.json"));
 }
@@ -91,14 +82,14 @@ TEST_CASE("option_text: strings, numbers, arrays and objects as command-line tex
 }
 
 TEST_CASE("option_text: null, empty values and nesting are refused, naming where") {
-  CHECK(usage_error_of([] { option_text(json(), "f.json: base.lr"); }) ==
+  CHECK(test::message_of<UsageError>([] { option_text(json(), "f.json: base.lr"); }) ==
         "f.json: base.lr: null is not a value; give a number, a string or true, or remove the key");
-  CHECK(usage_error_of([] { option_text("", "w"); }) == "w: is an empty string; give a value or remove it");
-  CHECK(usage_error_of([] { option_text(json::array(), "w"); }) == "w: is empty; give a value or remove it");
-  CHECK(usage_error_of([] { option_text(json::object(), "w"); }) == "w: is empty; give a value or remove it");
-  CHECK(usage_error_of([] { option_text(json::array({json::array({1})}), "w"); }).find("w: [[1]] nests a array") == 0);
-  CHECK(usage_error_of([] { option_text(json::array({true}), "w"); }).find("nests a boolean") != std::string::npos);
-  CHECK(usage_error_of([] { option_text(json{{"a", json()}}, "w"); }).find("nests a null") != std::string::npos);
+  CHECK(test::message_of<UsageError>([] { option_text("", "w"); }) == "w: is an empty string; give a value or remove it");
+  CHECK(test::message_of<UsageError>([] { option_text(json::array(), "w"); }) == "w: is empty; give a value or remove it");
+  CHECK(test::message_of<UsageError>([] { option_text(json::object(), "w"); }) == "w: is empty; give a value or remove it");
+  CHECK(test::message_of<UsageError>([] { option_text(json::array({json::array({1})}), "w"); }).find("w: [[1]] nests a array") == 0);
+  CHECK(test::message_of<UsageError>([] { option_text(json::array({true}), "w"); }).find("nests a boolean") != std::string::npos);
+  CHECK(test::message_of<UsageError>([] { option_text(json{{"a", json()}}, "w"); }).find("nests a null") != std::string::npos);
 }
 
 TEST_CASE("options_to_args: --key value pairs, true as a bare flag, false dropped") {
@@ -108,7 +99,7 @@ TEST_CASE("options_to_args: --key value pairs, true as a bare flag, false droppe
   CHECK(options_to_args(options, "f.json: p") ==
         std::vector<std::string>{"--hidden", "64,64", "--no-traces", "--sigma", "0.05", "--trainer", "cmaes"});
   CHECK(options_to_args(json::object(), "w").empty());
-  CHECK(usage_error_of([] { options_to_args(json{{"lr", json()}}, "f.json: p"); }).find("f.json: p.lr: null") == 0);
+  CHECK(test::message_of<UsageError>([] { options_to_args(json{{"lr", json()}}, "f.json: p"); }).find("f.json: p.lr: null") == 0);
 }
 
 TEST_CASE("read_settings: defaults, seeds as a count or a list, evaluation fields") {
@@ -129,7 +120,7 @@ TEST_CASE("read_settings: defaults, seeds as a count or a list, evaluation field
 }
 
 TEST_CASE("read_settings: bad seeds and evaluation fields name the file and the field") {
-  auto error = [](const json& config) { return usage_error_of([&] { read_settings(config, "f.json"); }); };
+  auto error = [](const json& config) { return test::message_of<UsageError>([&] { read_settings(config, "f.json"); }); };
   CHECK(error({{"seeds", 0}}) == "f.json: seeds: 0 seeds; give a count >= 1 or a list such as [1, 2, 3]");
   CHECK(error({{"seeds", json::array()}}).find("f.json: seeds: is empty") == 0);
   CHECK(error({{"seeds", {1, 2, 1}}}) == "f.json: seeds: seed 1 is listed twice");

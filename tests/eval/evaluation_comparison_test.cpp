@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "golden.hpp"
+#include "test_util.hpp"
 
 using namespace salsa;
 namespace fs = std::filesystem;
@@ -21,14 +22,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kRel = 1e-13;
-
-// A fresh folder under the build tree for this test's files.
-fs::path temp_dir(const std::string& name) {
-  const fs::path dir = fs::path(SALSA_TEST_TMP) / "eval" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 // Writes dir/episodes.csv with the compared columns and one unrelated column.
 fs::path write_episodes(const fs::path& dir, const std::vector<std::string>& rows) {
@@ -54,17 +47,6 @@ std::vector<EvaluationSample> three_robots(const fs::path& root) {
   return {read_evaluation(a, "A"), read_evaluation(b / "episodes.csv", "B"), read_evaluation(c, "C")};
 }
 
-// The message of the std::runtime_error that f throws ("" if none).
-template <typename F>
-std::string runtime_error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST_CASE("compared_metrics: the five MODEL 7 metrics with their columns and units") {
@@ -79,7 +61,7 @@ TEST_CASE("compared_metrics: the five MODEL 7 metrics with their columns and uni
 }
 
 TEST_CASE("read_evaluation: end states, threshold count and applicable values in row order") {
-  const std::vector<EvaluationSample> s = three_robots(temp_dir("read"));
+  const std::vector<EvaluationSample> s = three_robots(test::fresh_dir("evaluation_comparison/read"));
   CHECK(s[0].label == "A");
   CHECK(s[0].source.ends_with("a/episodes.csv"));  // a folder is read as folder/episodes.csv
   CHECK(s[0].episodes == 3);
@@ -98,30 +80,30 @@ TEST_CASE("read_evaluation: end states, threshold count and applicable values in
 }
 
 TEST_CASE("read_evaluation: errors name the file, and the line and column of a bad value") {
-  const fs::path dir = temp_dir("errors");
-  CHECK(runtime_error_of([&] { read_evaluation(dir / "nothing", "x"); })
+  const fs::path dir = test::fresh_dir("evaluation_comparison/errors");
+  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "nothing", "x"); })
             .find((dir / "nothing").string() + ": no such folder or file") == 0);
   write_episodes(dir / "header_only", {});
-  CHECK(runtime_error_of([&] { read_evaluation(dir / "header_only", "x"); })
+  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "header_only", "x"); })
             .find("no episodes (only a header)") != std::string::npos);
   write_episodes(dir / "bad_end", {"0,finished,1,0,0,1,1,x", "1,crashed,1,0,0,1,1,x"});
-  CHECK(runtime_error_of([&] { read_evaluation(dir / "bad_end", "x"); }) ==
+  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "bad_end", "x"); }) ==
         (dir / "bad_end" / "episodes.csv").string() +
             " line 3, column 'end_state': 'crashed' is not an end state; valid: finished, collision, "
             "out_of_bounds, timeout");
   write_episodes(dir / "bad_value", {"0,finished,high,0,0,1,1,x"});
-  const std::string bad_value = runtime_error_of([&] { read_evaluation(dir / "bad_value", "x"); });
+  const std::string bad_value = test::message_of<std::runtime_error>([&] { read_evaluation(dir / "bad_value", "x"); });
   CHECK(bad_value.find("line 2") != std::string::npos);
   CHECK(bad_value.find("max_norm_risk_0") != std::string::npos);
   CHECK(bad_value.find("high") != std::string::npos);
   fs::create_directories(dir / "no_column");
   std::ofstream(dir / "no_column" / "episodes.csv") << "end_state,max_norm_risk_0\nfinished,1\n";
-  CHECK(runtime_error_of([&] { read_evaluation(dir / "no_column", "x"); }).find("steer_input_0") !=
+  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "no_column", "x"); }).find("steer_input_0") !=
         std::string::npos);
 }
 
 TEST_CASE("compare_evaluations: per-robot medians and IQR of each column, NaN for no value") {
-  const EvaluationComparison c = compare_evaluations(three_robots(temp_dir("medians")));
+  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/medians")));
   REQUIRE(c.metrics.size() == 5);
   const MetricComparison& risk = c.metric("max_norm_risk_0");
   CHECK(risk.count == std::vector<int>{3, 3, 3});
@@ -137,7 +119,7 @@ TEST_CASE("compare_evaluations: per-robot medians and IQR of each column, NaN fo
 }
 
 TEST_CASE("compare_evaluations: Kruskal-Wallis H with ties and Dunn with Bonferroni, by hand") {
-  const EvaluationComparison c = compare_evaluations(three_robots(temp_dir("kw")));
+  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/kw")));
   // Pooled ranks of max_norm_risk_0: 0.2 -> 1, 0.3 -> 2, 0.5 -> 3.5 (x2), 0.6 -> 5,
   // 0.9 -> 6, 1.0 -> 8 (x3). Rank sums A 22, B 16.5, C 6.5; N = 9.
   // H0 = 12/(9 * 10) (22^2 + 16.5^2 + 6.5^2)/3 - 30 = 5.48889; ties (2^3 - 2) + (3^3 - 3)
@@ -170,7 +152,7 @@ TEST_CASE("compare_evaluations: Kruskal-Wallis H with ties and Dunn with Bonferr
 TEST_CASE("compare_evaluations: refuses no sample, a repeated label and unread samples") {
   CHECK_THROWS_WITH_AS(compare_evaluations({}), "compare_evaluations: no evaluation given",
                        std::invalid_argument);
-  std::vector<EvaluationSample> s = three_robots(temp_dir("refuse"));
+  std::vector<EvaluationSample> s = three_robots(test::fresh_dir("evaluation_comparison/refuse"));
   s[2].label = "A";
   CHECK_THROWS_WITH_AS(compare_evaluations(s), doctest::Contains("the label 'A' is given twice"),
                        std::invalid_argument);
@@ -190,7 +172,7 @@ TEST_CASE("format_p_value: underflow, small and ordinary p-values") {
 }
 
 TEST_CASE("EvaluationComparison::to_json: labels, numbers, Bonferroni pairs and nulls") {
-  const EvaluationComparison c = compare_evaluations(three_robots(temp_dir("json")));
+  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/json")));
   const nlohmann::json j = c.to_json();
   REQUIRE(j.at("robots").size() == 3);
   CHECK(j["robots"][2]["label"] == "C");
@@ -218,7 +200,7 @@ TEST_CASE("EvaluationComparison::to_json: labels, numbers, Bonferroni pairs and 
 }
 
 TEST_CASE("EvaluationComparison: a robot without any value of a metric has null median") {
-  const fs::path root = temp_dir("no_values");
+  const fs::path root = test::fresh_dir("evaluation_comparison/no_values");
   std::vector<EvaluationSample> s = three_robots(root);
   s.push_back(read_evaluation(write_episodes(root / "d", {"0,collision,0.4,0.1,0.1,,0.1,x"}), "D"));
   const EvaluationComparison c = compare_evaluations(s);
@@ -230,7 +212,7 @@ TEST_CASE("EvaluationComparison: a robot without any value of a metric has null 
 }
 
 TEST_CASE("EvaluationComparison::markdown: end states, medians, the H line and the Dunn table") {
-  const std::string md = compare_evaluations(three_robots(temp_dir("markdown"))).markdown();
+  const std::string md = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/markdown"))).markdown();
   CHECK(md.find("| A | 3 | 2 | 1 | 0 | 0 | 2 |\n") != std::string::npos);
   CHECK(md.find("### normalised max risk (`max_norm_risk_0`)") != std::string::npos);
   CHECK(md.find("### robot time to finish [s] (`robot_finish_s`)") != std::string::npos);

@@ -17,14 +17,6 @@ using namespace salsa;
 
 namespace {
 
-// A fresh folder under the build tree for this test's files.
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(SALSA_TEST_TMP) / "rl" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 // A small policy of the robot's shape (13 -> 2).
 PolicyOptions small_options(int obs_size = kObservationSize) {
   PolicyOptions o;
@@ -47,7 +39,7 @@ std::string save_small_policy(const std::filesystem::path& dir, const PolicyOpti
 
 TEST_CASE("robot_names lists social-forces and policy, each accepted by make_robot_driver") {
   CHECK(robot_names() == std::vector<std::string>{"social-forces", "policy"});
-  const std::string path = save_small_policy(temp_dir("names"), small_options(), 1);
+  const std::string path = save_small_policy(test::fresh_dir("robot_registry/names"), small_options(), 1);
   for (const std::string& name : robot_names()) {
     const RobotDriver d = make_robot_driver(name, {path});
     CHECK(d.name == name);
@@ -64,7 +56,7 @@ TEST_CASE("social-forces moves by itself: no decision rule, the policy path is i
 
 TEST_CASE("policy drives the bicycle with the saved policy's mean action") {
   const PolicyOptions options = small_options();
-  const std::string path = save_small_policy(temp_dir("mean"), options, 7);
+  const std::string path = save_small_policy(test::fresh_dir("robot_registry/mean"), options, 7);
   const RobotDriver d = make_robot_driver("policy", {path});
   CHECK(d.name == "policy");
   CHECK(d.kind == RobotKind::bicycle);
@@ -88,7 +80,7 @@ TEST_CASE("policy drives the bicycle with the saved policy's mean action") {
     CHECK(b.u_delta == a.u_delta);
   }
   // Another seed is another policy: the driver reads the file, not a default.
-  const RobotDriver other = make_robot_driver("policy", {save_small_policy(temp_dir("mean2"), options, 8)});
+  const RobotDriver other = make_robot_driver("policy", {save_small_policy(test::fresh_dir("robot_registry/mean2"), options, 8)});
   Eigen::VectorXf obs = Eigen::VectorXf::Constant(kObservationSize, 0.5f);
   CHECK(other.make_policy()(obs.data()).u_a != d.make_policy()(obs.data()).u_a);
 }
@@ -102,7 +94,7 @@ TEST_CASE("an unknown robot name lists the valid ones") {
 TEST_CASE("policy without a usable file is refused, naming the file and the fix") {
   CHECK(test::error_of([] { make_robot_driver("policy", {}); }).find("needs --policy FILE") !=
         std::string::npos);
-  const std::filesystem::path dir = temp_dir("bad");
+  const std::filesystem::path dir = test::fresh_dir("robot_registry/bad");
   const std::string missing = (dir / "missing.bin").string();
   CHECK(test::error_of([&] { make_robot_driver("policy", {missing}); }) ==
         "policy file '" + missing + "' does not exist");
@@ -114,7 +106,7 @@ TEST_CASE("policy without a usable file is refused, naming the file and the fix"
 }
 
 TEST_CASE("a policy of another shape is refused with both shapes") {
-  const std::filesystem::path dir = temp_dir("shape");
+  const std::filesystem::path dir = test::fresh_dir("robot_registry/shape");
   const std::string wrong_obs = save_small_policy(dir, small_options(5), 1);
   CHECK(test::error_of([&] { make_robot_driver("policy", {wrong_obs}); }) ==
         "policy file '" + wrong_obs + "' maps 5 observations to 2 actions; the robot needs 13 -> 2");

@@ -8,23 +8,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "test_util.hpp"
+
 using namespace salsa;
-
-namespace {
-
-// The message of is_valid for `o` ("" when it is valid).
-std::string error_of(const CurriculumOptions& o) {
-  std::string error;
-  return o.is_valid(&error) ? std::string() : error;
-}
-
-}  // namespace
 
 TEST_CASE("curriculum: the defaults are MODEL 7's 1000 none and 1000 stationary episodes") {
   const CurriculumOptions c;
   CHECK(c.none_episodes == 1000);
   CHECK(c.stationary_episodes == 1000);
-  CHECK(error_of(c).empty());
+  CHECK(test::validation_error(c).empty());
 }
 
 TEST_CASE("curriculum: episode numbers 1-1000 none, 1001-2000 stationary, then CEI") {
@@ -80,9 +72,9 @@ TEST_CASE("curriculum: a negative index is refused with a message naming it") {
 }
 
 TEST_CASE("CurriculumOptions::is_valid: each stage length must be >= 0, naming the field") {
-  CHECK(error_of({0, 0}).empty());
-  CHECK(error_of({-1, 0}) == "CurriculumOptions::none_episodes = -1: must be finite and >= 0");
-  CHECK(error_of({0, -3}) == "CurriculumOptions::stationary_episodes = -3: must be finite and >= 0");
-  CHECK(error_of({-1, -3}).find("CurriculumOptions::none_episodes") == 0);  // the first rule first
+  CHECK(test::validation_error(CurriculumOptions{0, 0}).empty());
+  CHECK(test::validation_error(CurriculumOptions{-1, 0}) == "CurriculumOptions::none_episodes = -1: must be finite and >= 0");
+  CHECK(test::validation_error(CurriculumOptions{0, -3}) == "CurriculumOptions::stationary_episodes = -3: must be finite and >= 0");
+  CHECK(test::validation_error(CurriculumOptions{-1, -3}).find("CurriculumOptions::none_episodes") == 0);  // the first rule first
   CHECK_FALSE(CurriculumOptions{-1, 0}.is_valid(nullptr));
 }

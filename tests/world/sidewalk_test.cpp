@@ -7,17 +7,9 @@
 #include <limits>
 #include <string>
 
+#include "test_util.hpp"
+
 using namespace salsa;
-
-namespace {
-
-// The message of is_valid for `w` ("" when it is valid).
-std::string error_of(const SidewalkParams& w) {
-  std::string error;
-  return w.is_valid(&error) ? std::string() : error;
-}
-
-}  // namespace
 
 TEST_CASE("SidewalkParams: the defaults are MODEL 1's and valid") {
   const SidewalkParams w;
@@ -27,7 +19,7 @@ TEST_CASE("SidewalkParams: the defaults are MODEL 1's and valid") {
   CHECK(w.max_time_s == 30.0);
   CHECK(w.collision_distance_m == 0.25);
   CHECK(w.is_valid(nullptr));
-  CHECK(error_of(w).empty());
+  CHECK(test::validation_error(w).empty());
 }
 
 TEST_CASE("SidewalkParams::is_valid: width, length, dt and time limit must be > 0") {
@@ -35,29 +27,29 @@ TEST_CASE("SidewalkParams::is_valid: width, length, dt and time limit must be > 
   const double inf = std::numeric_limits<double>::infinity();
   SidewalkParams w;
   w.width_m = 0.0;
-  CHECK(error_of(w) == "SidewalkParams::width_m = 0: must be finite and > 0.0");
+  CHECK(test::validation_error(w) == "SidewalkParams::width_m = 0: must be finite and > 0.0");
   w.width_m = nan;
-  CHECK(error_of(w).find("SidewalkParams::width_m = nan") == 0);
+  CHECK(test::validation_error(w).find("SidewalkParams::width_m = nan") == 0);
   w = SidewalkParams{};
   w.length_m = -15.0;
-  CHECK(error_of(w) == "SidewalkParams::length_m = -15: must be finite and > 0.0");
+  CHECK(test::validation_error(w) == "SidewalkParams::length_m = -15: must be finite and > 0.0");
   w.length_m = inf;
-  CHECK(error_of(w).find("SidewalkParams::length_m = inf") == 0);
+  CHECK(test::validation_error(w).find("SidewalkParams::length_m = inf") == 0);
   w = SidewalkParams{};
   w.dt_s = -0.05;
-  CHECK(error_of(w) == "SidewalkParams::dt_s = -0.05: must be finite and > 0.0");
+  CHECK(test::validation_error(w) == "SidewalkParams::dt_s = -0.05: must be finite and > 0.0");
   w = SidewalkParams{};
   w.max_time_s = 0.0;
-  CHECK(error_of(w) == "SidewalkParams::max_time_s = 0: must be finite and > 0.0");
+  CHECK(test::validation_error(w) == "SidewalkParams::max_time_s = 0: must be finite and > 0.0");
   CHECK_FALSE(w.is_valid(nullptr));  // no message wanted: no crash
 }
 
 TEST_CASE("SidewalkParams::is_valid: a collision distance of 0 is allowed, a negative one not") {
   SidewalkParams w;
   w.collision_distance_m = 0.0;  // collisions off
-  CHECK(error_of(w).empty());
+  CHECK(test::validation_error(w).empty());
   w.collision_distance_m = -0.25;
-  CHECK(error_of(w) == "SidewalkParams::collision_distance_m = -0.25: must be finite and >= 0.0");
+  CHECK(test::validation_error(w) == "SidewalkParams::collision_distance_m = -0.25: must be finite and >= 0.0");
   w.collision_distance_m = std::numeric_limits<double>::quiet_NaN();
   CHECK_FALSE(w.is_valid(nullptr));
 }
@@ -66,7 +58,7 @@ TEST_CASE("SidewalkParams::is_valid reports the first broken rule in field order
   SidewalkParams w;
   w.max_time_s = -1.0;
   w.width_m = -1.0;
-  CHECK(error_of(w).find("SidewalkParams::width_m") == 0);
+  CHECK(test::validation_error(w).find("SidewalkParams::width_m") == 0);
 }
 
 TEST_CASE("SidewalkParams::max_steps rounds T / dt, whose quotient is not exact in binary") {
