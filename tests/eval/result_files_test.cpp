@@ -22,7 +22,7 @@ namespace {
 using salsa::test::read_text;
 
 // A fresh, empty folder for one test under the build's test_tmp.
-fs::path fresh_dir(const std::string& name) { return salsa::test::fresh_dir("eval_result_files", name); }
+fs::path fresh_dir(const std::string& name) { return salsa::test::fresh_dir("eval_result_files/" + name); }
 
 // A robot episode with distinct reward terms (k + 1 halves) and one CEI agent.
 EpisodeRecord robot_record() {
