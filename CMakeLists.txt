@@ -23,6 +23,12 @@ find_package(doctest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)   # header-only Boost.Math (statistics)
 find_package(Threads REQUIRED)
+# IPOPT (coinor-libipopt-dev, installed by scripts/setup.sh): the reference
+# replan backend `--planner ipopt`, built whenever pkg-config finds it.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+endif()
 
 # The interpreter that has matplotlib (Debian's); scripts/find_python.sh is
 # the single place that knows how to find it.
@@ -44,6 +50,13 @@ target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenM
                       nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
 target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
                            SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(IPOPT_FOUND)
+  target_link_libraries(salsa_core PRIVATE PkgConfig::IPOPT)
+  target_compile_definitions(salsa_core PUBLIC SALSA_HAVE_IPOPT)
+  message(STATUS "IPOPT ${IPOPT_VERSION}: --planner ipopt is built")
+else()
+  message(STATUS "IPOPT not found (coinor-libipopt-dev): --planner ipopt is refused")
+endif()
 
 # ---- the command line --------------------------------------------------------
 # The commands live in salsa_cli (everything but main.cpp) so that salsa-bench

@@ -8,7 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake git libeigen3-dev libnlopt-cxx-dev libnlopt-dev libcxxopts-dev
-          doctest-dev nlohmann-json3-dev libboost-dev python3 python3-matplotlib python3-numpy)
+          doctest-dev nlohmann-json3-dev libboost-dev python3 python3-matplotlib python3-numpy
+          pkg-config coinor-libipopt-dev)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -12,6 +12,7 @@
 
 #include <cxxopts.hpp>
 
+#include "salsa/agents/cei_ipopt.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/pedestrian_scenarios.hpp"
 
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
                         cxxopts::value<int>()->default_value("40"))(
       "throughput-episodes", "episodes per throughput measurement",
       cxxopts::value<int>()->default_value("40"))(
-      "planner", "replan solver: sqp, slsqp", cxxopts::value<std::string>()->default_value("sqp"))(
+      "planner", "replan solver: sqp, slsqp, ipopt", cxxopts::value<std::string>()->default_value("sqp"))(
       "out", "CSV output file",
                                                   cxxopts::value<std::string>())("h,help", "help");
   const auto args = options.parse(argc, argv);
@@ -60,8 +61,10 @@ int main(int argc, char** argv) {
   const std::string planner = args["planner"].as<std::string>();
   if (planner == "slsqp") cei.planner.algorithm = PlannerAlgorithm::slsqp;
   else if (planner == "sqp") cei.planner.algorithm = PlannerAlgorithm::sqp;
+  else if (planner == "ipopt" && ipopt_available()) cei.planner.algorithm = PlannerAlgorithm::ipopt;
   else {
-    std::cerr << "bench-cei: --planner '" << planner << "': unknown; valid: sqp, slsqp\n";
+    std::cerr << "bench-cei: --planner '" << planner << "': unknown or not in this build; valid: sqp, slsqp"
+              << (ipopt_available() ? ", ipopt" : "") << "\n";
     return 2;
   }
   std::vector<float> step_us, replan_us, symmetric_ms;

@@ -30,6 +30,15 @@ double interval_mass_dpx(double mu, double sd, double px, double c) {
   return 0.5 * kTwoOverSqrtPi * s * (std::exp(-a * a) - std::exp(-b * b));
 }
 
+// d^2 interval_mass / d px^2.
+double interval_mass_d2px(double mu, double sd, double px, double c) {
+  if (sd == 0.0) return 0.0;
+  const double s = 1.0 / (sd * kSqrt2);
+  const double a = (px + c - mu) * s;
+  const double b = (px - c - mu) * s;
+  return kTwoOverSqrtPi * s * s * (b * std::exp(-b * b) - a * std::exp(-a * a));
+}
+
 }  // namespace
 
 Observation initial_observation(double own_v_lon, double own_v_lat, double own_heading) {
@@ -112,6 +121,27 @@ double collision_probability_grad(const BeliefPoint& b, double px, double py, do
   }
   *d_px = w_y * dsum;
   *d_py = w_y * sum * (2.0 * dy / (4.0 * c * c));
+  return w_y * sum;
+}
+
+double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c,
+                                     double grad[2], double hess[3]) {
+  const double dy = b.y - py;
+  const double k = 1.0 / (4.0 * c * c);
+  const double w_y = std::exp(-dy * dy * k);
+  const double dw = w_y * 2.0 * dy * k;                        // d w_y / d py
+  const double d2w = w_y * (4.0 * dy * dy * k * k - 2.0 * k);  // d^2 w_y / d py^2
+  double sum = 0.0, dsum = 0.0, d2sum = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    sum += b.weight[j] * interval_mass(b.mu[j], b.sigma[j], px, c);
+    dsum += b.weight[j] * interval_mass_dpx(b.mu[j], b.sigma[j], px, c);
+    d2sum += b.weight[j] * interval_mass_d2px(b.mu[j], b.sigma[j], px, c);
+  }
+  grad[0] = w_y * dsum;
+  grad[1] = dw * sum;
+  hess[0] = w_y * d2sum;
+  hess[1] = dw * dsum;
+  hess[2] = d2w * sum;
   return w_y * sum;
 }
 

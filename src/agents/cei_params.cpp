@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "salsa/agents/cei_ipopt.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -30,13 +31,27 @@ bool SqpOptions::is_valid(std::string* error) const {
   return true;
 }
 
+bool IpoptOptions::is_valid(std::string* error) const {
+  SALSA_OPTION_GE(IpoptOptions, max_iterations, 0);
+  SALSA_OPTION_GE(IpoptOptions, mumps_mem_percent, 0);
+  SALSA_OPTION_GE(IpoptOptions, mumps_pivot_order, 0);
+  SALSA_OPTION_LE(IpoptOptions, mumps_pivot_order, 7);
+  SALSA_OPTION_GE(IpoptOptions, mumps_scaling, -2);
+  SALSA_OPTION_LE(IpoptOptions, mumps_scaling, 77);
+  return true;
+}
+
 bool PlannerOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GE(PlannerOptions, constraint_tolerance, 0.0);
   SALSA_OPTION_GE(PlannerOptions, ftol_rel, 0.0);
   SALSA_OPTION_GE(PlannerOptions, xtol_rel, 0.0);
   SALSA_OPTION_GE(PlannerOptions, max_evaluations, 1);
   SALSA_OPTION_GE(PlannerOptions, max_time_ms, 0.0);
-  return sqp.is_valid(error);
+  if (algorithm == PlannerAlgorithm::ipopt && !ipopt_available())
+    return detail::option_fails(error, "PlannerOptions::algorithm", "ipopt",
+                                "a backend of this build (it has no IPOPT)");
+  if (!sqp.is_valid(error)) return false;
+  return ipopt.is_valid(error);
 }
 
 bool CeiParams::is_valid(std::string* error) const {

@@ -8,6 +8,7 @@
 
 #include <nlopt.hpp>
 
+#include "salsa/agents/cei_ipopt.hpp"
 #include "salsa/agents/cei_sqp.hpp"
 
 namespace salsa {
@@ -79,6 +80,7 @@ nlopt::algorithm nlopt_algorithm(PlannerAlgorithm a) {
     case PlannerAlgorithm::mma: return nlopt::LD_MMA;
     case PlannerAlgorithm::ccsaq: return nlopt::LD_CCSAQ;
     case PlannerAlgorithm::sqp: break;  // not NLopt: replan() calls run_sqp
+    case PlannerAlgorithm::ipopt: break;  // not NLopt: replan() calls run_ipopt
   }
   return nlopt::LD_SLSQP;
 }
@@ -133,6 +135,26 @@ bool run_sqp(const PlannerProblem& problem, std::vector<double>& x, ReplanSummar
     clean = false;
     broke = true;
     return false;
+  }
+}
+
+// Runs the IPOPT backend from x (PlannerAlgorithm::ipopt); never throws. `clean`
+// when IPOPT reported Solve_Succeeded; `broke` when it reported any status but
+// success or an acceptable level at a feasible point, or an error status: any
+// failure is counted (MODEL 3.4), none falls back to an earlier iterate.
+void run_ipopt(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary,
+               bool& clean, bool& broke) {
+  try {
+    const IpoptSummary s = solve_replan_ipopt(problem, problem.params->planner, x);
+    summary.evaluations = s.f_evaluations + s.derivative_evaluations;
+    summary.message = s.brief_report();
+    clean = s.status == 0;
+    const bool feasible = s.max_violation <= problem.params->planner.constraint_tolerance;
+    broke = !s.success() && (feasible || s.status <= -3);  // -3 and below: IPOPT's error statuses
+  } catch (const std::exception& e) {
+    summary.message = e.what();
+    clean = false;
+    broke = true;
   }
 }
 
@@ -254,9 +276,13 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
 
   ReplanSummary summary;
   const bool sqp = p.planner.algorithm == PlannerAlgorithm::sqp;
+  const bool ipopt = p.planner.algorithm == PlannerAlgorithm::ipopt;
   bool sqp_ok = true, sqp_clean = false, sqp_broke = false;
+  bool ipopt_clean = false, ipopt_broke = false;
   if (sqp) {
     sqp_ok = run_sqp(problem, x, summary, sqp_clean, sqp_broke);
+  } else if (ipopt) {
+    run_ipopt(problem, x, summary, ipopt_clean, ipopt_broke);
   } else {
     double fx = 0.0;
     summary.nlopt_result = run_nlopt(p.planner, ctx, x, fx, summary.message);
@@ -270,19 +296,21 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   evaluate_nlp(problem, x.data(), final_eval);
   double violation = 0.0;
   for (int i = 0; i < n; ++i) violation = std::max(violation, final_eval.risk[i] - problem.bound);
-  const bool hard_error = sqp ? !sqp_ok
-                              : summary.nlopt_result < 0 &&
-                                    summary.nlopt_result != static_cast<int>(nlopt::ROUNDOFF_LIMITED) &&
-                                    summary.nlopt_result != static_cast<int>(nlopt::FORCED_STOP);
+  const bool hard_error = sqp     ? !sqp_ok
+                          : ipopt ? ipopt_broke
+                                  : summary.nlopt_result < 0 &&
+                                        summary.nlopt_result != static_cast<int>(nlopt::ROUNDOFF_LIMITED) &&
+                                        summary.nlopt_result != static_cast<int>(nlopt::FORCED_STOP);
   const std::vector<double>* chosen = nullptr;
   if (!hard_error && std::isfinite(final_eval.cost) && violation <= ctx.tolerance) {
     chosen = &x;
     summary.cost = final_eval.cost;
     summary.max_violation = violation;
-    const bool clean = sqp ? sqp_clean
-                           : summary.nlopt_result > 0 &&
-                                 summary.nlopt_result != static_cast<int>(nlopt::MAXEVAL_REACHED) &&
-                                 summary.nlopt_result != static_cast<int>(nlopt::MAXTIME_REACHED);
+    const bool clean = sqp     ? sqp_clean
+                       : ipopt ? ipopt_clean
+                               : summary.nlopt_result > 0 &&
+                                     summary.nlopt_result != static_cast<int>(nlopt::MAXEVAL_REACHED) &&
+                                     summary.nlopt_result != static_cast<int>(nlopt::MAXTIME_REACHED);
     summary.termination = clean ? ReplanTermination::converged : ReplanTermination::accepted;
   } else if (!ctx.best_x.empty()) {
     chosen = &ctx.best_x;  // best feasible point seen before the solver stopped

@@ -24,6 +24,19 @@ double side_risk_grad(const CeiParams& params, double width_m, double px, double
   return (1.0 - ta / 2.0 + tb / 2.0) * decay;
 }
 
+double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s,
+                         double* d_px, double* d2_px) {
+  const double k = params.side_risk_steepness;
+  const double m = params.side_risk_margin_m;
+  const double edge = width_m / 2.0;
+  const double ta = std::tanh(k * (px + edge - m));
+  const double tb = std::tanh(k * (px - edge + m));
+  const double decay = std::exp(-tau_s / params.time_horizon_s);
+  *d_px = 0.5 * k * ((1.0 - tb * tb) - (1.0 - ta * ta)) * decay;
+  *d2_px = k * k * (ta * (1.0 - ta * ta) - tb * (1.0 - tb * tb)) * decay;
+  return (1.0 - ta / 2.0 + tb / 2.0) * decay;
+}
+
 void roll_out_plan(const PedestrianState& start, const ActionPlan& plan,
                    const PedestrianLimits& limits, double dt_s, PlanRollout& out) {
   const Eigen::Index rows = plan.rows();

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "salsa/agents/cei_ipopt.hpp"
+
 namespace salsa::cli {
 
 void add_common_options(cxxopts::Options& options, const std::string& default_out) {
@@ -17,7 +19,7 @@ void add_common_options(cxxopts::Options& options, const std::string& default_ou
 
 void add_episode_output_options(cxxopts::Options& options) {
   options.add_options("output")
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
       ("no-traces", "do not write traces.csv")
       ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
 }
@@ -57,7 +59,13 @@ PlannerAlgorithm parse_planner(const std::string& name) {
   if (name == "mma") return PlannerAlgorithm::mma;
   if (name == "ccsaq") return PlannerAlgorithm::ccsaq;
   if (name == "sqp") return PlannerAlgorithm::sqp;
-  throw UsageError("--planner '" + name + "': unknown; valid: sqp, slsqp, mma, ccsaq");
+  if (name == "ipopt") {
+    if (!ipopt_available())
+      throw UsageError("--planner ipopt: this build has no IPOPT (install coinor-libipopt-dev, "
+                       "e.g. with scripts/setup.sh, then rebuild)");
+    return PlannerAlgorithm::ipopt;
+  }
+  throw UsageError("--planner '" + name + "': unknown; valid: sqp, slsqp, mma, ccsaq, ipopt");
 }
 
 void prepare_out_dir(const std::filesystem::path& dir) {

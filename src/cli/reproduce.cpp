@@ -422,7 +422,7 @@ int run_reproduce(int argc, char** argv) {
       ("train-episodes", "training episodes per agent (default 12000, --quick 3000)", cxxopts::value<long>())
       ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
       ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
       ("no-figures", "skip the figures (no Python needed)");
   add_common_options(options, "results/paper");
   const auto args = parse_or_throw(options, argc, argv);

@@ -77,7 +77,7 @@ void add_train_options(cxxopts::Options& options) {
       ("init-std", "policy std at initialisation", cxxopts::value<double>()->default_value("0.55"))
       ("curriculum-none", "first episodes without a pedestrian (MODEL 7: 1000)", cxxopts::value<long>()->default_value("1000"))
       ("curriculum-stationary", "then episodes with a standing pedestrian (MODEL 7: 1000); CEI after", cxxopts::value<long>()->default_value("1000"))
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq", cxxopts::value<std::string>()->default_value("sqp"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
       ("checkpoint-every", "updates (generations) between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
       ("resume", "continue the run in --out from its train_state.bin (same options)")
       ("no-wall-time", "leave curve.csv's wall_s empty so that runs compare byte for byte");

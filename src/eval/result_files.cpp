@@ -39,8 +39,26 @@ const char* algorithm_name(PlannerAlgorithm a) {
     case PlannerAlgorithm::mma: return "mma";
     case PlannerAlgorithm::ccsaq: return "ccsaq";
     case PlannerAlgorithm::sqp: return "sqp";
+    case PlannerAlgorithm::ipopt: return "ipopt";
   }
   return "unknown";
+}
+
+// The replan options; IPOPT's only when it is the backend (other configs keep their bytes).
+nlohmann::json planner_json(const PlannerOptions& p) {
+  nlohmann::json j = {{"algorithm", algorithm_name(p.algorithm)},
+                      {"constraint_tolerance", p.constraint_tolerance},
+                      {"ftol_rel", p.ftol_rel},
+                      {"xtol_rel", p.xtol_rel},
+                      {"max_evaluations", p.max_evaluations},
+                      {"max_time_ms", p.max_time_ms}};
+  if (p.algorithm == PlannerAlgorithm::ipopt)
+    j["ipopt"] = {{"max_iterations", p.ipopt.max_iterations},
+                  {"mu_strategy", p.ipopt.mu_strategy == IpoptMuStrategy::adaptive ? "adaptive" : "monotone"},
+                  {"mumps_mem_percent", p.ipopt.mumps_mem_percent},
+                  {"mumps_pivot_order", p.ipopt.mumps_pivot_order},
+                  {"mumps_scaling", p.ipopt.mumps_scaling}};
+  return j;
 }
 
 }  // namespace
@@ -150,13 +168,7 @@ nlohmann::json to_json(const CeiParams& p) {
            {{"max_lon_acc_mps2", p.limits.max_lon_acc_mps2},
             {"max_lat_acc_mps2", p.limits.max_lat_acc_mps2},
             {"max_angular_acc_radps2", p.limits.max_angular_acc_radps2}}},
-          {"planner",
-           {{"algorithm", algorithm_name(p.planner.algorithm)},
-            {"constraint_tolerance", p.planner.constraint_tolerance},
-            {"ftol_rel", p.planner.ftol_rel},
-            {"xtol_rel", p.planner.xtol_rel},
-            {"max_evaluations", p.planner.max_evaluations},
-            {"max_time_ms", p.planner.max_time_ms}}}};
+          {"planner", planner_json(p.planner)}};
 }
 
 void write_json(const std::filesystem::path& path, const nlohmann::json& value) {

@@ -11,35 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "head_on.hpp"
 #include "salsa/agents/cei_pedestrian.hpp"
 
 using namespace salsa;
 
 namespace {
 
-// A belief of pedestrian 0 (at the origin, walking +y) about a pedestrian at
-// (other_x, other_y) walking towards it at 1.3 m/s.
-std::vector<BeliefPoint> head_on_belief(const CeiParams& p, double other_x, double other_y) {
-  Observation o;
-  o.x = other_x;
-  o.y = other_y;
-  o.v_lon = 1.3;
-  o.heading = -M_PI / 2;
-  std::vector<BeliefPoint> belief;
-  update_belief(p, 2.5, 0.0, 0.0, o, belief);
-  return belief;
-}
-
-PlannerProblem head_on_problem(const CeiParams& p, const std::vector<BeliefPoint>& belief,
-                               double bound) {
-  PlannerProblem pb;
-  pb.params = &p;
-  pb.start.v_lon = 1.3;
-  pb.start.psi = M_PI / 2;
-  pb.belief = &belief;
-  pb.bound = bound;
-  return pb;
-}
+using test::head_on_belief;
+using test::head_on_problem;
 
 // Replans from a zero plan with `algorithm`.
 ReplanSummary replan_with(CeiParams& p, const PlannerProblem& pb, PlannerAlgorithm algorithm,

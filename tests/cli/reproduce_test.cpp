@@ -87,7 +87,7 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
   const std::pair<std::string, std::string> cases[] = {
       {"--train-episodes 0", "--train-episodes 0: must be a positive number"},
       {"--eval-episodes -2", "--eval-episodes -2: must be a positive number"},
-      {"--planner ipopt", "ipopt"},
+      {"--planner newton", "--planner 'newton': unknown"},
   };
   for (const auto& [args, expected] : cases) {
     test::check_refused("reproduce " + args + " --out '" + (dir / "o").string() + "'", expected, dir);

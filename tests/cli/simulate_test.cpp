@@ -52,6 +52,33 @@ TEST_CASE("simulate with 1 and 2 threads gives byte-identical episodes.csv") {
   CHECK(e1 != test::read_file(dir / "s6" / "episodes.csv"));
 }
 
+#ifdef SALSA_HAVE_IPOPT
+TEST_CASE("simulate --planner ipopt runs every scenario, silently, the same on 1 and 2 threads") {
+  const fs::path dir = test::scratch_dir("simulate_ipopt");
+  const auto r = test::run_salsa("simulate --scenario all --episodes 1 --planner ipopt --threads 2 "
+                                 "--no-traces --no-wall-time --out '" + (dir / "all").string() + "'",
+                                 dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("Ipopt") == std::string::npos);  // no banner, no iteration log
+  CHECK(r.out.find("EXIT") == std::string::npos);
+  const CsvTable episodes = CsvTable::read(dir / "all" / "episodes.csv");
+  REQUIRE(episodes.row_count() == 5);
+  for (const char* s : {"symmetric", "different_belief_bias", "same_belief_bias", "different_sides",
+                        "different_risk_thresholds"})
+    CHECK(r.out.find(std::string("| ") + s + " | 1 |") != std::string::npos);
+  for (const auto& v : episodes.numeric_column("replans_0")) CHECK(v.has_value());
+  CHECK(test::read_file(dir / "all" / "config.json").find("ipopt") != std::string::npos);
+  const std::string common = "simulate --scenario different_belief_bias --episodes 2 --seed 3 --planner ipopt "
+                             "--no-traces --no-wall-time ";
+  const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);
+  const auto b = test::run_salsa(common + "--threads 2 --out '" + (dir / "t2").string() + "'", dir);
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(b.exit_code == 0);
+  CHECK(test::read_file(dir / "t1" / "episodes.csv") == test::read_file(dir / "t2" / "episodes.csv"));
+}
+#endif
+
 TEST_CASE("simulate refuses bad input with one line naming the problem and writes nothing") {
   const fs::path dir = test::scratch_dir("simulate_bad");
   struct Case {
@@ -66,7 +93,10 @@ TEST_CASE("simulate refuses bad input with one line naming the problem and write
       {"--episodes -3", "--episodes -3: must be a positive number"},
       {"--frobnicate", "frobnicate"},
       {"--threads -1", "--threads -1: must be >= 0"},
-      {"--planner ipopt", "--planner 'ipopt': unknown; valid: sqp, slsqp, mma, ccsaq"},
+      {"--planner ipot", "--planner 'ipot': unknown; valid: sqp, slsqp, mma, ccsaq, ipopt"},
+#ifndef SALSA_HAVE_IPOPT
+      {"--planner ipopt", "--planner ipopt: this build has no IPOPT"},
+#endif
   };
   for (const auto& c : cases) {
     const fs::path out = dir / "out";

@@ -46,4 +46,8 @@ double collision_probability(const BeliefPoint& b, double px, double py, double 
 double collision_probability_grad(const BeliefPoint& b, double px, double py, double c,
                                   double* d_px, double* d_py);
 
+// The same with its gradient (d/dpx, d/dpy) and Hessian (d2/dpx2, d2/dpx dpy, d2/dpy2).
+double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c,
+                                     double grad[2], double hess[3]);
+
 }  // namespace salsa

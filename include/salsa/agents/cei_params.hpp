@@ -8,8 +8,27 @@
 namespace salsa {
 
 // Algorithms the replan may use (all gradient-based, constrained): NLopt's
-// LD_SLSQP, LD_MMA, LD_CCSAQ, or salsa's own SQP (docs/planner.md).
-enum class PlannerAlgorithm { slsqp, mma, ccsaq, sqp };
+// LD_SLSQP, LD_MMA, LD_CCSAQ, salsa's own SQP, or IPOPT with the exact
+// Lagrangian Hessian, the original model's solver (docs/planner.md; only in
+// builds that found IPOPT: ipopt_available()).
+enum class PlannerAlgorithm { slsqp, mma, ccsaq, sqp, ipopt };
+
+// IPOPT's barrier parameter update (its option mu_strategy).
+enum class IpoptMuStrategy { monotone, adaptive };
+
+// The IPOPT backend of the replan (PlannerAlgorithm::ipopt, docs/planner.md);
+// set up as the original model sets it up. PlannerOptions::constraint_tolerance
+// is IPOPT's constr_viol_tol; max_evaluations and the NLopt tolerances do not apply.
+struct IpoptOptions {
+  int max_iterations = 3000;  // [-] IPOPT max_iter (the original's 3000, MODEL 3.4)
+  IpoptMuStrategy mu_strategy = IpoptMuStrategy::monotone;  // [-] mu_strategy (IPOPT's default, the original's)
+  int mumps_mem_percent = 10;    // [%] MUMPS workspace beyond its estimate (IPOPT's default 1000;
+                                 //     10: the same results, 25% less CPU, docs/planner.md)
+  int mumps_pivot_order = 7;     // [-] MUMPS ordering ICNTL(7): 0 AMD, 2 AMF, 5 METIS, 6 QAMD, 7 automatic
+  int mumps_scaling = 77;        // [-] MUMPS scaling ICNTL(8): 0 none, 77 automatic (IPOPT's mumps_scaling)
+
+  bool is_valid(std::string* error) const;
+};
 
 // The SQP backend of the replan (PlannerAlgorithm::sqp, docs/planner.md).
 struct SqpOptions {
@@ -44,6 +63,7 @@ struct PlannerOptions {
   int max_evaluations = 200;           // [-] NLopt evaluation limit per replan
   double max_time_ms = 0.0;            // [ms] wall limit per replan; 0: none
   SqpOptions sqp;                      // used when algorithm == sqp (ftol/xtol are NLopt's)
+  IpoptOptions ipopt;                  // used when algorithm == ipopt
 
   bool is_valid(std::string* error) const;
 };

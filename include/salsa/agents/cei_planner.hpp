@@ -55,7 +55,7 @@ struct ReplanSummary {
   double cost = 0.0;             // [-] objective at the returned point
   double max_violation = 0.0;    // [-] max_i (risk_i - bound), clipped at 0
   double wall_us = 0.0;          // [us] wall time of the solve
-  std::string message;           // NLopt's exception text (slsqp/mma/ccsaq) or the SQP's one-line report (sqp)
+  std::string message;           // NLopt's exception text (slsqp/mma/ccsaq) or the SQP's / IPOPT's one-line report
   bool success() const {
     return termination == ReplanTermination::converged || termination == ReplanTermination::accepted;
   }

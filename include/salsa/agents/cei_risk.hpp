@@ -37,6 +37,10 @@ double side_risk(const CeiParams& params, double width_m, double px, double tau_
 double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s,
                       double* d_px);
 
+// The same with its first and second derivatives d/dpx, d2/dpx2.
+double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s,
+                         double* d_px, double* d2_px);
+
 // Rolls the plan out from `start`, one dynamics step of dt per row (MODEL 3.3).
 void roll_out_plan(const PedestrianState& start, const ActionPlan& plan,
                    const PedestrianLimits& limits, double dt_s, PlanRollout& out);

@@ -1,0 +1,38 @@
+// The head-on replan problems of the planner tests: pedestrian 0 at the origin
+// walking +y at 1.3 m/s, the other at (other_x, other_y) walking towards it.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "salsa/agents/cei_belief.hpp"
+#include "salsa/agents/cei_planner.hpp"
+
+namespace salsa::test {
+
+// A belief of pedestrian 0 about a pedestrian at (other_x, other_y) walking
+// towards it at 1.3 m/s.
+inline std::vector<BeliefPoint> head_on_belief(const CeiParams& p, double other_x, double other_y) {
+  Observation o;
+  o.x = other_x;
+  o.y = other_y;
+  o.v_lon = 1.3;
+  o.heading = -M_PI / 2;
+  std::vector<BeliefPoint> belief;
+  update_belief(p, 2.5, 0.0, 0.0, o, belief);
+  return belief;
+}
+
+// The replan problem of pedestrian 0 with that belief and `bound`.
+inline PlannerProblem head_on_problem(const CeiParams& p, const std::vector<BeliefPoint>& belief,
+                                      double bound) {
+  PlannerProblem pb;
+  pb.params = &p;
+  pb.start.v_lon = 1.3;
+  pb.start.psi = M_PI / 2;
+  pb.belief = &belief;
+  pb.bound = bound;
+  return pb;
+}
+
+}  // namespace salsa::test
