@@ -14,14 +14,8 @@ double side_risk(const CeiParams& params, double width_m, double px, double tau_
 
 double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s,
                       double* d_px) {
-  const double k = params.side_risk_steepness;
-  const double m = params.side_risk_margin_m;
-  const double edge = width_m / 2.0;
-  const double ta = std::tanh(k * (px + edge - m));
-  const double tb = std::tanh(k * (px - edge + m));
-  const double decay = std::exp(-tau_s / params.time_horizon_s);
-  *d_px = 0.5 * k * ((1.0 - tb * tb) - (1.0 - ta * ta)) * decay;
-  return (1.0 - ta / 2.0 + tb / 2.0) * decay;
+  double d2_px = 0.0;
+  return side_risk_hessian(params, width_m, px, tau_s, d_px, &d2_px);
 }
 
 double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s,

@@ -18,6 +18,7 @@
 using namespace salsa;
 using test::head_on_belief;
 using test::head_on_problem;
+using test::replan_with;
 
 namespace {
 
@@ -38,16 +39,6 @@ std::vector<double> lagrangian_gradient(const PlannerProblem& pb, const std::vec
 // Largest |a - b| / (scale + |b|).
 double worst_relative(double a, double b, double scale, double worst) {
   return std::max(worst, std::abs(a - b) / (scale + std::abs(b)));
-}
-
-// Replans pb from a zero plan with `algorithm`.
-ReplanSummary replan_with(CeiParams& p, const PlannerProblem& pb, PlannerAlgorithm algorithm,
-                          ActionPlan& plan) {
-  const SidewalkParams world;
-  p.planner.algorithm = algorithm;
-  const ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
-  plan = warm;
-  return replan(pb, world.dt_s, warm, plan);
 }
 
 }  // namespace

@@ -20,16 +20,7 @@ namespace {
 
 using test::head_on_belief;
 using test::head_on_problem;
-
-// Replans from a zero plan with `algorithm`.
-ReplanSummary replan_with(CeiParams& p, const PlannerProblem& pb, PlannerAlgorithm algorithm,
-                          ActionPlan& plan) {
-  const SidewalkParams world;
-  p.planner.algorithm = algorithm;
-  const ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
-  plan = warm;
-  return replan(pb, world.dt_s, warm, plan);
-}
+using test::replan_with;
 
 }  // namespace
 

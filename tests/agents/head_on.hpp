@@ -7,6 +7,7 @@
 
 #include "salsa/agents/cei_belief.hpp"
 #include "salsa/agents/cei_planner.hpp"
+#include "salsa/world/sidewalk.hpp"
 
 namespace salsa::test {
 
@@ -33,6 +34,16 @@ inline PlannerProblem head_on_problem(const CeiParams& p, const std::vector<Beli
   pb.belief = &belief;
   pb.bound = bound;
   return pb;
+}
+
+// Replans pb from a zero plan with `algorithm` (set in p) into `plan`.
+inline ReplanSummary replan_with(CeiParams& p, const PlannerProblem& pb, PlannerAlgorithm algorithm,
+                                 ActionPlan& plan) {
+  const SidewalkParams world;
+  p.planner.algorithm = algorithm;
+  const ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
+  plan = warm;
+  return replan(pb, world.dt_s, warm, plan);
 }
 
 }  // namespace salsa::test
