@@ -33,26 +33,24 @@ double seconds_since(Clock::time_point t0) {
 // the second derivative of step i's cost in that state (docs/planner.md).
 void add_cost_hessian(const CeiParams& p, const NlpEvaluation& eval, double obj_factor,
                       Eigen::MatrixXd& hess) {
-  const ReplanCostWeights w = replan_cost_weights(p);
   const int n = p.belief_points();
   const double h = 1.0 / p.planning_frequency_hz;
   const double kl = p.limits.max_lon_acc_mps2 * h, kt = p.limits.max_lat_acc_mps2 * h,
                kw = p.limits.max_angular_acc_radps2 * h * h;
   std::vector<double> suffix(n + 1, 0.0);  // sum_{i >= j} d^2 cost_i / d v_lon_{i+1}^2
   for (int i = n - 1; i >= 0; --i) {
-    const double v = eval.states[i + 1].v_lon, k = w.steepness, th = std::tanh(k * v);
-    const double f = (0.5 - 0.5 * th) * v;                      // (1 - g) v
-    const double df = (0.5 - 0.5 * th) - 0.5 * k * v * (1.0 - th * th);
+    const double v = eval.states[i + 1].v_lon, k = p.cost_gate_steepness, th = std::tanh(k * v);
+    const auto [f, df] = backward_factor(p, v);  // (1 - g) v and its slope
     const double d2f = k * (1.0 - th * th) * (k * v * th - 1.0);
-    suffix[i] = suffix[i + 1] + 2.0 * w.speed + 2.0 * w.stop * (df * df + f * d2f);
+    suffix[i] = suffix[i + 1] + 2.0 * p.cost_speed_weight + 2.0 * p.cost_backward_weight * (df * df + f * d2f);
   }
   for (int j = 0; j < n; ++j) {
     for (int l = j; l < n; ++l) {  // max(j, l) = l
       double s_psi = 0.0;          // sum_{i >= l} (d psi_{i+1}/d u_omega_j)(d psi_{i+1}/d u_omega_l) / kw^2
       for (int i = l; i < n; ++i) s_psi += (i - j + 0.5) * (i - l + 0.5);
       const double lon = kl * kl * suffix[l];
-      const double lat = 2.0 * w.lateral * kt * kt * (n - l);
-      const double omega = 2.0 * w.heading * kw * kw * s_psi;
+      const double lat = 2.0 * p.cost_lateral_weight * kt * kt * (n - l);
+      const double omega = 2.0 * p.cost_heading_weight * kw * kw * s_psi;
       hess(3 * j, 3 * l) += obj_factor * lon;
       hess(3 * j + 1, 3 * l + 1) += obj_factor * lat;
       hess(3 * j + 2, 3 * l + 2) += obj_factor * omega;
@@ -62,7 +60,8 @@ void add_cost_hessian(const CeiParams& p, const NlpEvaluation& eval, double obj_
         hess(3 * l + 2, 3 * j + 2) += obj_factor * omega;
       }
     }
-    for (int c = 0; c < 3; ++c) hess(3 * j + c, 3 * j + c) += obj_factor * 2.0 * w.input;
+    const double input_weight[3] = {p.cost_input_lon_weight, p.cost_input_lat_weight, p.cost_input_omega_weight};
+    for (int c = 0; c < 3; ++c) hess(3 * j + c, 3 * j + c) += obj_factor * 2.0 * input_weight[c];
   }
 }
 
@@ -153,11 +152,6 @@ void add_risk_hessian(const PlannerProblem& pb, const NlpEvaluation& eval, const
 }
 
 }  // namespace
-
-ReplanCostWeights replan_cost_weights(const CeiParams& params) {
-  (void)params;  // the MODEL 3.4 constants until CeiParams holds them
-  return ReplanCostWeights{};
-}
 
 void replan_lagrangian_hessian(const PlannerProblem& problem, const double* z, double obj_factor,
                                const double* lambda, Eigen::MatrixXd& hessian) {

@@ -17,22 +17,6 @@ namespace salsa {
 // True when this build has IPOPT (SALSA_HAVE_IPOPT).
 bool ipopt_available();
 
-// The weights of the replan cost (MODEL 3.4):
-//   sum_i speed (v_lon - v*)^2 + lateral v_lat^2 + stop ((1 - g) v_lon)^2
-//         + heading (psi - psi*)^2 + input |u_i|^2,   g = 1/2 + tanh(steepness v_lon)/2.
-struct ReplanCostWeights {
-  double speed = 1.0;        // [-] weight of (v_lon - v*)^2
-  double lateral = 2.0;      // [-] weight of v_lat^2
-  double stop = 100.0;       // [-] weight of ((1 - g) v_lon)^2
-  double heading = 5.0;      // [-] weight of (psi - psi*)^2
-  double input = 1.0;        // [-] weight of each u^2
-  double steepness = 100.0;  // [s/m] tanh slope of the walking gate g
-};
-
-// The cost weights of `params` (today the MODEL 3.4 constants; the one place
-// the Hessian reads them from).
-ReplanCostWeights replan_cost_weights(const CeiParams& params);
-
 // The exact Hessian of the Lagrangian  obj_factor f(z) + sum_i lambda_i risk_i(z)
 // of the replan NLP at z (3N numbers; lambda has N), written into `hessian`
 // (3N x 3N, symmetric, in the order of z). Exact second derivatives of the
