@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A fresh, empty folder for one test under the build's test_tmp.
-fs::path fresh_dir(const std::string& name) { return test::fresh_dir("eval_csv", name); }
+fs::path fresh_dir(const std::string& name) { return test::fresh_dir("eval_csv/" + name); }
 
 // Writes `text` to `path` byte for byte.
 void write_text(const fs::path& path, const std::string& text) {
