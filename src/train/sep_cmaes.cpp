@@ -4,12 +4,17 @@
 // are shared with CmaEs (cmaes.hpp).
 #include "salsa/train/sep_cmaes.hpp"
 
+#include "salsa/train/cmaes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
+#include "salsa/train/search_trainer.hpp"
+#include "salsa/train/trainer_registry.hpp"
+#include "strategy_codec.hpp"
 #include "salsa/world/validate.hpp"
 
 namespace salsa {
@@ -291,6 +296,23 @@ void SepCmaEs::read_fields(std::istream& in) {
     restart_causes_.push_back(get_termination(in, "restart cause"));
   termination_ = get_termination(in, "termination");
   stop_reason_ = get_string(in, "stop_reason");
+}
+
+// ---- The registry entry ----------------------------------------------------------
+
+TrainerEntry sep_cmaes_trainer_entry() {
+  SearchStrategyPlugin p = cma_family_plugin();
+  p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
+              const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {
+    SepCmaesOptions x;
+    x.population = o.population;
+    x.sigma0 = s.sigma;
+    x.ipop_restarts = cma_trainer_options(c).ipop_restarts;
+    x.seed = s.seed;
+    return std::make_unique<SepCmaEs>(s.z0, x);
+  };
+  return search_trainer_entry("sep-cmaes", "sep-CMA-ES (Ros & Hansen 2008): diagonal covariance, O(d) per sample",
+                              {cma_ipop_option()}, p);
 }
 
 }  // namespace salsa

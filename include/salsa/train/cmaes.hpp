@@ -18,6 +18,11 @@
 
 namespace salsa {
 
+struct TrainerConfig;
+struct TrainerEntry;
+struct TrainerOption;
+struct SearchStrategyPlugin;
+
 // Options of CmaEs. Defaults: Hansen (2016) Table 1 and Appendix B.3.
 struct CmaesOptions {
   int population = 0;        // [-] lambda, candidates per generation; 0: auto = 4 + floor(3 ln n) (Hansen 2016, Table 1); else >= 2
@@ -151,5 +156,23 @@ class CmaEs final : public SearchStrategy {
   SearchTermination termination_ = SearchTermination::running;
   std::string stop_reason_;
 };
+
+// The trainer options of the CMA-ES family (cmaes, sep-cmaes) beyond the shared search options.
+struct CmaTrainerOptions {
+  int ipop_restarts = 0;  // [-] --ipop: IPOP restarts with doubled population after a convergence stop; 0: none
+
+  // Ceres-style validation: false and a message naming the field, value and rule.
+  bool is_valid(std::string* error) const;
+};
+
+// The CMA trainer options of a config (--ipop); std::invalid_argument for an unreadable value.
+CmaTrainerOptions cma_trainer_options(const TrainerConfig& config);
+// The --ipop option both CMA entries read.
+TrainerOption cma_ipop_option();
+// What the CMA entries share: their population (0: default_cma_population),
+// CmaTrainerOptions::is_valid and config.json's ipop_restarts; each adds `make`.
+SearchStrategyPlugin cma_family_plugin();
+// The registry entry "cmaes" (full covariance; refused above kMaxDimension or --max-memory-mb).
+TrainerEntry cmaes_trainer_entry();
 
 }  // namespace salsa
