@@ -29,8 +29,9 @@ find_package(Threads REQUIRED)
 set(SALSA_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding spec/ and reference/ (the golden values)")
 
-# ---- the library: one archive for the layers world .. eval ----------------
+# ---- the library: one archive for the layers core .. eval -----------------
 file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/src/core/*.cpp
      ${CMAKE_SOURCE_DIR}/src/world/*.cpp
      ${CMAKE_SOURCE_DIR}/src/agents/*.cpp
      ${CMAKE_SOURCE_DIR}/src/nn/*.cpp
@@ -78,7 +79,7 @@ enable_testing()
 include(${doctest_DIR}/doctest.cmake)
 add_library(salsa_test_main OBJECT ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
 target_link_libraries(salsa_test_main PUBLIC doctest::doctest)
-foreach(layer world agents nn rl train eval cli)
+foreach(layer core world agents nn rl train eval cli)
   file(GLOB_RECURSE layer_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*_test.cpp)
   if(layer_tests)
     add_executable(salsa_${layer}_tests ${layer_tests} $<TARGET_OBJECTS:salsa_test_main>)

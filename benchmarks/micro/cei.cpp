@@ -12,6 +12,7 @@
 
 #include <cxxopts.hpp>
 
+#include "salsa/core/atomic_file.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/pedestrian_scenarios.hpp"
 
@@ -94,11 +95,10 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.4g | %s | %s |\n", r.name.c_str(), r.value, r.unit.c_str(), r.target.c_str());
   if (args.count("out")) {
     const std::string path = args["out"].as<std::string>();
-    std::ofstream out(path + ".tmp");
-    out << "quantity,value,unit,target\n";
-    for (const auto& r : rows) out << r.name << "," << r.value << "," << r.unit << "," << r.target << "\n";
-    out.close();
-    std::rename((path + ".tmp").c_str(), path.c_str());
+    write_file_atomically(path, [&](std::ostream& out) {
+      out << "quantity,value,unit,target\n";
+      for (const auto& r : rows) out << r.name << "," << r.value << "," << r.unit << "," << r.target << "\n";
+    });
   }
   return 0;
 }

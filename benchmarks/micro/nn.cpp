@@ -20,6 +20,7 @@
 
 #include <cxxopts.hpp>
 
+#include "salsa/core/atomic_file.hpp"
 #include "salsa/nn/policy.hpp"
 
 namespace {
@@ -125,18 +126,12 @@ void print_table(const std::vector<Row>& rows, const salsa::Policy& policy) {
 
 // The same rows as CSV, written to path.tmp and renamed.
 void write_csv(const std::vector<Row>& rows, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp + ": check that the folder exists");
+  salsa::write_file_atomically(path, [&](std::ostream& out) {
     out << "scalar,batch,forward_us,backward_us,gradient_us,forward_cpu_us,gradient_cpu_us\n";
     for (const Row& r : rows)
       out << r.scalar << ',' << r.batch << ',' << r.forward_us << ',' << r.backward_us << ','
           << r.gradient_us << ',' << r.forward_cpu_us << ',' << r.gradient_cpu_us << '\n';
-    if (!out) throw std::runtime_error("write failed: " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  });
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 
 #include <cxxopts.hpp>
 
+#include "salsa/core/atomic_file.hpp"
 #include "salsa/train/reinforce.hpp"
 
 using namespace salsa;
@@ -63,15 +64,13 @@ Row measure(Opponent stage, long episodes, int threads, std::uint64_t seed) {
 
 // Writes the rows as CSV (plain: the benchmark does not link the eval layer's writer).
 void write_csv(const std::string& path, const std::vector<Row>& rows) {
-  std::ofstream out(path + ".tmp");
-  out << "stage,threads,episodes,updates,mean_steps,wall_s,episodes_per_s,steps_per_s,update_ms,rollout_ms\n";
-  for (const Row& r : rows)
-    out << r.stage << ',' << r.threads << ',' << r.episodes << ',' << r.updates << ',' << r.mean_steps << ','
-        << r.wall_s << ',' << r.episodes_per_s << ',' << r.steps_per_s << ',' << r.update_ms << ','
-        << r.rollout_ms << '\n';
-  out.close();
-  if (!out || std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot write " + path);
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "stage,threads,episodes,updates,mean_steps,wall_s,episodes_per_s,steps_per_s,update_ms,rollout_ms\n";
+    for (const Row& r : rows)
+      out << r.stage << ',' << r.threads << ',' << r.episodes << ',' << r.updates << ',' << r.mean_steps << ','
+          << r.wall_s << ',' << r.episodes_per_s << ',' << r.steps_per_s << ',' << r.update_ms << ','
+          << r.rollout_ms << '\n';
+  });
 }
 
 }  // namespace

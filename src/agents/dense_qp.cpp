@@ -8,7 +8,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -21,6 +21,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/hash.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/run_metrics.hpp"
@@ -71,18 +72,15 @@ struct StageRecord {
   long work = 0;        // [-] episodes it ran (0: not an episode stage)
 };
 
-// FNV-1a over a file's bytes: whether an input changed since the stage ran.
+// FNV-1a 64 over a file's bytes: whether an input changed since the stage ran.
 std::string file_digest(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   if (!in) return "missing";
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = kFnv1a64OffsetBasis;
   char buf[1 << 16];
   while (in) {
     in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ULL;
-    }
+    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
   }
   char out[17];
   std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));

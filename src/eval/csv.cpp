@@ -218,40 +218,37 @@ CsvField::CsvField(std::optional<double> value) {
   if (value) *this = CsvField(*value);
 }
 
-CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> columns)
-    : path_(std::move(path)), columns_(std::move(columns)) {
-  tmp_path_ = path_;
-  tmp_path_ += ".tmp";
-  if (columns_.empty())
-    throw std::invalid_argument("CsvWriter for " + path_.string() + ": no columns given");
-  for (std::size_t a = 0; a < columns_.size(); ++a) {
-    const std::string& name = columns_[a];
+namespace {
+
+// The columns, unless one is empty, repeated or holds ',', '"' or a line break.
+std::vector<std::string> checked_columns(const std::filesystem::path& path,
+                                         std::vector<std::string> columns) {
+  if (columns.empty())
+    throw std::invalid_argument("CsvWriter for " + path.string() + ": no columns given");
+  for (std::size_t a = 0; a < columns.size(); ++a) {
+    const std::string& name = columns[a];
     if (name.empty() || name.find_first_of(",\"\r\n") != std::string::npos)
-      throw std::invalid_argument("CsvWriter for " + path_.string() + ": column " +
+      throw std::invalid_argument("CsvWriter for " + path.string() + ": column " +
                                   std::to_string(a + 1) + " name '" + name +
                                   "' must be non-empty without ',', '\"' or line breaks");
-    for (std::size_t b = a + 1; b < columns_.size(); ++b)
-      if (columns_[b] == name)
-        throw std::invalid_argument("CsvWriter for " + path_.string() + ": column '" + name +
+    for (std::size_t b = a + 1; b < columns.size(); ++b)
+      if (columns[b] == name)
+        throw std::invalid_argument("CsvWriter for " + path.string() + ": column '" + name +
                                     "' appears twice; column names must be unique");
   }
-  out_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_)
-    throw std::runtime_error("cannot create " + tmp_path_.string() + ": " +
-                             std::strerror(errno) + " (does the output directory exist?)");
+  return columns;
+}
+
+}  // namespace
+
+CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> columns)
+    : columns_(checked_columns(path, std::move(columns))), file_(std::move(path)) {
   std::string header;
   for (std::size_t c = 0; c < columns_.size(); ++c) {
     if (c > 0) header += ',';
     header += columns_[c];
   }
-  out_ << header << '\n';
-}
-
-CsvWriter::~CsvWriter() {
-  if (committed_) return;
-  out_.close();
-  std::error_code ec;
-  std::filesystem::remove(tmp_path_, ec);  // best effort; a destructor must not throw
+  file_.stream() << header << '\n';
 }
 
 void CsvWriter::append_field(std::string& line, const std::string& text) const {
@@ -268,9 +265,9 @@ void CsvWriter::append_field(std::string& line, const std::string& text) const {
 }
 
 void CsvWriter::write_row(const std::vector<CsvField>& fields) {
-  if (committed_)
-    throw std::logic_error("CsvWriter for " + path_.string() + ": write_row after commit()");
-  const std::string where = path_.string() + " row " + std::to_string(rows_ + 1) + " (line " +
+  if (file_.committed())
+    throw std::logic_error("CsvWriter for " + path().string() + ": write_row after commit()");
+  const std::string where = path().string() + " row " + std::to_string(rows_ + 1) + " (line " +
                             std::to_string(rows_ + 2) + ")";
   if (fields.size() != columns_.size())
     throw std::invalid_argument(where + ": " + std::to_string(fields.size()) +
@@ -291,31 +288,14 @@ void CsvWriter::write_row(const std::vector<CsvField>& fields) {
   }
   if (columns_.size() == 1 && line.empty()) line = "\"\"";  // pandas' spelling: not a blank line
   line += '\n';
-  out_ << line;
+  file_.stream() << line;
   ++rows_;
 }
 
 void CsvWriter::commit() {
-  if (committed_)
-    throw std::logic_error("CsvWriter for " + path_.string() + ": commit() called twice");
-  out_.flush();
-  const bool written = out_.good();
-  out_.close();
-  std::error_code ec;
-  if (!written || out_.fail()) {
-    std::filesystem::remove(tmp_path_, ec);
-    throw std::runtime_error("writing " + tmp_path_.string() +
-                             " failed (disk full or removed?); " + path_.string() +
-                             " was not written");
-  }
-  std::filesystem::rename(tmp_path_, path_, ec);
-  if (ec) {
-    const std::string reason = ec.message();
-    std::filesystem::remove(tmp_path_, ec);
-    throw std::runtime_error("cannot rename " + tmp_path_.string() + " to " + path_.string() +
-                             ": " + reason);
-  }
-  committed_ = true;
+  if (file_.committed())
+    throw std::logic_error("CsvWriter for " + path().string() + ": commit() called twice");
+  file_.commit();
 }
 
 }  // namespace salsa

@@ -1,9 +1,10 @@
 #include "salsa/eval/result_files.hpp"
 
 #include <cmath>
-#include <fstream>
+#include <ostream>
 #include <stdexcept>
 
+#include "salsa/core/atomic_file.hpp"
 #include "salsa/eval/csv.hpp"
 
 namespace salsa {
@@ -160,25 +161,11 @@ nlohmann::json to_json(const CeiParams& p) {
 }
 
 void write_json(const std::filesystem::path& path, const nlohmann::json& value) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << value.dump(2) << "\n";
-    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed");
-  }
-  std::filesystem::rename(tmp, path);
+  write_file_atomically(path, [&](std::ostream& out) { out << value.dump(2) << "\n"; });
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << text;
-    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed");
-  }
-  std::filesystem::rename(tmp, path);
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace salsa

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/nn/binary_io.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/binary_io.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

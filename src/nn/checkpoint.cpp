@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 
 namespace salsa {
 

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "salsa/rl/seeding.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include "salsa/core/normal.hpp"
 #include "salsa/rl/seeding.hpp"
 
 namespace salsa {
@@ -48,7 +49,7 @@ void choose_action(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>
     mean_action<float>(policy, params, o, t.ws, t.action);
     return;
   }
-  draw_standard_normals(t.noise, rng);
+  draw_standard_normals(t.noise.data(), t.noise.size(), rng);
   sample_action<float>(policy, params, o, t.noise, t.ws, t.action);
 }
 
@@ -137,21 +138,6 @@ BatchMeans batch_means(const RolloutBatch& batch) {
   m.stage_first = batch.results.front().opponent;
   m.stage_last = batch.results.back().opponent;
   return m;
-}
-
-void draw_standard_normals(Eigen::Ref<Eigen::VectorXf> noise, std::mt19937_64& rng) {
-  constexpr double kScale = 1.0 / 4503599627370496.0;  // 2^-52: (rng() >> 11) * 2^-52 in [0, 2)
-  for (Eigen::Index i = 0; i < noise.size(); i += 2) {
-    double u = 0.0, v = 0.0, s = 0.0;
-    do {
-      u = static_cast<double>(rng() >> 11) * kScale - 1.0;
-      v = static_cast<double>(rng() >> 11) * kScale - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double f = std::sqrt(-2.0 * std::log(s) / s);
-    noise(i) = static_cast<float>(u * f);
-    if (i + 1 < noise.size()) noise(i + 1) = static_cast<float>(v * f);
-  }
 }
 
 RolloutBatch run_rollouts(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& params,

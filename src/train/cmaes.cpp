@@ -12,7 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/normal.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 
@@ -189,7 +190,7 @@ Eigen::MatrixXd CmaEs::ask() {
   const Eigen::Index n = x0_.size();
   // z ~ N(0, I), drawn column by column so the stream order is fixed.
   Eigen::MatrixXd z(n, params_.lambda);
-  search_detail::fill_standard_normal(z, rng_);
+  draw_standard_normals(z.data(), z.size(), rng_);
   // x_k = m + sigma B D z_k.
   const Eigen::MatrixXd y = basis_ * (axis_.asDiagonal() * z);
   candidates_ = (sigma_ * y).colwise() + mean_;

@@ -16,7 +16,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/hash.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 
@@ -192,15 +193,9 @@ struct NloptRun {
 
 namespace {
 
-// FNV-1a over the bytes of a point, to check a replay asks for the same points.
+// FNV-1a 64 over the bytes of a point, to check a replay asks for the same points.
 std::uint64_t hash_point(const Eigen::VectorXd& x) {
-  std::uint64_t h = 1469598103934665603ull;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(x.data());
-  for (std::size_t i = 0; i < sizeof(double) * static_cast<std::size_t>(x.size()); ++i) {
-    h ^= bytes[i];
-    h *= 1099511628211ull;
-  }
-  return h;
+  return fnv1a64(x.data(), sizeof(double) * static_cast<std::size_t>(x.size()));
 }
 
 // NLopt's objective: posts x, blocks until the main thread replies (or cancels).

@@ -10,7 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/normal.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 
@@ -87,7 +88,7 @@ Eigen::MatrixXd OpenAiEs::ask() {
   const Eigen::Index n = theta_.size(), pairs = population_ / 2;
   if (!pending_) {
     if (noise_.rows() != n || noise_.cols() != pairs) noise_.resize(n, pairs);
-    search_detail::fill_standard_normal(noise_, rng_);  // eps_k, column by column
+    draw_standard_normals(noise_.data(), noise_.size(), rng_);  // eps_k, column by column
     pending_ = true;
   }
   Eigen::MatrixXd candidates(n, population_);

@@ -14,11 +14,11 @@
 
 #include <Eigen/Core>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 #include "salsa/nn/checkpoint.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -12,9 +12,10 @@
 
 #include <Eigen/Core>
 
+#include "salsa/core/normal.hpp"
+#include "salsa/core/validate.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
-#include "salsa/world/validate.hpp"
 
 namespace salsa {
 
@@ -157,7 +158,7 @@ std::vector<std::pair<Eigen::Index, Eigen::Index>> layer_segments(const Policy& 
 // Column j of P: n standard normals from the stream of (seed, j), times 1/sqrt(n).
 void fill_projection_column(std::uint64_t seed, int j, Eigen::Ref<Eigen::VectorXf> column) {
   std::mt19937_64 rng(mix_seed(mix_seed(seed) + static_cast<std::uint64_t>(j)));
-  draw_standard_normals(column, rng);
+  draw_standard_normals(column.data(), column.size(), rng);
   column *= static_cast<float>(1.0 / std::sqrt(static_cast<double>(column.size())));
 }
 

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
@@ -21,7 +21,7 @@
 #include "salsa/train/openai_es.hpp"
 #include "salsa/train/reinforce.hpp"
 #include "salsa/train/sep_cmaes.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

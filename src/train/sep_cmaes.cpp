@@ -10,7 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/normal.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 
@@ -90,7 +91,7 @@ Eigen::MatrixXd SepCmaEs::ask() {
   if (!pending_) {
     const Eigen::Index n = x0_.size();
     if (noise_.rows() != n || noise_.cols() != params_.lambda) noise_.resize(n, params_.lambda);
-    search_detail::fill_standard_normal(noise_, rng_);  // z ~ N(0, I), column by column
+    draw_standard_normals(noise_.data(), noise_.size(), rng_);  // z ~ N(0, I), column by column
     sample_scale_ = variances_.cwiseSqrt();
     pending_ = true;
   }

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

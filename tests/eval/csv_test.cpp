@@ -324,7 +324,7 @@ TEST_CASE("CsvWriter errors name the file, the row and the column") {
   CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {}), doctest::Contains("no columns given"),
                        std::invalid_argument);
   const fs::path nowhere = dir / "no_such_dir" / "c.csv";
-  const std::string cannot = "cannot create " + nowhere.string() + ".tmp";
+  const std::string cannot = "cannot write '" + nowhere.string() + ".tmp'";
   CHECK_THROWS_WITH_AS(CsvWriter(nowhere, {"a"}), doctest::Contains(cannot.c_str()),
                        std::runtime_error);
   CHECK_FALSE(fs::exists(dir / "b.csv.tmp"));

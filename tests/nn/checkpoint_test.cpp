@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 
 using namespace salsa;
 using Eigen::VectorXd;

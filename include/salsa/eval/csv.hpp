@@ -14,11 +14,12 @@
 #include <concepts>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "salsa/core/atomic_file.hpp"
 
 namespace salsa {
 
@@ -112,7 +113,7 @@ class CsvWriter {
   CsvWriter(std::filesystem::path path, std::vector<std::string> columns);
 
   // Without commit(): closes and deletes `path`.tmp; `path` is not touched.
-  ~CsvWriter();
+  ~CsvWriter() = default;
 
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -129,7 +130,7 @@ class CsvWriter {
   void commit();
 
   // The final path (without .tmp).
-  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& path() const { return file_.path(); }
 
   // Data rows written so far.
   std::size_t rows_written() const { return rows_; }
@@ -138,12 +139,9 @@ class CsvWriter {
   // Appends one field to `line`, quoted when it holds ',' or '"'.
   void append_field(std::string& line, const std::string& text) const;
 
-  std::filesystem::path path_;        // final path
-  std::filesystem::path tmp_path_;    // path_ + ".tmp"
-  std::vector<std::string> columns_;  // header names
-  std::ofstream out_;                 // open on tmp_path_ until commit()
+  std::vector<std::string> columns_;  // header names (checked before file_ opens)
+  AtomicFile file_;                   // path.tmp until commit()
   std::size_t rows_ = 0;              // data rows written
-  bool committed_ = false;            // true after a successful commit()
 };
 
 }  // namespace salsa

@@ -121,8 +121,4 @@ RolloutBatch run_rollouts(const Policy& policy, const Eigen::Ref<const Eigen::Ma
                           const RolloutOptions& options,
                           const std::function<void(int)>& progress = {});
 
-// Fills `noise` with standard normal draws by Marsaglia's polar method on
-// 53-bit uniforms of `rng` (portable: the same stream on every standard library).
-void draw_standard_normals(Eigen::Ref<Eigen::VectorXf> noise, std::mt19937_64& rng);
-
 }  // namespace salsa

@@ -187,26 +187,6 @@ inline Eigen::Index record_generation(SearchProgress& p, const Eigen::VectorXd& 
   return improved ? k_best : -1;
 }
 
-// Fills m (in storage order) with standard normal numbers by Marsaglia's polar
-// method on 53-bit uniforms of rng. No state is cached between calls, and the stream
-// is the same on every standard library (std::normal_distribution is not).
-inline void fill_standard_normal(Eigen::MatrixXd& m, std::mt19937_64& rng) {
-  constexpr double kScale = 1.0 / 4503599627370496.0;  // 2^-52: (rng() >> 11) * 2^-52 in [0, 2)
-  double* out = m.data();
-  const Eigen::Index size = m.size();
-  for (Eigen::Index i = 0; i < size; i += 2) {
-    double u = 0.0, v = 0.0, s = 0.0;
-    do {
-      u = static_cast<double>(rng() >> 11) * kScale - 1.0;  // [-1, 1)
-      v = static_cast<double>(rng() >> 11) * kScale - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double factor = std::sqrt(-2.0 * std::log(s) / s);
-    out[i] = u * factor;
-    if (i + 1 < size) out[i + 1] = v * factor;
-  }
-}
-
 // True when a target is set (> -inf) and the best fitness reached it; with the
 // default -inf a fitness of -inf does not count as reaching it.
 inline bool reached_target(double best_fitness, double target) {

@@ -1,24 +1,22 @@
-// Little-endian binary records with a running FNV-1a 64 checksum, and
-// all-or-nothing file writes (NAME.tmp, then rename): the building blocks of
-// the policy and optimiser files (checkpoint.hpp, adamw.hpp).
+// Little-endian binary records with a running FNV-1a 64 checksum (hash.hpp),
+// written all-or-nothing (atomic_file.hpp): the building blocks of the policy,
+// optimiser and trainer-state files (checkpoint.hpp, adamw.hpp, the trainers).
 #pragma once
 
 #include <bit>
 #include <cstdint>
-#include <fstream>
-#include <functional>
 #include <istream>
 #include <ostream>
 #include <string>
 #include <utility>
 
+#include "salsa/core/atomic_file.hpp"
+#include "salsa/core/hash.hpp"
+
 namespace salsa {
 
 static_assert(std::endian::native == std::endian::little,
               "salsa's binary files are little-endian; add byte swapping for this platform");
-
-// FNV-1a 64 of `size` bytes, continuing from `hash` (start: 14695981039346656037).
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash);
 
 // Writes fields to a stream and hashes every byte written.
 class BinaryWriter {
@@ -37,7 +35,7 @@ class BinaryWriter {
 
  private:
   std::ostream& out_;
-  std::uint64_t hash_ = 14695981039346656037ull;
+  std::uint64_t hash_ = kFnv1a64OffsetBasis;
 };
 
 // Reads fields from a stream, hashes them, and throws std::runtime_error
@@ -66,15 +64,7 @@ class BinaryReader {
  private:
   std::istream& in_;
   std::string source_;
-  std::uint64_t hash_ = 14695981039346656037ull;
+  std::uint64_t hash_ = kFnv1a64OffsetBasis;
 };
-
-// Calls write(stream) on PATH.tmp, then renames it to PATH; on any failure the
-// temporary is removed, PATH is left untouched and std::runtime_error names the path.
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write);
-
-// Opens PATH for binary reading; throws std::runtime_error naming the path and the reason.
-std::ifstream open_for_reading(const std::string& path);
 
 }  // namespace salsa

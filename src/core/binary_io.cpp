@@ -1,21 +1,9 @@
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
 namespace salsa {
-
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= bytes[i];
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 void BinaryWriter::write_bytes(const void* data, std::size_t size) {
   out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
@@ -76,37 +64,6 @@ void BinaryReader::expect_end() {
 
 void BinaryReader::fail_corrupt(const std::string& what) const {
   throw std::runtime_error("'" + source_ + "' is corrupt: " + what);
-}
-
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write) {
-  const std::string tmp = path + ".tmp";
-  try {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno) +
-                               " (does the folder exist?)");
-    }
-    write(out);
-    out.flush();
-    if (!out) throw std::runtime_error("writing '" + tmp + "' failed (disk full?)");
-    out.close();
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      throw std::runtime_error("cannot rename '" + tmp + "' to '" + path +
-                               "': " + std::strerror(errno));
-    }
-  } catch (...) {
-    std::remove(tmp.c_str());
-    throw;
-  }
-}
-
-std::ifstream open_for_reading(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
-  }
-  return in;
 }
 
 }  // namespace salsa
