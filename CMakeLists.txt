@@ -24,11 +24,6 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)   # header-only Boost.Math (statistics)
 find_package(Threads REQUIRED)
 
-# The interpreter that has matplotlib (Debian's); scripts/find_python.sh is
-# the single place that knows how to find it.
-set(SALSA_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
-    "Folder holding spec/ and reference/ (the golden values)")
-
 # ---- the library: one archive for the layers core .. eval -----------------
 file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/core/*.cpp
@@ -86,7 +81,7 @@ foreach(layer core world agents nn rl train eval cli)
     target_include_directories(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_link_libraries(salsa_${layer}_tests PRIVATE salsa_core doctest::doctest)
     target_compile_definitions(salsa_${layer}_tests PRIVATE
-      SALSA_SHARED_DIR="${SALSA_SHARED_DIR}"
+      SALSA_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
       SALSA_BINARY="$<TARGET_FILE:salsa>"
       SALSA_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
     add_dependencies(salsa_${layer}_tests salsa)

@@ -1,4 +1,5 @@
-// Loads ../shared/reference/cei_golden.json and compares with its tolerances.
+// Loads tests/data/cei_golden.json (the reference golden vectors, README beside
+// it) from the source tree and compares with its tolerances.
 #pragma once
 
 #include <doctest/doctest.h>
@@ -14,13 +15,9 @@ namespace salsa::test {
 // The golden file, loaded once per test executable; a missing file fails loudly.
 inline const nlohmann::json& golden() {
   static const nlohmann::json data = [] {
-    const std::string path = std::string(SALSA_SHARED_DIR) + "/reference/cei_golden.json";
+    const std::string path = std::string(SALSA_TEST_DATA_DIR) + "/cei_golden.json";
     std::ifstream in(path);
-    if (!in) {
-      FAIL("golden file missing: " << path
-                                   << " (expected ../shared next to the checkout; "
-                                      "configure with -DSALSA_SHARED_DIR=...)");
-    }
+    if (!in) FAIL("golden file missing: " << path << " (it is part of the repository: tests/data/)");
     return nlohmann::json::parse(in);
   }();
   return data;

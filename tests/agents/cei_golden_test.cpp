@@ -1,5 +1,5 @@
 // Every golden case of the CEI pedestrian's deterministic parts
-// (../shared/reference/cei_golden.json) at the reference README's tolerances.
+// (tests/data/cei_golden.json) at the tolerances of tests/data/README.md.
 #include <doctest/doctest.h>
 
 #include <cmath>
