@@ -30,13 +30,9 @@ if(PkgConfig_FOUND)
   pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
 endif()
 
-# The interpreter that has matplotlib (Debian's); scripts/find_python.sh is
-# the single place that knows how to find it.
-set(SALSA_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
-    "Folder holding spec/ and reference/ (the golden values)")
-
-# ---- the library: one archive for the layers world .. eval ----------------
+# ---- the library: one archive for the layers core .. eval -----------------
 file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/src/core/*.cpp
      ${CMAKE_SOURCE_DIR}/src/world/*.cpp
      ${CMAKE_SOURCE_DIR}/src/agents/*.cpp
      ${CMAKE_SOURCE_DIR}/src/nn/*.cpp
@@ -105,7 +101,7 @@ enable_testing()
 include(${doctest_DIR}/doctest.cmake)
 add_library(salsa_test_main OBJECT ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
 target_link_libraries(salsa_test_main PUBLIC doctest::doctest)
-foreach(layer world agents nn rl train eval cli)
+foreach(layer core world agents nn rl train eval cli)
   file(GLOB_RECURSE layer_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*_test.cpp)
   if(layer_tests)
     add_executable(salsa_${layer}_tests ${layer_tests} $<TARGET_OBJECTS:salsa_test_main>)
@@ -115,7 +111,7 @@ foreach(layer world agents nn rl train eval cli)
       target_link_libraries(salsa_cli_tests PRIVATE salsa_cli)
     endif()
     target_compile_definitions(salsa_${layer}_tests PRIVATE
-      SALSA_SHARED_DIR="${SALSA_SHARED_DIR}"
+      SALSA_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
       SALSA_BINARY="$<TARGET_FILE:salsa>"
       SALSA_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
     add_dependencies(salsa_${layer}_tests salsa)

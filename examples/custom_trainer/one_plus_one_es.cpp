@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 #include "salsa/train/search_trainer.hpp"
 
 namespace custom {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "salsa/agents/cei_ipopt.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -8,7 +8,7 @@
 
 #include "salsa/rl/reward_terms.hpp"
 #include "salsa/rl/seeding.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 
 namespace salsa {
 

@@ -15,7 +15,8 @@
 #include "salsa/train/search_trainer.hpp"
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
+#include "salsa/core/normal.hpp"
 
 namespace salsa {
 
@@ -192,7 +193,7 @@ Eigen::MatrixXd CmaEs::ask() {
   const Eigen::Index n = x0_.size();
   // z ~ N(0, I), drawn column by column so the stream order is fixed.
   Eigen::MatrixXd z(n, params_.lambda);
-  search_detail::fill_standard_normal(z, rng_);
+  draw_standard_normals(z.data(), z.size(), rng_);
   // x_k = m + sigma B D z_k.
   const Eigen::MatrixXd y = basis_ * (axis_.asDiagonal() * z);
   candidates_ = (sigma_ * y).colwise() + mean_;

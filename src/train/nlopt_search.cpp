@@ -19,7 +19,8 @@
 #include "salsa/train/search_trainer.hpp"
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
+#include "salsa/core/hash.hpp"
 
 namespace salsa {
 
@@ -195,15 +196,9 @@ struct NloptRun {
 
 namespace {
 
-// FNV-1a over the bytes of a point, to check a replay asks for the same points.
+// FNV-1a 64 over the bytes of a point, to check a replay asks for the same points.
 std::uint64_t hash_point(const Eigen::VectorXd& x) {
-  std::uint64_t h = 1469598103934665603ull;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(x.data());
-  for (std::size_t i = 0; i < sizeof(double) * static_cast<std::size_t>(x.size()); ++i) {
-    h ^= bytes[i];
-    h *= 1099511628211ull;
-  }
-  return h;
+  return fnv1a64(x.data(), sizeof(double) * static_cast<std::size_t>(x.size()));
 }
 
 // NLopt's objective: posts x, blocks until the main thread replies (or cancels).

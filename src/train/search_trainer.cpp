@@ -11,11 +11,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "salsa/core/binary_io.hpp"
+#include "salsa/rl/parallel.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
 #include "salsa/train/reinforce.hpp"
-#include "salsa/world/validate.hpp"
+#include "salsa/core/validate.hpp"
 #include "strategy_codec.hpp"
+#include "salsa/train/sep_cmaes.hpp"
 
 namespace salsa {
 

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/reward_terms.hpp"
 

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "salsa/nn/binary_io.hpp"
+#include "salsa/core/binary_io.hpp"
 
 using namespace salsa;
 namespace fs = std::filesystem;
