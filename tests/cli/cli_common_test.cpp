@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include "salsa/agents/cei_ipopt.hpp"
 #include "test_util.hpp"
 
 #include <cstdio>
@@ -134,12 +135,14 @@ TEST_CASE("episode output options: --planner defaults to sqp, the flags are off 
   CHECK(r.count("no-wall-time") == 1);
 }
 
-TEST_CASE("parse_planner: the four solver names, and another name lists them") {
+TEST_CASE("parse_planner: the five solver names, and another name lists them") {
   CHECK(parse_planner("sqp") == PlannerAlgorithm::sqp);
   CHECK(parse_planner("slsqp") == PlannerAlgorithm::slsqp);
   CHECK(parse_planner("mma") == PlannerAlgorithm::mma);
   CHECK(parse_planner("ccsaq") == PlannerAlgorithm::ccsaq);
-  CHECK(test::message_of<UsageError>([] { parse_planner("SQP"); }) == "--planner 'SQP': unknown; valid: sqp, slsqp, mma, ccsaq");
+  if (ipopt_available()) CHECK(parse_planner("ipopt") == PlannerAlgorithm::ipopt);
+  CHECK(test::message_of<UsageError>([] { parse_planner("SQP"); }) ==
+        "--planner 'SQP': unknown; valid: sqp, slsqp, mma, ccsaq, ipopt");
 }
 
 TEST_CASE("prepare_out_dir: creates the folder and its parents, leaves no probe behind") {
