@@ -9,10 +9,28 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
-# GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 kernels.
-add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -march=native -DNDEBUG")
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# ---- habits the build enforces: every target, tests and benchmarks included -
+option(SALSA_WERROR "Treat compiler warnings as errors" ON)
+add_compile_options(-Wall -Wextra -Wpedantic $<$<BOOL:${SALSA_WERROR}>:-Werror>)
+# GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 kernels.
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# GCC 12 at -O3 also reports false -Wrestrict on `"literal" + std::string` (GCC
+# bug 105651, fixed in 13) and false -Warray-bounds where Eigen copies a fixed
+# 2- or 3-vector with a guarded 256-bit load; both come from inlined library code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict -Wno-array-bounds)
+endif()
+# The sanitizer configuration (scripts/test.sh builds it into build-sanitize and
+# runs the whole suite there): ASan + UBSan, and any report ends the test.
+option(SALSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SALSA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  add_compile_definitions(SALSA_SANITIZE)
+endif()
 
 # ---- dependencies: Debian packages only, nothing vendored -----------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -42,11 +60,13 @@ file(GLOB_RECURSE SALSA_LIB_SOURCES CONFIGURE_DEPENDS
 add_library(salsa_core STATIC ${SALSA_LIB_SOURCES})
 target_include_directories(salsa_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
                            $<INSTALL_INTERFACE:include>)
-target_compile_options(salsa_core PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenMP_CXX
                       nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
 target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
                            SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(SALSA_SANITIZE)  # a program that links the instrumented library needs the runtimes (examples/)
+  target_link_options(salsa_core INTERFACE -fsanitize=address,undefined)
+endif()
 if(IPOPT_FOUND)
   target_link_libraries(salsa_core PRIVATE PkgConfig::IPOPT)
   target_compile_definitions(salsa_core PUBLIC SALSA_HAVE_IPOPT)
@@ -63,10 +83,8 @@ list(FILTER SALSA_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(salsa_cli STATIC ${SALSA_CLI_SOURCES})
 target_include_directories(salsa_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src/cli>)
 target_link_libraries(salsa_cli PUBLIC salsa_core cxxopts::cxxopts)
-target_compile_options(salsa_cli PRIVATE -Wall -Wextra)
 add_executable(salsa ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
 target_link_libraries(salsa PRIVATE salsa_cli)
-target_compile_options(salsa PRIVATE -Wall -Wextra)
 
 # ---- benchmarks: every benchmarks/micro/NAME.cpp is its own binary bench-NAME;
 # benchmarks/bench/*.cpp together make salsa-bench (the trainer comparison).
@@ -80,7 +98,6 @@ file(GLOB SALSA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/b
 if(SALSA_BENCH_SOURCES)
   add_executable(salsa-bench ${SALSA_BENCH_SOURCES})
   target_link_libraries(salsa-bench PRIVATE salsa_cli)
-  target_compile_options(salsa-bench PRIVATE -Wall -Wextra)
 endif()
 
 # ---- install: the headers, the libraries and a CMake package, so that
@@ -124,3 +141,20 @@ if(TARGET salsa_cli_tests AND TARGET salsa-bench)
   target_compile_definitions(salsa_cli_tests PRIVATE SALSA_BENCH_BINARY="$<TARGET_FILE:salsa-bench>")
   add_dependencies(salsa_cli_tests salsa-bench)
 endif()
+
+# The format check: the tree must match .clang-format (Debian's clang-format,
+# installed by scripts/setup.sh); scripts/format.sh rewrites it.
+add_test(NAME "format: the tree matches .clang-format"
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
+# The installed library: install into a temporary prefix, then configure, build
+# and run every examples/*/ project against it through find_package(salsa).
+file(GLOB SALSA_EXAMPLES LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/examples/*)
+foreach(example ${SALSA_EXAMPLES})
+  if(EXISTS ${example}/CMakeLists.txt)
+    get_filename_component(name ${example} NAME)
+    add_test(NAME "install: examples/${name} builds and runs against the installed salsa"
+             COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/test_example.sh ${CMAKE_BINARY_DIR} ${example})
+    set_tests_properties("install: examples/${name} builds and runs against the installed salsa"
+                         PROPERTIES RESOURCE_LOCK salsa_install TIMEOUT 900)
+  endif()
+endforeach()

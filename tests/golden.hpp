@@ -38,10 +38,10 @@ inline bool near(double actual, double expected, double rel, double abs) {
 }  // namespace salsa::test
 
 // Checks one number against the golden value, naming the case and the field.
-#define CHECK_GOLDEN(actual, expected, rel, abs, what)                                    \
-  do {                                                                                      \
-    const double salsa_a = (actual);                                                        \
-    const double salsa_e = (expected);                                                      \
-    INFO(what << ": actual " << salsa_a << " expected " << salsa_e);                       \
-    CHECK(::salsa::test::near(salsa_a, salsa_e, (rel), (abs)));                            \
+#define CHECK_GOLDEN(actual, expected, rel, abs, what)               \
+  do {                                                               \
+    const double salsa_a = (actual);                                 \
+    const double salsa_e = (expected);                               \
+    INFO(what << ": actual " << salsa_a << " expected " << salsa_e); \
+    CHECK(::salsa::test::near(salsa_a, salsa_e, (rel), (abs)));      \
   } while (0)

@@ -43,10 +43,12 @@ int main(int argc, char** argv) {
   if (context.shouldExit()) return result;  // --help, --list-test-cases, ...
   bool filtered = false;
   for (int i = 1; i < argc; ++i)
-    filtered = filtered || std::strncmp(argv[i], "--test-case=", 12) == 0 || std::strncmp(argv[i], "-tc=", 4) == 0;
+    filtered =
+        filtered || std::strncmp(argv[i], "--test-case=", 12) == 0 || std::strncmp(argv[i], "-tc=", 4) == 0;
   if (filtered && g_cases_run == 0) {
-    std::fprintf(stderr, "test_main: the --test-case filter matched no test case; a test name must not "
-                         "contain ';' (ctest's discovery splits it there)\n");
+    std::fprintf(stderr,
+                 "test_main: the --test-case filter matched no test case; a test name must not "
+                 "contain ';' (ctest's discovery splits it there)\n");
     return 1;
   }
   return result;

@@ -34,7 +34,7 @@ struct BenchArgs {
   std::uint64_t eval_seed = 1;
   int threads = 0;
   bool force = false, traces = false, plot = true;
-  std::vector<std::string> command;  // the exact command line
+  std::vector<std::string> command;   // the exact command line
   std::vector<std::string> failures;  // runs that failed (message), reported in summary.md
 };
 
@@ -44,7 +44,8 @@ std::vector<std::string> take_train_args(std::vector<std::string>& args) {
   std::vector<std::string> taken, rest;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--train-arg") {
-      if (i + 1 >= args.size()) throw UsageError("--train-arg: needs a value LABEL=OPTIONS, e.g. 'cmaes=--population 20'");
+      if (i + 1 >= args.size())
+        throw UsageError("--train-arg: needs a value LABEL=OPTIONS, e.g. 'cmaes=--population 20'");
       taken.push_back(args[++i]);
     } else if (args[i].rfind("--train-arg=", 0) == 0) {
       taken.push_back(args[i].substr(12));
@@ -138,13 +139,15 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text) {
     seeds.clear();
     for (std::uint64_t s = 1; s <= count; ++s) seeds.push_back(s);
   }
-  if (seeds.empty()) throw UsageError("--seeds '" + text + "': expected a count such as 3 or a list such as 1,2,3");
+  if (seeds.empty())
+    throw UsageError("--seeds '" + text + "': expected a count such as 3 or a list such as 1,2,3");
   return seeds;
 }
 
 void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
   std::string names;
   for (const TrainerEntry& e : registry.entries()) names += (names.empty() ? "" : ", ") + e.display_name();
+  // clang-format off
   o.add_options()
       ("trainers", "comma-separated NAME[@SPACE] (SPACE: the trainer's --space); names: " + names,
                    cxxopts::value<std::string>()->default_value("reinforce,sep-cmaes,openai-es"))
@@ -165,6 +168,7 @@ void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
       ("no-plot", "do not draw figures/learning_curves.svg|png")
       ("dry-run", "list the runs and their train options; run nothing")
       ("h,help", "show this help");
+  // clang-format on
 }
 
 // The train options of every trainer: common ones, then --train-arg 'all',
@@ -176,13 +180,17 @@ void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
   for (const std::string& t : train_args) {
     const auto eq = t.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw UsageError("--train-arg '" + t + "': expected LABEL=OPTIONS, e.g. 'cmaes=--population 20' or 'all=--batch 40'");
+      throw UsageError("--train-arg '" + t +
+                       "': expected LABEL=OPTIONS, e.g. 'cmaes=--population 20' or 'all=--batch 40'");
     const std::string label = t.substr(0, eq);
     bool matches = label == "all" || label == "search";
     for (const TrainerSpec& s : b.trainers) matches = matches || s.label == label || s.name == label;
-    if (!matches) throw UsageError("--train-arg '" + t + "': '" + label + "' is none of --trainers (nor 'all' or 'search')");
+    if (!matches)
+      throw UsageError("--train-arg '" + t + "': '" + label +
+                       "' is none of --trainers (nor 'all' or 'search')");
     extra.emplace_back(label, parse_option_words(t.substr(eq + 1), "--train-arg '" + t + "'"));
-    for (const auto& [name, value] : extra.back().second) check_train_option(name, known, "--train-arg '" + t + "'");
+    for (const auto& [name, value] : extra.back().second)
+      check_train_option(name, known, "--train-arg '" + t + "'");
   }
   const std::string reward = args["reward"].as<std::string>();
   const long budget = args["budget-episodes"].as<long>();
@@ -191,7 +199,8 @@ void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
     set_option(s.options, "trainer", s.name);
     set_option(s.options, "reward", reward);
     set_option(s.options, "episodes", std::to_string(budget));
-    if (!args["hidden"].as<std::string>().empty()) set_option(s.options, "hidden", args["hidden"].as<std::string>());
+    if (!args["hidden"].as<std::string>().empty())
+      set_option(s.options, "hidden", args["hidden"].as<std::string>());
     const std::string space = s.space.empty() ? args["space"].as<std::string>() : s.space;
     if (!space.empty()) set_option(s.options, "space", space);
     const std::string p_all = "all", p_search = "search", p_name = "name";
@@ -217,7 +226,8 @@ BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<st
   b.eval_episodes = read_positive(args, "eval-episodes");
   b.eval_seed = args["eval-seed"].as<std::uint64_t>();
   b.threads = args["threads"].as<int>();
-  if (b.threads < 0) throw UsageError("--threads " + std::to_string(b.threads) + ": must be >= 0 (0: all cores)");
+  if (b.threads < 0)
+    throw UsageError("--threads " + std::to_string(b.threads) + ": must be >= 0 (0: all cores)");
   const std::string reward = args["reward"].as<std::string>();
   if (reward != "basic" && reward != "risk-averse")
     throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
@@ -248,8 +258,8 @@ struct BenchRun {
 
 // curves.csv: every run's curve.csv rows under its trainer and seed.
 void write_curves(const fs::path& path, const std::vector<BenchRun>& runs) {
-  const std::vector<std::string> cols = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
-                                         "mean_max_norm_risk"};
+  const std::vector<std::string> cols = {"episodes",    "env_steps",    "wall_s",
+                                         "mean_return", "success_rate", "mean_max_norm_risk"};
   std::vector<std::string> header = {"trainer", "seed"};
   header.insert(header.end(), cols.begin(), cols.end());
   CsvWriter out(path, header);
@@ -284,8 +294,8 @@ void write_final(const fs::path& path, const std::vector<BenchRun>& runs) {
       if (n == "space") space = v;
     std::vector<CsvField> row = {r.trainer->label, r.trainer->name, space, r.seed};
     for (const MetricInfo& m : run_metric_infos()) row.push_back(field(r.outcome.metrics.*(m.field)));
-    row.insert(row.end(), {field(episodes_per_s(r.outcome.metrics)), field(r.outcome.eval_wall_s),
-                           r.dir.string()});
+    row.insert(row.end(),
+               {field(episodes_per_s(r.outcome.metrics)), field(r.outcome.eval_wall_s), r.dir.string()});
     out.write_row(row);
   }
   out.commit();
@@ -302,13 +312,16 @@ std::string spread_text(const std::vector<double>& v) {
 // The paper's result for the risk-averse agent (MODEL 7): the robot finishes
 // (success >= 95 %) and the CEI pedestrian almost never reaches its threshold
 // (in <= 10 % of the evaluation episodes, as salsa reproduce reads "almost none").
-bool meets_paper_result(const RunMetrics& m) { return m.success_rate >= 0.95 && m.threshold_reached_rate <= 0.10; }
+bool meets_paper_result(const RunMetrics& m) {
+  return m.success_rate >= 0.95 && m.threshold_reached_rate <= 0.10;
+}
 
 // The per-trainer table of summary.md (and stdout).
 std::string summary_table(const BenchArgs& b, const std::vector<BenchRun>& runs) {
-  std::string md = "| trainer | seeds | success rate | normalised max risk | CEI effort | paper's result | "
-                   "episodes to 95 % success | train wall s | env steps | episodes/s |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string md =
+      "| trainer | seeds | success rate | normalised max risk | CEI effort | paper's result | "
+      "episodes to 95 % success | train wall s | env steps | episodes/s |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TrainerSpec& t : b.trainers) {
     std::vector<double> success, risk, effort, to95, wall, steps, rate;
     int reached = 0, paper = 0;
@@ -329,29 +342,28 @@ std::string summary_table(const BenchArgs& b, const std::vector<BenchRun>& runs)
     md += "| " + t.label + " | " + std::to_string(success.size()) + " | " + spread_text(success) + " | " +
           spread_text(risk) + " | " + spread_text(effort) + " | " + std::to_string(paper) + "/" +
           std::to_string(success.size()) + " | " + spread_text(to95) + " (" + std::to_string(reached) + "/" +
-          std::to_string(success.size()) + " reached) | " + spread_text(wall) + " | " + spread_text(steps) + " | " +
-          spread_text(rate) + " |\n";
+          std::to_string(success.size()) + " reached) | " + spread_text(wall) + " | " + spread_text(steps) +
+          " | " + spread_text(rate) + " |\n";
   }
   return md;
 }
 
 // summary.md: the table, the definitions and the exact commands.
 void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
-  std::string md = "# Trainer comparison (salsa-bench)\n\nCommand:\n\n    " + shell_join(b.command) + "\n\n" +
-                   summary_table(b, runs) +
-                   "\nMedian [q25, q75] across seeds. Per run: success rate = fraction of the " +
-                   std::to_string(b.eval_episodes) +
-                   " evaluation episodes (MODEL 7 protocol, mean action, evaluation seed " +
-                   std::to_string(b.eval_seed) +
-                   ") that ended `finished`; normalised max risk and CEI effort (steer_input_0 + "
-                   "sidestep_input_0) are medians over those episodes; paper's result = seeds whose final policy "
-                   "finishes >= 95 % of the evaluation episodes with the CEI pedestrian at its threshold in <= 10 % "
-                   "of them (the risk-averse agent of MODEL 7); episodes to 95 % success = `episodes` "
-                   "of the first curve.csv row (one batch or generation) with success_rate >= 0.95 (medians "
-                   "over the seeds that reached it); train wall s, env steps and episodes/s from the last curve.csv row. "
-                   "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n"
-                   "Training commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its run.json "
-                   "holds the exact train and evaluate commands):\n\n";
+  std::string md =
+      "# Trainer comparison (salsa-bench)\n\nCommand:\n\n    " + shell_join(b.command) + "\n\n" +
+      summary_table(b, runs) + "\nMedian [q25, q75] across seeds. Per run: success rate = fraction of the " +
+      std::to_string(b.eval_episodes) +
+      " evaluation episodes (MODEL 7 protocol, mean action, evaluation seed " + std::to_string(b.eval_seed) +
+      ") that ended `finished`; normalised max risk and CEI effort (steer_input_0 + "
+      "sidestep_input_0) are medians over those episodes; paper's result = seeds whose final policy "
+      "finishes >= 95 % of the evaluation episodes with the CEI pedestrian at its threshold in <= 10 % "
+      "of them (the risk-averse agent of MODEL 7); episodes to 95 % success = `episodes` "
+      "of the first curve.csv row (one batch or generation) with success_rate >= 0.95 (medians "
+      "over the seeds that reached it); train wall s, env steps and episodes/s from the last curve.csv row. "
+      "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n"
+      "Training commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its run.json "
+      "holds the exact train and evaluate commands):\n\n";
   for (const TrainerSpec& t : b.trainers) md += "    salsa train " + shell_join(train_args_of(t)) + "\n";
   if (!b.failures.empty()) {
     md += "\nFailed runs (left out of the table):\n\n";
@@ -373,8 +385,10 @@ void draw_figures(const fs::path& out) {
   const std::string cmd = "py=$(bash '" + src + "/scripts/find_python.sh') && \"$py\" '" + src +
                           "/scripts/plot_bench.py' '" + out.string() + "' 1>&2";
   if (std::system(cmd.c_str()) != 0)
-    std::fprintf(stderr, "salsa-bench: warning: the figures were not drawn; run: $(bash scripts/find_python.sh) "
-                         "scripts/plot_bench.py %s\n", out.string().c_str());
+    std::fprintf(stderr,
+                 "salsa-bench: warning: the figures were not drawn; run: $(bash scripts/find_python.sh) "
+                 "scripts/plot_bench.py %s\n",
+                 out.string().c_str());
 }
 
 // Every trainer for every seed (seed-major), rewriting the tables after each
@@ -385,8 +399,14 @@ int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
   std::size_t started = 0;
   for (std::uint64_t seed : b.seeds) {
     for (const TrainerSpec& t : b.trainers) {
-      RunSpec spec{t.label, train_args_of(t), seed, b.out / "runs" / safe_name(t.label) / ("seed-" + std::to_string(seed)),
-                   b.eval_episodes, b.eval_seed, b.threads, b.traces};
+      RunSpec spec{t.label,
+                   train_args_of(t),
+                   seed,
+                   b.out / "runs" / safe_name(t.label) / ("seed-" + std::to_string(seed)),
+                   b.eval_episodes,
+                   b.eval_seed,
+                   b.threads,
+                   b.traces};
       std::fprintf(stderr, "[salsa-bench] run %zu/%zu: %s seed %llu\n", ++started, total, t.label.c_str(),
                    static_cast<unsigned long long>(seed));
       RunOutcome outcome;
@@ -401,8 +421,9 @@ int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
       }
       if (outcome.exit_code != 0) {
         if (!runs.empty()) write_outputs(b, runs);
-        std::fprintf(stderr, "salsa-bench: interrupted during %s seed %llu; rerun the same command to continue "
-                             "(finished runs are reused, the unfinished training resumes)\n",
+        std::fprintf(stderr,
+                     "salsa-bench: interrupted during %s seed %llu; rerun the same command to continue "
+                     "(finished runs are reused, the unfinished training resumes)\n",
                      t.label.c_str(), static_cast<unsigned long long>(seed));
         return outcome.exit_code;
       }
@@ -448,8 +469,9 @@ int run_bench(int argc, char** argv, const TrainerRegistry& registry) {
   if (runs.empty()) throw std::runtime_error("every run failed; see the messages above");
   write_outputs(b, runs);
   if (b.plot) draw_figures(b.out);
-  std::printf("%s\nwrote %s, %s, %s\n", summary_table(b, runs).c_str(), (b.out / "summary.md").string().c_str(),
-              (b.out / "final.csv").string().c_str(), (b.out / "curves.csv").string().c_str());
+  std::printf("%s\nwrote %s, %s, %s\n", summary_table(b, runs).c_str(),
+              (b.out / "summary.md").string().c_str(), (b.out / "final.csv").string().c_str(),
+              (b.out / "curves.csv").string().c_str());
   if (!b.failures.empty()) {
     std::fprintf(stderr, "salsa-bench: %zu run(s) failed; see %s\n", b.failures.size(),
                  (b.out / "summary.md").string().c_str());

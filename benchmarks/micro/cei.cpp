@@ -34,9 +34,8 @@ double quantile(std::vector<float> v, double q) {
 double throughput(const SidewalkParams& world, const CeiParams& cei, int count, int threads) {
   const PedestrianScenario& sc = find_pedestrian_scenario("symmetric");
   std::vector<EpisodeRecord> recs(count);
-  const ParallelSummary s = parallel_for(count, threads, [&](int i) {
-    recs[i] = run_pedestrian_episode(world, cei, sc, 1, i, nullptr);
-  });
+  const ParallelSummary s = parallel_for(
+      count, threads, [&](int i) { recs[i] = run_pedestrian_episode(world, cei, sc, 1, i, nullptr); });
   return count / s.wall_s;
 }
 
@@ -44,6 +43,7 @@ double throughput(const SidewalkParams& world, const CeiParams& cei, int count, 
 
 int main(int argc, char** argv) {
   cxxopts::Options options("bench-cei", "Cost of the CEI pedestrian on real episodes");
+  // clang-format off
   options.add_options()("episodes", "episodes per scenario for step/replan timing",
                         cxxopts::value<int>()->default_value("40"))(
       "throughput-episodes", "episodes per throughput measurement",
@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
       "planner", "replan solver: sqp, slsqp, ipopt", cxxopts::value<std::string>()->default_value("sqp"))(
       "out", "CSV output file",
                                                   cxxopts::value<std::string>())("h,help", "help");
+  // clang-format on
   const auto args = options.parse(argc, argv);
   if (args.count("help")) {
     std::cout << options.help() << "\n";
@@ -80,7 +81,12 @@ int main(int argc, char** argv) {
   const int n_tp = args["throughput-episodes"].as<int>();
   const double eps1 = throughput(world, cei, n_tp, 1);
   const double eps2 = throughput(world, cei, n_tp, 2);
-  struct Row { std::string name; double value; std::string unit; std::string target; };
+  struct Row {
+    std::string name;
+    double value;
+    std::string unit;
+    std::string target;
+  };
   const std::vector<Row> rows = {
       {"cei_step_no_replan_median", quantile(step_us, 0.5), "us", "< 10"},
       {"replan_median", quantile(replan_us, 0.5) / 1e3, "ms", "< 2"},

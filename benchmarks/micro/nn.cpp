@@ -98,13 +98,12 @@ Row measure(const salsa::Policy& policy, long batch, int repeats, const char* na
   const Vec o = obs.col(0);
   const Timing forward =
       batch == 1
-          ? time_per_sample_us([&] { salsa::forward_policy(policy, params, o, ws); }, batch,
-                               calls, repeats)
-          : time_per_sample_us([&] { salsa::forward_policy_batch(policy, params, obs, ws); },
-                               batch, calls, repeats);
+          ? time_per_sample_us([&] { salsa::forward_policy(policy, params, o, ws); }, batch, calls, repeats)
+          : time_per_sample_us([&] { salsa::forward_policy_batch(policy, params, obs, ws); }, batch, calls,
+                               repeats);
   const Timing gradient = time_per_sample_us(
-      [&] { salsa::policy_gradient(policy, params, obs, actions, weights, S(0.01), ws, grad); },
-      batch, calls, repeats);
+      [&] { salsa::policy_gradient(policy, params, obs, actions, weights, S(0.01), ws, grad); }, batch, calls,
+      repeats);
   row.forward_us = forward.wall_us;
   row.gradient_us = gradient.wall_us;
   row.backward_us = gradient.wall_us - forward.wall_us;
@@ -117,11 +116,11 @@ Row measure(const salsa::Policy& policy, long batch, int repeats, const char* na
 void print_table(const std::vector<Row>& rows, const salsa::Policy& policy) {
   std::printf("policy %s, %ld parameters; us per sample, median\n", policy.shape().c_str(),
               static_cast<long>(policy.num_params()));
-  std::printf("%-7s %6s %11s %12s %12s %15s %16s\n", "scalar", "batch", "forward_us",
-              "backward_us", "gradient_us", "forward_cpu_us", "gradient_cpu_us");
+  std::printf("%-7s %6s %11s %12s %12s %15s %16s\n", "scalar", "batch", "forward_us", "backward_us",
+              "gradient_us", "forward_cpu_us", "gradient_cpu_us");
   for (const Row& r : rows)
-    std::printf("%-7s %6ld %11.3f %12.3f %12.3f %15.3f %16.3f\n", r.scalar.c_str(), r.batch,
-                r.forward_us, r.backward_us, r.gradient_us, r.forward_cpu_us, r.gradient_cpu_us);
+    std::printf("%-7s %6ld %11.3f %12.3f %12.3f %15.3f %16.3f\n", r.scalar.c_str(), r.batch, r.forward_us,
+                r.backward_us, r.gradient_us, r.forward_cpu_us, r.gradient_cpu_us);
 }
 
 // The same rows as CSV, written to path.tmp and renamed.
@@ -129,8 +128,8 @@ void write_csv(const std::vector<Row>& rows, const std::string& path) {
   salsa::write_file_atomically(path, [&](std::ostream& out) {
     out << "scalar,batch,forward_us,backward_us,gradient_us,forward_cpu_us,gradient_cpu_us\n";
     for (const Row& r : rows)
-      out << r.scalar << ',' << r.batch << ',' << r.forward_us << ',' << r.backward_us << ','
-          << r.gradient_us << ',' << r.forward_cpu_us << ',' << r.gradient_cpu_us << '\n';
+      out << r.scalar << ',' << r.batch << ',' << r.forward_us << ',' << r.backward_us << ',' << r.gradient_us
+          << ',' << r.forward_cpu_us << ',' << r.gradient_cpu_us << '\n';
   });
 }
 
@@ -138,6 +137,7 @@ void write_csv(const std::vector<Row>& rows, const std::string& path) {
 
 int main(int argc, char** argv) {
   cxxopts::Options cli("bench-nn", "Policy forward/backward microseconds per sample");
+  // clang-format off
   cli.add_options()("out", "also write the table as CSV to FILE", cxxopts::value<std::string>())(
       "repeats", "timed repeats per figure (median)", cxxopts::value<int>()->default_value("15"))(
       "batch", "the large batch", cxxopts::value<long>()->default_value("6000"))(
@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
       cxxopts::value<int>()->default_value("1"))(
       "only", "run only this batch size (0: both)", cxxopts::value<long>()->default_value("0"))(
       "h,help", "this help");
+  // clang-format on
   try {
     const auto args = cli.parse(argc, argv);
     if (args.count("help")) {

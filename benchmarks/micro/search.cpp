@@ -32,11 +32,11 @@ namespace {
 
 struct Row {
   std::string trainer, space;
-  int dimension = 0;          // [-] d of the search space
-  int population = 0;         // [-] candidates per ask()
-  long generations = 0;       // [-] measured generations
-  double median_ms = 0.0;     // [ms] median per generation: ask + map + tell
-  double mean_ms = 0.0;       // [ms] mean per generation
+  int dimension = 0;            // [-] d of the search space
+  int population = 0;           // [-] candidates per ask()
+  long generations = 0;         // [-] measured generations
+  double median_ms = 0.0;       // [ms] median per generation: ask + map + tell
+  double mean_ms = 0.0;         // [ms] mean per generation
   double per_episode_ms = 0.0;  // [ms] mean per generation / (population x K)
 };
 
@@ -45,7 +45,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Runs generations until `max_seconds` or `max_generations` (after one warm-up).
-Row measure(const std::string& trainer, const std::string& space, int k, double max_seconds, long max_generations) {
+Row measure(const std::string& trainer, const std::string& space, int k, double max_seconds,
+            long max_generations) {
   TrainerConfig c;
   c.trainer = trainer;
   c.values = {{"space", space}, {"eval-episodes", std::to_string(k)}};
@@ -92,44 +93,54 @@ Row measure(const std::string& trainer, const std::string& space, int k, double 
 }  // namespace
 
 int main(int argc, char** argv) {
-  cxxopts::Options options("bench-search", "Per-generation and per-episode cost of each search trainer beyond the rollouts");
+  cxxopts::Options options("bench-search",
+                           "Per-generation and per-episode cost of each search trainer beyond the rollouts");
+  // clang-format off
   options.add_options()
       ("seconds", "measuring time per trainer", cxxopts::value<double>()->default_value("4"))
       ("generations", "at most this many measured generations per trainer", cxxopts::value<long>()->default_value("200"))
       ("out", "also write the table as CSV to this file", cxxopts::value<std::string>()->default_value(""))
       ("h,help", "show this help");
+  // clang-format on
   const auto args = options.parse(argc, argv);
   if (args.count("help")) {
     std::cout << options.help() << "\n";
     return 0;
   }
   const int k = 10;  // salsa train's --eval-episodes default
-  const std::vector<std::pair<std::string, std::string>> configs = {
-      {"sep-cmaes", "full"},          {"openai-es", "full"},          {"nlopt:LN_SBPLX", "full"},
-      {"nlopt:GN_ESCH", "full"},      {"nlopt:LN_BOBYQA", "subspace:200"}, {"cmaes", "subspace:200"},
-      {"sep-cmaes", "subspace:200"},  {"openai-es", "subspace:200"}};
+  const std::vector<std::pair<std::string, std::string>> configs = {{"sep-cmaes", "full"},
+                                                                    {"openai-es", "full"},
+                                                                    {"nlopt:LN_SBPLX", "full"},
+                                                                    {"nlopt:GN_ESCH", "full"},
+                                                                    {"nlopt:LN_BOBYQA", "subspace:200"},
+                                                                    {"cmaes", "subspace:200"},
+                                                                    {"sep-cmaes", "subspace:200"},
+                                                                    {"openai-es", "subspace:200"}};
   std::vector<Row> rows;
   for (const auto& [trainer, space] : configs) {
     std::fprintf(stderr, "measuring %s in %s ...\n", trainer.c_str(), space.c_str());
     rows.push_back(measure(trainer, space, k, args["seconds"].as<double>(), args["generations"].as<long>()));
   }
   std::ostringstream md;
-  md << "| trainer | space | d | population | generations | median ms / generation | mean ms / generation | ms / episode (K = 10) |\n"
+  md << "| trainer | space | d | population | generations | median ms / generation | mean ms / generation | "
+        "ms / episode (K = 10) |\n"
         "|---|---|---|---|---|---|---|---|\n";
   char buf[256];
   for (const Row& r : rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %d | %ld | %.3f | %.3f | %.4f |\n", r.trainer.c_str(), r.space.c_str(),
-                  r.dimension, r.population, r.generations, r.median_ms, r.mean_ms, r.per_episode_ms);
+    std::snprintf(buf, sizeof buf, "| %s | %s | %d | %d | %ld | %.3f | %.3f | %.4f |\n", r.trainer.c_str(),
+                  r.space.c_str(), r.dimension, r.population, r.generations, r.median_ms, r.mean_ms,
+                  r.per_episode_ms);
     md << buf;
   }
   std::fputs(md.str().c_str(), stdout);
   const std::string out = args["out"].as<std::string>();
   if (!out.empty()) {
     std::ofstream csv(out);
-    csv << "trainer,space,dimension,population,generations,median_ms_per_generation,mean_ms_per_generation,ms_per_episode\n";
+    csv << "trainer,space,dimension,population,generations,median_ms_per_generation,mean_ms_per_generation,"
+           "ms_per_episode\n";
     for (const Row& r : rows)
-      csv << r.trainer << "," << r.space << "," << r.dimension << "," << r.population << "," << r.generations << ","
-          << r.median_ms << "," << r.mean_ms << "," << r.per_episode_ms << "\n";
+      csv << r.trainer << "," << r.space << "," << r.dimension << "," << r.population << "," << r.generations
+          << "," << r.median_ms << "," << r.mean_ms << "," << r.per_episode_ms << "\n";
     if (!csv) {
       std::fprintf(stderr, "bench-search: cannot write %s\n", out.c_str());
       return 1;

@@ -28,12 +28,12 @@ namespace {
 
 // One measured configuration.
 struct Row {
-  std::string stage;          // none, stationary, cei
-  int threads = 0;            // [-] threads used
-  long episodes = 0;          // [-] episodes run
-  long updates = 0;           // [-] updates done
-  double mean_steps = 0.0;    // [-] mean episode length
-  double wall_s = 0.0;        // [s] whole run
+  std::string stage;            // none, stationary, cei
+  int threads = 0;              // [-] threads used
+  long episodes = 0;            // [-] episodes run
+  long updates = 0;             // [-] updates done
+  double mean_steps = 0.0;      // [-] mean episode length
+  double wall_s = 0.0;          // [s] whole run
   double episodes_per_s = 0.0;  // [1/s] episodes / wall_s (rollouts and updates)
   double steps_per_s = 0.0;     // [1/s] environment steps / wall_s
   double update_ms = 0.0;       // [ms] mean update (returns, gradient, AdamW) per batch
@@ -66,10 +66,11 @@ Row measure(Opponent stage, long episodes, int threads, std::uint64_t seed) {
 // Writes the rows as CSV (plain: the benchmark does not link the eval layer's writer).
 void write_csv(const std::string& path, const std::vector<Row>& rows) {
   write_file_atomically(path, [&](std::ostream& out) {
-    out << "stage,threads,episodes,updates,mean_steps,wall_s,episodes_per_s,steps_per_s,update_ms,rollout_ms\n";
+    out << "stage,threads,episodes,updates,mean_steps,wall_s,episodes_per_s,steps_per_s,update_ms,rollout_"
+           "ms\n";
     for (const Row& r : rows)
-      out << r.stage << ',' << r.threads << ',' << r.episodes << ',' << r.updates << ',' << r.mean_steps << ','
-          << r.wall_s << ',' << r.episodes_per_s << ',' << r.steps_per_s << ',' << r.update_ms << ','
+      out << r.stage << ',' << r.threads << ',' << r.episodes << ',' << r.updates << ',' << r.mean_steps
+          << ',' << r.wall_s << ',' << r.episodes_per_s << ',' << r.steps_per_s << ',' << r.update_ms << ','
           << r.rollout_ms << '\n';
   });
 }
@@ -78,12 +79,14 @@ void write_csv(const std::string& path, const std::vector<Row>& rows) {
 
 int main(int argc, char** argv) {
   cxxopts::Options options("bench-train", "REINFORCE update cost and training throughput (default network)");
+  // clang-format off
   options.add_options()
       ("episodes", "episodes per run on the none and stationary stages (multiple of 20)", cxxopts::value<long>()->default_value("100"))
       ("cei-episodes", "episodes per run on the CEI stage", cxxopts::value<long>()->default_value("40"))
       ("seed", "run seed", cxxopts::value<std::uint64_t>()->default_value("1"))
       ("out", "also write the table as CSV to this file", cxxopts::value<std::string>()->default_value(""))
       ("h,help", "show this help");
+  // clang-format on
   const auto args = options.parse(argc, argv);
   if (args.count("help")) {
     std::cout << options.help() << "\n";
@@ -97,11 +100,14 @@ int main(int argc, char** argv) {
       rows.push_back(measure(stage, stage == Opponent::cei ? n_cei : n, threads, seed));
       std::fprintf(stderr, "measured %s on %d threads\n", rows.back().stage.c_str(), threads);
     }
-  std::printf("| stage | threads | episodes | mean steps | wall s | episodes/s | steps/s | update ms (20 ep.) | rollout ms (20 ep.) |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| stage | threads | episodes | mean steps | wall s | episodes/s | steps/s | update ms (20 ep.) | "
+      "rollout ms (20 ep.) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows)
     std::printf("| %s | %d | %ld | %.0f | %.2f | %.1f | %.0f | %.1f | %.1f |\n", r.stage.c_str(), r.threads,
-                r.episodes, r.mean_steps, r.wall_s, r.episodes_per_s, r.steps_per_s, r.update_ms, r.rollout_ms);
+                r.episodes, r.mean_steps, r.wall_s, r.episodes_per_s, r.steps_per_s, r.update_ms,
+                r.rollout_ms);
   const std::string out = args["out"].as<std::string>();
   if (!out.empty()) write_csv(out, rows);
   return 0;

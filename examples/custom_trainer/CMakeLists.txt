@@ -17,4 +17,4 @@ find_package(salsa REQUIRED)
 # The trainer: one header, one source; main.cpp adds it to the registry (one line) and trains with it.
 add_executable(custom_trainer main.cpp one_plus_one_es.cpp)
 target_link_libraries(custom_trainer PRIVATE salsa::salsa_cli)
-target_compile_options(custom_trainer PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+target_compile_options(custom_trainer PRIVATE -Wall -Wextra -Wpedantic -Werror $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -24,12 +24,31 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// `salsa train --trainer one-plus-one-es ...` into `out` with the given budget, through the same command code.
+// `salsa train --trainer one-plus-one-es ...` into `out` with the given budget, through the same command
+// code.
 int train(const salsa::TrainerRegistry& registry, const fs::path& out, long episodes, bool resume) {
-  std::vector<std::string> words = {"train", "--trainer", "one-plus-one-es", "--reward", "basic", "--hidden", "8",
-                                    "--episodes", std::to_string(episodes), "--eval-episodes", "3",
-                                    "--curriculum-none", "1000", "--checkpoint-every", "1", "--seed", "1",
-                                    "--threads", "1", "--no-wall-time", "--out", out.string()};
+  std::vector<std::string> words = {"train",
+                                    "--trainer",
+                                    "one-plus-one-es",
+                                    "--reward",
+                                    "basic",
+                                    "--hidden",
+                                    "8",
+                                    "--episodes",
+                                    std::to_string(episodes),
+                                    "--eval-episodes",
+                                    "3",
+                                    "--curriculum-none",
+                                    "1000",
+                                    "--checkpoint-every",
+                                    "1",
+                                    "--seed",
+                                    "1",
+                                    "--threads",
+                                    "1",
+                                    "--no-wall-time",
+                                    "--out",
+                                    out.string()};
   if (resume) words.push_back("--resume");
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
@@ -45,18 +64,19 @@ std::string bytes_of(const fs::path& path) {
 // Checks the straight run's files; prints what it found. True when all is as expected.
 bool check_run(const fs::path& dir, long generations) {
   const salsa::CsvTable curve = salsa::CsvTable::read(dir / "curve.csv");
-  const std::vector<std::string> first = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
-                                          "generation", "stage"};
+  const std::vector<std::string> first = {"episodes",     "env_steps",  "wall_s", "mean_return",
+                                          "success_rate", "generation", "stage"};
   bool ok = static_cast<long>(curve.row_count()) == generations;
   for (std::size_t i = 0; i < first.size(); ++i) ok = ok && curve.columns().at(i) == first[i];
   for (const char* c : {"best_return", "best_ever_return", "sigma"}) ok = ok && curve.has_column(c);
   const salsa::PolicyCheckpoint<float> policy = salsa::load_policy<float>((dir / "policy.bin").string());
   ok = ok && policy.params.allFinite() && policy.options.hidden_sizes == std::vector<int>{8};
   const std::string best = curve.column("best_ever_return").back();
-  std::printf("custom_trainer: one-plus-one-es trained %zu generations (%s episodes); best candidate mean return "
-              "%s, last sigma %s; policy.bin holds %ld parameters\n",
-              curve.row_count(), curve.column("episodes").back().c_str(), best.c_str(),
-              curve.column("sigma").back().c_str(), static_cast<long>(policy.params.size()));
+  std::printf(
+      "custom_trainer: one-plus-one-es trained %zu generations (%s episodes); best candidate mean return "
+      "%s, last sigma %s; policy.bin holds %ld parameters\n",
+      curve.row_count(), curve.column("episodes").back().c_str(), best.c_str(),
+      curve.column("sigma").back().c_str(), static_cast<long>(policy.params.size()));
   return ok && std::isfinite(std::stod(best));
 }
 
@@ -77,7 +97,8 @@ int main(int argc, char** argv) {
     for (const char* f : {"curve.csv", "policy.bin"})
       same = same && !bytes_of(out / "straight" / f).empty() &&
              bytes_of(out / "straight" / f) == bytes_of(out / "split" / f);
-    std::printf("custom_trainer: resumed run %s the straight run byte for byte\n", same ? "equals" : "DIFFERS FROM");
+    std::printf("custom_trainer: resumed run %s the straight run byte for byte\n",
+                same ? "equals" : "DIFFERS FROM");
     return ok && same ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "custom_trainer: failed: %s\n", e.what());

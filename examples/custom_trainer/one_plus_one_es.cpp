@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "salsa/core/binary_io.hpp"
+#include "salsa/core/normal.hpp"
 #include "salsa/train/search_trainer.hpp"
 
 namespace custom {
@@ -24,7 +25,7 @@ Eigen::MatrixXd OnePlusOneEs::ask() {
     candidate_ = parent_;
     if (std::isfinite(parent_fitness_)) {  // the first generation evaluates the parent itself
       Eigen::MatrixXd z(parent_.size(), 1);
-      salsa::search_detail::fill_standard_normal(z, rng_);
+      salsa::draw_standard_normals(z.data(), static_cast<std::size_t>(z.size()), rng_);
       candidate_ += sigma_ * z.col(0);
     }
     pending_ = true;
@@ -85,7 +86,8 @@ void OnePlusOneEs::write_state(std::ostream& out) const {
   for (const salsa::SearchLogRow& row : progress_.log) {
     w.write_u64(static_cast<std::uint64_t>(row.generation));
     w.write_u64(static_cast<std::uint64_t>(row.evaluations));
-    for (double v : {row.best_fitness, row.mean_fitness, row.best_ever, row.sigma, row.grad_norm}) w.write_f64(v);
+    for (double v : {row.best_fitness, row.mean_fitness, row.best_ever, row.sigma, row.grad_norm})
+      w.write_f64(v);
   }
 }
 
@@ -93,8 +95,8 @@ void OnePlusOneEs::read_state(std::istream& in) {
   salsa::BinaryReader r(in, "one-plus-one-es state");
   Eigen::VectorXd parent = read_vector(r, "parent");
   if (parent.size() != parent_.size())
-    throw std::runtime_error("one-plus-one-es state has dimension " + std::to_string(parent.size()) + ", not " +
-                             std::to_string(parent_.size()));
+    throw std::runtime_error("one-plus-one-es state has dimension " + std::to_string(parent.size()) +
+                             ", not " + std::to_string(parent_.size()));
   parent_ = std::move(parent);
   parent_fitness_ = r.read_f64("parent fitness");
   sigma_ = r.read_f64("sigma");
@@ -123,8 +125,8 @@ salsa::TrainerEntry one_plus_one_es_entry() {
               const salsa::StrategyStart& s) -> std::unique_ptr<salsa::SearchStrategy> {
     return std::make_unique<OnePlusOneEs>(s.z0, s.sigma, s.seed);
   };
-  return salsa::search_trainer_entry("one-plus-one-es", "(1+1)-ES with the 1/5th success rule (examples/custom_trainer)",
-                                     {}, p);
+  return salsa::search_trainer_entry("one-plus-one-es",
+                                     "(1+1)-ES with the 1/5th success rule (examples/custom_trainer)", {}, p);
 }
 
 }  // namespace custom

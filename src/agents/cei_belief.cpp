@@ -49,8 +49,8 @@ Observation initial_observation(double own_v_lon, double own_v_lat, double own_h
   return o;
 }
 
-void update_perception(const CeiParams& params, double dt_s, const Body& other,
-                       Observation& observed, std::mt19937_64& rng) {
+void update_perception(const CeiParams& params, double dt_s, const Body& other, Observation& observed,
+                       std::mt19937_64& rng) {
   double noise[3] = {0.0, 0.0, 0.0};
   if (params.perception_noise) {
     std::normal_distribution<double> normal(0.0, params.perception_noise_scale * std::sqrt(dt_s));
@@ -64,8 +64,8 @@ void update_perception(const CeiParams& params, double dt_s, const Body& other,
   observed.heading += k * (other.heading - observed.heading) + noise[2];
 }
 
-void update_belief(const CeiParams& params, double width_m, double ego_x, double ego_y,
-                   const Observation& o, std::vector<BeliefPoint>& belief) {
+void update_belief(const CeiParams& params, double width_m, double ego_x, double ego_y, const Observation& o,
+                   std::vector<BeliefPoint>& belief) {
   const int n = params.belief_points();
   belief.resize(n);
   const double pi = 3.14159265358979323846;
@@ -73,8 +73,8 @@ void update_belief(const CeiParams& params, double width_m, double ego_x, double
   const double b = params.cultural_bias;
   const double d = params.preferred_heading_rad > 0.0 ? 1.0 : -1.0;
   const double x_left = -d * width_m / 2.0;
-  double p_left = (std::atan2((o.y - ego_y) / 4.0, o.x - ego_x) - params.preferred_heading_rad) / pi +
-                  0.5 - std::clamp(o.v_lat, -1.0, 1.0);
+  double p_left = (std::atan2((o.y - ego_y) / 4.0, o.x - ego_x) - params.preferred_heading_rad) / pi + 0.5 -
+                  std::clamp(o.v_lat, -1.0, 1.0);
   p_left = std::clamp(p_left, 0.0, 1.0);
   const double p_right = 1.0 - p_left;
   const double space_left = std::abs(x_left - ego_x);
@@ -83,7 +83,7 @@ void update_belief(const CeiParams& params, double width_m, double ego_x, double
   const double w_left = params.ego_effect_weight * (2.0 - b) * p_left;
   const double w_right = params.ego_effect_weight * b * p_right;
   const double ch = std::cos(o.heading), sh = std::sin(o.heading);
-  const double vy = sh * o.v_lon;                  // no lateral-velocity term (MODEL 3.2)
+  const double vy = sh * o.v_lon;  // no lateral-velocity term (MODEL 3.2)
   const double vx = ch * o.v_lon - sh * o.v_lat;
   for (int k = 0; k < n; ++k) {
     const double t = (k + 1) / params.planning_frequency_hz;
@@ -110,8 +110,8 @@ double collision_probability(const BeliefPoint& b, double px, double py, double 
   return w_y * sum;
 }
 
-double collision_probability_grad(const BeliefPoint& b, double px, double py, double c,
-                                  double* d_px, double* d_py) {
+double collision_probability_grad(const BeliefPoint& b, double px, double py, double c, double* d_px,
+                                  double* d_py) {
   const double dy = b.y - py;
   const double w_y = std::exp(-dy * dy / (4.0 * c * c));
   double sum = 0.0, dsum = 0.0;
@@ -124,8 +124,8 @@ double collision_probability_grad(const BeliefPoint& b, double px, double py, do
   return w_y * sum;
 }
 
-double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c,
-                                     double grad[2], double hess[3]) {
+double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c, double grad[2],
+                                     double hess[3]) {
   const double dy = b.y - py;
   const double k = 1.0 / (4.0 * c * c);
   const double w_y = std::exp(-dy * dy * k);

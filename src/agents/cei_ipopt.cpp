@@ -42,7 +42,8 @@ void add_cost_hessian(const CeiParams& p, const NlpEvaluation& eval, double obj_
     const double v = eval.states[i + 1].v_lon, k = p.cost_gate_steepness, th = std::tanh(k * v);
     const auto [f, df] = backward_factor(p, v);  // (1 - g) v and its slope
     const double d2f = k * (1.0 - th * th) * (k * v * th - 1.0);
-    suffix[i] = suffix[i + 1] + 2.0 * p.cost_speed_weight + 2.0 * p.cost_backward_weight * (df * df + f * d2f);
+    suffix[i] =
+        suffix[i + 1] + 2.0 * p.cost_speed_weight + 2.0 * p.cost_backward_weight * (df * df + f * d2f);
   }
   for (int j = 0; j < n; ++j) {
     for (int l = j; l < n; ++l) {  // max(j, l) = l
@@ -60,7 +61,8 @@ void add_cost_hessian(const CeiParams& p, const NlpEvaluation& eval, double obj_
         hess(3 * l + 2, 3 * j + 2) += obj_factor * omega;
       }
     }
-    const double input_weight[3] = {p.cost_input_lon_weight, p.cost_input_lat_weight, p.cost_input_omega_weight};
+    const double input_weight[3] = {p.cost_input_lon_weight, p.cost_input_lat_weight,
+                                    p.cost_input_omega_weight};
     for (int c = 0; c < 3; ++c) hess(3 * j + c, 3 * j + c) += obj_factor * 2.0 * input_weight[c];
   }
 }
@@ -68,7 +70,7 @@ void add_cost_hessian(const CeiParams& p, const NlpEvaluation& eval, double obj_
 // Position derivatives of risk_i = P_i + S_i at state i+1: gradient and
 // Hessian in (x, y).
 struct RiskCurvature {
-  double rx = 0.0, ry = 0.0;              // d risk / d x, d y
+  double rx = 0.0, ry = 0.0;               // d risk / d x, d y
   double rxx = 0.0, rxy = 0.0, ryy = 0.0;  // second derivatives
 };
 
@@ -132,8 +134,7 @@ void add_risk_hessian(const PlannerProblem& pb, const NlpEvaluation& eval, const
     if (lambda[k] != 0.0) {
       Eigen::Matrix2d d2;
       d2 << rc[k].rxx, rc[k].rxy, rc[k].rxy, rc[k].ryy;
-      hess.topLeftCorner(m, m).noalias() +=
-          pos.topRows(m) * (lambda[k] * d2) * pos.topRows(m).transpose();
+      hess.topLeftCorner(m, m).noalias() += pos.topRows(m) * (lambda[k] * d2) * pos.topRows(m).transpose();
     }
     // Curvature of step k's displacement: cross terms heading x (lon, lat), and heading x heading.
     const double alpha = -cx[k] * sn + cy[k] * c, beta = -cx[k] * c - cy[k] * sn,
@@ -170,9 +171,9 @@ std::string IpoptSummary::brief_report() const {
   std::snprintf(buf, sizeof(buf),
                 "IPOPT %s: %d iterations, %d evaluations (%d with derivatives, %d Hessians), cost %.6g, "
                 "violation %.3g, %.0f us (evaluations %.0f us, Hessians %.0f us, linear solver %.0f us)",
-                status_name.c_str(), iterations, f_evaluations, derivative_evaluations,
-                hessian_evaluations, cost, max_violation, wall_s * 1e6, evaluation_s * 1e6,
-                hessian_s * 1e6, linear_solver_s * 1e6);
+                status_name.c_str(), iterations, f_evaluations, derivative_evaluations, hessian_evaluations,
+                cost, max_violation, wall_s * 1e6, evaluation_s * 1e6, hessian_s * 1e6,
+                linear_solver_s * 1e6);
   return buf;
 }
 
@@ -232,8 +233,13 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 class ReplanTnlp : public Ipopt::TNLP {
  public:
   ReplanTnlp(const PlannerProblem& problem, std::vector<double>& z, IpoptSummary& summary)
-      : pb_(problem), z_(z), summary_(summary), n_(problem.params->belief_points()),
-        x_(3 * n_), grad_(3 * n_), jac_(static_cast<size_t>(3 * n_) * n_) {}
+      : pb_(problem),
+        z_(z),
+        summary_(summary),
+        n_(problem.params->belief_points()),
+        x_(3 * n_),
+        grad_(3 * n_),
+        jac_(static_cast<size_t>(3 * n_) * n_) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -246,8 +252,7 @@ class ReplanTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
-                       Number* g_u) override {
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
     std::fill(x_l, x_l + n, -1.0);
     std::fill(x_u, x_u + n, 1.0);
     std::fill(g_l, g_l + m, -2e19);  // no lower bound (below nlp_lower_bound_inf)
@@ -297,8 +302,8 @@ class ReplanTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
-              Index, Index* i_row, Index* j_col, Number* values) override {
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
+              Index* i_row, Index* j_col, Number* values) override {
     if (values == nullptr) {
       for (int r = 0, e = 0; r < n; ++r)
         for (int c = 0; c <= r; ++c, ++e) {
@@ -320,9 +325,9 @@ class ReplanTnlp : public Ipopt::TNLP {
     return hess_.allFinite();
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     std::copy(x, x + n, z_.begin());
   }
 
@@ -336,8 +341,7 @@ class ReplanTnlp : public Ipopt::TNLP {
     try {
       std::copy(x, x + nz, x_.begin());
       have_values_ = have_derivatives_ = false;
-      evaluate_nlp(pb_, x, eval_, derivatives ? grad_.data() : nullptr,
-                   derivatives ? jac_.data() : nullptr);
+      evaluate_nlp(pb_, x, eval_, derivatives ? grad_.data() : nullptr, derivatives ? jac_.data() : nullptr);
     } catch (const std::exception&) {
       return false;
     }
@@ -351,7 +355,7 @@ class ReplanTnlp : public Ipopt::TNLP {
   const PlannerProblem& pb_;
   std::vector<double>& z_;  // the warm start in, IPOPT's final point out
   IpoptSummary& summary_;
-  int n_;                   // planning steps N
+  int n_;                               // planning steps N
   std::vector<double> x_, grad_, jac_;  // evaluation cache at x_
   NlpEvaluation eval_;
   bool have_values_ = false, have_derivatives_ = false;

@@ -105,8 +105,6 @@ int CeiParams::steps_per_plan_point(double dt_s) const {
   return static_cast<int>(std::lround(1.0 / (planning_frequency_hz * dt_s)));
 }
 
-int CeiParams::plan_rows(double dt_s) const {
-  return belief_points() * steps_per_plan_point(dt_s);
-}
+int CeiParams::plan_rows(double dt_s) const { return belief_points() * steps_per_plan_point(dt_s); }
 
 }  // namespace salsa

@@ -6,8 +6,7 @@ namespace {
 
 // Solves a replan with `bound`; on failure installs the braking plan and
 // flags the next step to replan with the failure bound (MODEL 3.4).
-void run_replan(const CeiParams& params, const SidewalkParams& world, CeiState& state,
-                double bound) {
+void run_replan(const CeiParams& params, const SidewalkParams& world, CeiState& state, double bound) {
   PlannerProblem problem;
   problem.params = &params;
   problem.width_m = world.width_m;
@@ -26,16 +25,14 @@ void run_replan(const CeiParams& params, const SidewalkParams& world, CeiState& 
 }
 
 // Rolls the current plan out and evaluates its perceived risk.
-RiskEvaluation evaluate_current_plan(const CeiParams& params, const SidewalkParams& world,
-                                     CeiState& state) {
+RiskEvaluation evaluate_current_plan(const CeiParams& params, const SidewalkParams& world, CeiState& state) {
   roll_out_plan(state.self, state.plan, params.limits, world.dt_s, state.rollout);
   return evaluate_risk(params, world.width_m, world.dt_s, state.belief, state.rollout);
 }
 
 }  // namespace
 
-CeiState make_cei_state(const CeiParams& params, const SidewalkParams& world,
-                        const PedestrianState& start) {
+CeiState make_cei_state(const CeiParams& params, const SidewalkParams& world, const PedestrianState& start) {
   CeiState state;
   state.self = start;
   state.observed = initial_observation(start.v_lon, start.v_lat, start.psi);

@@ -20,9 +20,9 @@ namespace {
 // point seen, kept in case the solver stops early or ends infeasible.
 struct SolveContext {
   const PlannerProblem* problem = nullptr;
-  int n = 0;                      // decision variables 3N
-  int m = 0;                      // constraints N
-  double tolerance = 0.01;        // accepted constraint violation
+  int n = 0;                // decision variables 3N
+  int m = 0;                // constraints N
+  double tolerance = 0.01;  // accepted constraint violation
   NlpEvaluation eval;
   std::vector<double> x, grad, jac;  // cache at x
   bool cached = false;
@@ -40,8 +40,7 @@ void ensure_evaluated(SolveContext& ctx, const double* x) {
   ctx.cached = true;
   ++ctx.evaluations;
   double violation = 0.0;
-  for (int i = 0; i < ctx.m; ++i)
-    violation = std::max(violation, ctx.eval.risk[i] - ctx.problem->bound);
+  for (int i = 0; i < ctx.m; ++i) violation = std::max(violation, ctx.eval.risk[i] - ctx.problem->bound);
   if (violation <= ctx.tolerance && ctx.eval.cost < ctx.best_cost) {
     ctx.best_cost = ctx.eval.cost;
     ctx.best_x.assign(x, x + ctx.n);
@@ -79,7 +78,7 @@ nlopt::algorithm nlopt_algorithm(PlannerAlgorithm a) {
     case PlannerAlgorithm::slsqp: return nlopt::LD_SLSQP;
     case PlannerAlgorithm::mma: return nlopt::LD_MMA;
     case PlannerAlgorithm::ccsaq: return nlopt::LD_CCSAQ;
-    case PlannerAlgorithm::sqp: break;  // not NLopt: replan() calls run_sqp
+    case PlannerAlgorithm::sqp: break;    // not NLopt: replan() calls run_sqp
     case PlannerAlgorithm::ipopt: break;  // not NLopt: replan() calls run_ipopt
   }
   return nlopt::LD_SLSQP;
@@ -121,8 +120,8 @@ int run_nlopt(const PlannerOptions& o, SolveContext& ctx, std::vector<double>& x
 // Runs the SQP backend from x (PlannerAlgorithm::sqp); never throws. Returns
 // false when it threw (x is then the warm start); `clean` when it converged,
 // `broke` when its QP failed.
-bool run_sqp(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary,
-             bool& clean, bool& broke) {
+bool run_sqp(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary, bool& clean,
+             bool& broke) {
   try {
     const SqpSummary s = solve_replan_sqp(problem, problem.params->planner, x);
     summary.evaluations = s.evaluations;
@@ -142,8 +141,8 @@ bool run_sqp(const PlannerProblem& problem, std::vector<double>& x, ReplanSummar
 // when IPOPT reported Solve_Succeeded; `broke` when it reported any status but
 // success or an acceptable level at a feasible point, or an error status: any
 // failure is counted (MODEL 3.4), none falls back to an earlier iterate.
-void run_ipopt(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary,
-               bool& clean, bool& broke) {
+void run_ipopt(const PlannerProblem& problem, std::vector<double>& x, ReplanSummary& summary, bool& clean,
+               bool& broke) {
   try {
     const IpoptSummary s = solve_replan_ipopt(problem, problem.params->planner, x);
     summary.evaluations = s.f_evaluations + s.derivative_evaluations;
@@ -170,8 +169,7 @@ std::string_view to_string(ReplanTermination t) {
   return "unknown";
 }
 
-void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out, double* g,
-                  double* jac) {
+void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out, double* g, double* jac) {
   const CeiParams& p = *pb.params;
   const int n = p.belief_points();
   const int nz = 3 * n;
@@ -234,8 +232,7 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
     q_psi[i] = two_heading * dpsi;
     // Risk constraint i at x_{i+1}, t_{i+1} (MODEL 3.4).
     double dpx = 0.0, dpy = 0.0, dsx = 0.0;
-    out.collision[i] =
-        collision_probability_grad((*pb.belief)[i], next.x, next.y, c_range, &dpx, &dpy);
+    out.collision[i] = collision_probability_grad((*pb.belief)[i], next.x, next.y, c_range, &dpx, &dpy);
     out.side[i] = side_risk_grad(p, pb.width_m, next.x, (i + 1) * h, &dsx);
     out.risk[i] = out.collision[i] + out.side[i];
     if (jac != nullptr) {
@@ -324,8 +321,8 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   } else {
     summary.cost = final_eval.cost;
     summary.max_violation = violation;
-    summary.termination = hard_error || sqp_broke ? ReplanTermination::solver_error
-                                                  : ReplanTermination::infeasible;
+    summary.termination =
+        hard_error || sqp_broke ? ReplanTermination::solver_error : ReplanTermination::infeasible;
   }
   if (chosen != nullptr) {
     plan.resize(static_cast<Eigen::Index>(n) * ratio, 3);
@@ -333,8 +330,7 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
       for (int r = 0; r < ratio; ++r)
         for (int k = 0; k < 3; ++k) plan(i * ratio + r, k) = (*chosen)[3 * i + k];
   }
-  summary.wall_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  summary.wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
 

@@ -12,14 +12,13 @@ double side_risk(const CeiParams& params, double width_m, double px, double tau_
          std::exp(-tau_s / params.time_horizon_s);
 }
 
-double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s,
-                      double* d_px) {
+double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s, double* d_px) {
   double d2_px = 0.0;
   return side_risk_hessian(params, width_m, px, tau_s, d_px, &d2_px);
 }
 
-double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s,
-                         double* d_px, double* d2_px) {
+double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s, double* d_px,
+                         double* d2_px) {
   const double k = params.side_risk_steepness;
   const double m = params.side_risk_margin_m;
   const double edge = width_m / 2.0;
@@ -31,8 +30,8 @@ double side_risk_hessian(const CeiParams& params, double width_m, double px, dou
   return (1.0 - ta / 2.0 + tb / 2.0) * decay;
 }
 
-void roll_out_plan(const PedestrianState& start, const ActionPlan& plan,
-                   const PedestrianLimits& limits, double dt_s, PlanRollout& out) {
+void roll_out_plan(const PedestrianState& start, const ActionPlan& plan, const PedestrianLimits& limits,
+                   double dt_s, PlanRollout& out) {
   const Eigen::Index rows = plan.rows();
   out.position.resize(rows, 2);
   out.velocity.resize(rows, 3);

@@ -75,10 +75,10 @@ Eigen::MatrixXd inverse_factor(const Eigen::MatrixXd& block) {
 
 // One evaluated point of the NLP.
 struct Point {
-  Eigen::VectorXd z;     // (3N) controls
-  NlpEvaluation eval;    // cost, states, risks
-  Eigen::VectorXd grad;  // (3N) cost gradient
-  RowMatrix jac;         // (N x 3N) risk Jacobian
+  Eigen::VectorXd z;       // (3N) controls
+  NlpEvaluation eval;      // cost, states, risks
+  Eigen::VectorXd grad;    // (3N) cost gradient
+  RowMatrix jac;           // (N x 3N) risk Jacobian
   double violation = 0.0;  // max(0, max_i risk_i - bound)
 };
 
@@ -86,16 +86,16 @@ struct Point {
 struct Sqp {
   const PlannerProblem* pb = nullptr;
   const PlannerOptions* o = nullptr;
-  int n = 0, m = 0;     // 3N controls, N constraints
-  double rho = 0.0;     // penalty
+  int n = 0, m = 0;  // 3N controls, N constraints
+  double rho = 0.0;  // penalty
   Clock::time_point start;
   SqpSummary summary;
-  DenseQpProblem qp;    // (3N + 1) variables: the step and the elastic slack
+  DenseQpProblem qp;  // (3N + 1) variables: the step and the elastic slack
   DenseQpSolution sol;
   DenseQpOptions qp_options;
-  DenseQpWorkspace qp_work;  // reused by every QP of the solve
-  Eigen::MatrixXd blocks[3];  // Gauss-Newton Hessian block per input channel (N x N)
-  std::vector<double> w_lon;  // the weights the lon block was built with
+  DenseQpWorkspace qp_work;                            // reused by every QP of the solve
+  Eigen::MatrixXd blocks[3];                           // Gauss-Newton Hessian block per input channel (N x N)
+  std::vector<double> w_lon;                           // the weights the lon block was built with
   Eigen::VectorXd best_feasible_z, least_violating_z;  // fallbacks of an unconverged solve
   double best_feasible_cost = kInf, best_feasible_violation = kInf;
   double least_violation = kInf, least_violating_cost = kInf;
@@ -303,8 +303,8 @@ bool iterate(Sqp& s, Point& cur) {
       return done;
     }
     if (!line_search(s, cur, d, pred, trial)) return false;
-    const bool stall = cur.violation > target && s.rho >= o.max_penalty &&
-                       trial.violation > 0.99 * cur.violation;
+    const bool stall =
+        cur.violation > target && s.rho >= o.max_penalty && trial.violation > 0.99 * cur.violation;
     stalled = stall ? stalled + 1 : 0;
     std::swap(cur, trial);
   }
@@ -351,8 +351,7 @@ std::string SqpSummary::brief_report() const {
   return buf + (message.empty() ? std::string() : " (" + message + ")");
 }
 
-void replan_cost_hessian(const PlannerProblem& pb, const NlpEvaluation& eval,
-                         Eigen::MatrixXd& hess) {
+void replan_cost_hessian(const PlannerProblem& pb, const NlpEvaluation& eval, Eigen::MatrixXd& hess) {
   const CeiParams& p = *pb.params;
   const int n = p.belief_points();
   const std::vector<double> w = lon_weights(p, eval);

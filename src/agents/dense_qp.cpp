@@ -225,8 +225,7 @@ bool start_work(const DenseQpProblem& pb, GiWork& w) {
   w.m = static_cast<int>(pb.constraints.rows());
   if (!pb.hessian_blocks.empty()) {
     w.J.setZero(w.n, w.n);
-    for (const DenseQpHessianBlock& b : pb.hessian_blocks)
-      w.J(b.index, b.index) = b.inverse_factor;
+    for (const DenseQpHessianBlock& b : pb.hessian_blocks) w.J(b.index, b.index) = b.inverse_factor;
   } else {
     const Eigen::LLT<Eigen::MatrixXd> llt(pb.hessian);
     if (llt.info() != Eigen::Success) return false;
@@ -323,13 +322,12 @@ std::string_view to_string(DenseQpTermination t) {
 std::string DenseQpSummary::brief_report() const {
   char buf[160];
   std::snprintf(buf, sizeof buf, "dense QP %s: %d iterations, %d active, objective %.6g, %.0f us",
-                std::string(to_string(termination)).c_str(), iterations, active, objective,
-                wall_s * 1e6);
+                std::string(to_string(termination)).c_str(), iterations, active, objective, wall_s * 1e6);
   return buf + (message.empty() ? std::string() : " (" + message + ")");
 }
 
-DenseQpSummary solve_dense_qp(const DenseQpProblem& pb, const DenseQpOptions& o,
-                              DenseQpSolution& solution, DenseQpWorkspace* workspace) {
+DenseQpSummary solve_dense_qp(const DenseQpProblem& pb, const DenseQpOptions& o, DenseQpSolution& solution,
+                              DenseQpWorkspace* workspace) {
   const auto t0 = std::chrono::steady_clock::now();
   DenseQpSummary s;
   GiWork w;
@@ -351,15 +349,15 @@ DenseQpSummary solve_dense_qp(const DenseQpProblem& pb, const DenseQpOptions& o,
                       : r == StepResult::limit    ? DenseQpTermination::iteration_limit
                                                   : DenseQpTermination::numerical_failure;
       s.message = r == StepResult::infeasible ? "no point meets every constraint"
-                  : r == StepResult::limit   ? "raise DenseQpOptions::max_iterations"
-                                             : "dependent constraint in the update of R";
+                  : r == StepResult::limit    ? "raise DenseQpOptions::max_iterations"
+                                              : "dependent constraint in the update of R";
       break;
     }
     write_solution(w, solution);
     s.iterations = w.iterations;
     s.active = static_cast<int>(w.active.size());
-    s.objective = pb.hessian.size() > 0 ? 0.5 * w.x.dot(pb.hessian * w.x) + pb.gradient.dot(w.x)
-                                        : w.objective;
+    s.objective =
+        pb.hessian.size() > 0 ? 0.5 * w.x.dot(pb.hessian * w.x) + pb.gradient.dot(w.x) : w.objective;
   }
   if (workspace != nullptr) swap_buffers(w, *workspace);
   if (s.termination == DenseQpTermination::invalid_input ||

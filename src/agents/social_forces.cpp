@@ -11,16 +11,15 @@ namespace {
 
 // Distances of r to the foci 0 and s of the pedestrian's ellipse, and b.
 struct Ellipse {
-  double a = 0.0;  // [m] |r|
-  double c = 0.0;  // [m] |r - s|
+  double a = 0.0;                                      // [m] |r|
+  double c = 0.0;                                      // [m] |r - s|
   Eigen::Vector2d unit_sum = Eigen::Vector2d::Zero();  // [-] r/a + (r - s)/c; zero at a focus
-  double b = 0.0;  // [m] semi-minor axis
+  double b = 0.0;                                      // [m] semi-minor axis
 };
 
 // b of MODEL 5.2 in a cancellation-free form: (a + c)^2 - |s|^2 = a c |r/a + (r - s)/c|^2,
 // so b = sqrt(a c) |r/a + (r - s)/c| / 2; at a focus (a or c <= guard) the literal form.
-Ellipse ellipse_through(const SocialForcesParams& p, const Eigen::Vector2d& r,
-                        const PedestrianWalk& walk) {
+Ellipse ellipse_through(const SocialForcesParams& p, const Eigen::Vector2d& r, const PedestrianWalk& walk) {
   const Eigen::Vector2d s = (p.ped_step_s * walk.speed_mps) * walk.direction;
   const Eigen::Vector2d rs = r - s;
   Ellipse e;
@@ -59,16 +58,15 @@ bool SocialForcesParams::is_valid(std::string* error) const {
   SALSA_OPTION_FINITE(SocialForcesParams, desired_dir_x);
   SALSA_OPTION_FINITE(SocialForcesParams, desired_dir_y);
   if (!(std::hypot(desired_dir_x, desired_dir_y) > 0.0)) {
-    return detail::option_fails(error, "SocialForcesParams::desired_dir_x/desired_dir_y",
-                                "(0, 0)", "a non-zero direction, e.g. (0, -1)");
+    return detail::option_fails(error, "SocialForcesParams::desired_dir_x/desired_dir_y", "(0, 0)",
+                                "a non-zero direction, e.g. (0, -1)");
   }
   SALSA_OPTION_GT(SocialForcesParams, guard_m, 0.0);
   SALSA_OPTION_GT(SocialForcesParams, standing_speed_mps, 0.0);
   return true;
 }
 
-SocialForcesState start_social_forces(const SocialForcesParams& params,
-                                      const SidewalkParams& world) {
+SocialForcesState start_social_forces(const SocialForcesParams& params, const SidewalkParams& world) {
   const Eigen::Vector2d w = params.desired_speed_mps * desired_direction(params);
   return SocialForcesState{0.0, world.length_m, w.x(), w.y()};
 }
@@ -120,8 +118,7 @@ double wall_potential(const SocialForcesParams& params, double x, double half_wi
 
 Eigen::Vector2d wall_repulsion(const SocialForcesParams& params, double x, double half_width_m) {
   // Edges are the lines x = +-W/2; the closest edge point is (edge, y), so r_B has no y part.
-  const double fx = edge_force_x(params, x, half_width_m, -1.0) +
-                    edge_force_x(params, x, -half_width_m, 1.0);
+  const double fx = edge_force_x(params, x, half_width_m, -1.0) + edge_force_x(params, x, -half_width_m, 1.0);
   return Eigen::Vector2d(fx, 0.0);
 }
 
@@ -129,8 +126,7 @@ SocialForces social_forces(const SocialForcesParams& params, const SocialForcesS
                            const std::optional<Body>& pedestrian, double half_width_m) {
   const Eigen::Vector2d w(state.wx, state.wy);
   SocialForces f;
-  f.driving = (params.desired_speed_mps * desired_direction(params) - w) /
-              params.relaxation_time_s;
+  f.driving = (params.desired_speed_mps * desired_direction(params) - w) / params.relaxation_time_s;
   if (pedestrian.has_value()) {
     const Eigen::Vector2d r(state.x - pedestrian->x, state.y - pedestrian->y);
     f.pedestrian = pedestrian_repulsion(params, r, walking_of(*pedestrian, params));
@@ -140,17 +136,14 @@ SocialForces social_forces(const SocialForcesParams& params, const SocialForcesS
   return f;
 }
 
-Eigen::Vector2d social_forces_acceleration(const SocialForcesParams& params,
-                                           const SocialForcesState& state,
-                                           const std::optional<Body>& pedestrian,
-                                           double half_width_m) {
+Eigen::Vector2d social_forces_acceleration(const SocialForcesParams& params, const SocialForcesState& state,
+                                           const std::optional<Body>& pedestrian, double half_width_m) {
   return social_forces(params, state, pedestrian, half_width_m).total;
 }
 
-SocialForcesState step_social_forces(const SocialForcesParams& params,
-                                     const SocialForcesState& state,
-                                     const std::optional<Body>& pedestrian,
-                                     double half_width_m, double dt_s) {
+SocialForcesState step_social_forces(const SocialForcesParams& params, const SocialForcesState& state,
+                                     const std::optional<Body>& pedestrian, double half_width_m,
+                                     double dt_s) {
   const Eigen::Vector2d acc = social_forces_acceleration(params, state, pedestrian, half_width_m);
   Eigen::Vector2d w = Eigen::Vector2d(state.wx, state.wy) + dt_s * acc;
   const double cap = params.speed_cap_factor * params.desired_speed_mps;

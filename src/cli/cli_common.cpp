@@ -10,24 +10,23 @@
 namespace salsa::cli {
 
 void add_common_options(cxxopts::Options& options, const std::string& default_out) {
-  options.add_options("common")
-      ("seed", "run seed; episode i draws from (seed, i)", cxxopts::value<std::uint64_t>()->default_value("1"))
-      ("threads", "OpenMP threads (0: all cores)", cxxopts::value<int>()->default_value("0"))
-      ("out", "output folder (created)", cxxopts::value<std::string>()->default_value(default_out))
-      ("h,help", "show this help");
+  options.add_options("common")("seed", "run seed; episode i draws from (seed, i)",
+                                cxxopts::value<std::uint64_t>()->default_value("1"))(
+      "threads", "OpenMP threads (0: all cores)", cxxopts::value<int>()->default_value("0"))(
+      "out", "output folder (created)", cxxopts::value<std::string>()->default_value(default_out))(
+      "h,help", "show this help");
 }
 
 void add_episode_output_options(cxxopts::Options& options) {
-  options.add_options("output")
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
-      ("no-traces", "do not write traces.csv")
-      ("no-wall-time", "leave wall_s empty so that runs compare byte for byte");
+  options.add_options("output")("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt",
+                                cxxopts::value<std::string>()->default_value("sqp"))(
+      "no-traces", "do not write traces.csv")("no-wall-time",
+                                              "leave wall_s empty so that runs compare byte for byte");
 }
 
 int read_positive(const cxxopts::ParseResult& args, const std::string& name) {
   const int value = args[name].as<int>();
-  if (value <= 0)
-    throw UsageError("--" + name + " " + std::to_string(value) + ": must be a positive number");
+  if (value <= 0) throw UsageError("--" + name + " " + std::to_string(value) + ": must be a positive number");
   return value;
 }
 
@@ -61,8 +60,9 @@ PlannerAlgorithm parse_planner(const std::string& name) {
   if (name == "sqp") return PlannerAlgorithm::sqp;
   if (name == "ipopt") {
     if (!ipopt_available())
-      throw UsageError("--planner ipopt: this build has no IPOPT (install coinor-libipopt-dev, "
-                       "e.g. with scripts/setup.sh, then rebuild)");
+      throw UsageError(
+          "--planner ipopt: this build has no IPOPT (install coinor-libipopt-dev, "
+          "e.g. with scripts/setup.sh, then rebuild)");
     return PlannerAlgorithm::ipopt;
   }
   throw UsageError("--planner '" + name + "': unknown; valid: sqp, slsqp, mma, ccsaq, ipopt");
@@ -106,8 +106,11 @@ int run_in_process(int (*command)(int, char**), std::vector<std::string> words) 
 }
 
 Progress::Progress(std::string label, int total)
-    : label_(std::move(label)), total_(total), tty_(isatty(fileno(stderr)) != 0),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : label_(std::move(label)),
+      total_(total),
+      tty_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 void Progress::update(int done, const std::string& extra) {
   done_ = done;
@@ -139,8 +142,8 @@ void Progress::print(int done, const std::string& extra, bool final_line) {
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done) / rate : 0.0;
   std::fprintf(stderr, "%s[%s] %d/%d  %.1f/s  elapsed %.0f s  ETA %.0f s%s%s%s", tty_ ? "\r" : "",
-               label_.c_str(), done, total_, rate, elapsed, eta, extra.empty() ? "" : "  ",
-               extra.c_str(), tty_ ? "\033[K" : "");
+               label_.c_str(), done, total_, rate, elapsed, eta, extra.empty() ? "" : "  ", extra.c_str(),
+               tty_ ? "\033[K" : "");
   if (final_line) std::fputc('\n', stderr);
   std::fflush(stderr);
 }

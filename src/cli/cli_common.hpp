@@ -22,9 +22,9 @@ struct UsageError : std::runtime_error {
 
 // --seed, --threads, --out, --help.
 struct CommonArgs {
-  std::uint64_t seed = 1;          // [-] run seed
-  int threads = 0;                 // [-] OpenMP threads; 0: all cores
-  std::filesystem::path out;       // output folder (created)
+  std::uint64_t seed = 1;     // [-] run seed
+  int threads = 0;            // [-] OpenMP threads; 0: all cores
+  std::filesystem::path out;  // output folder (created)
 };
 
 // Adds the common options; `default_out` is the --out default.

@@ -16,10 +16,12 @@ int run_evaluate(int argc, char** argv) {
                            "The evaluation protocol (MODEL 7): a robot meets the CEI pedestrian "
                            "(theta ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m) until both finish "
                            "or fail. Writes episodes.csv, traces.csv, summary.md and config.json.");
+  // clang-format off
   options.add_options()
       ("robot", "robot to evaluate: social-forces, policy", cxxopts::value<std::string>()->default_value("social-forces"))
       ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
       ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"));
+  // clang-format on
   add_episode_output_options(options);
   add_common_options(options, "out/evaluate");
   const auto args = parse_or_throw(options, argc, argv);
@@ -43,19 +45,18 @@ int run_evaluate(int argc, char** argv) {
   if (!env.is_valid(&error)) throw UsageError(error);
   prepare_out_dir(common.out);
   const bool traces = args.count("no-traces") == 0;
-  write_json(common.out / "config.json",
-             {{"command", "evaluate"},
-              {"robot", driver.name},
-              {"policy", robot_options.policy_path},
-              {"episodes", episodes},
-              {"seed", common.seed},
-              {"threads_given", common.threads},
-              {"threads_used", resolve_threads(common.threads)},
-              {"world", to_json(env.world)},
-              {"cei", to_json(env.cei)},
-              {"threshold", {env.threshold.min, env.threshold.max}},
-              {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
-              {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}});
+  write_json(common.out / "config.json", {{"command", "evaluate"},
+                                          {"robot", driver.name},
+                                          {"policy", robot_options.policy_path},
+                                          {"episodes", episodes},
+                                          {"seed", common.seed},
+                                          {"threads_given", common.threads},
+                                          {"threads_used", resolve_threads(common.threads)},
+                                          {"world", to_json(env.world)},
+                                          {"cei", to_json(env.cei)},
+                                          {"threshold", {env.threshold.min, env.threshold.max}},
+                                          {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
+                                          {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}});
 
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("evaluate " + driver.name, episodes);
@@ -70,11 +71,11 @@ int run_evaluate(int argc, char** argv) {
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
   const EvaluationSummary summary = summarise_evaluation(records);
-  write_text(common.out / "summary.md", "# Evaluation of " + driver.name + "\n\n" +
-                                             summary.brief_report() + "\n\n" + summary.markdown());
-  std::printf("%s\n\n%s\n%d episodes in %.1f s on %d threads; wrote %s\n",
-              summary.brief_report().c_str(), summary.markdown().c_str(), episodes, run.wall_s,
-              run.threads_used, (common.out / "episodes.csv").string().c_str());
+  write_text(common.out / "summary.md", "# Evaluation of " + driver.name + "\n\n" + summary.brief_report() +
+                                            "\n\n" + summary.markdown());
+  std::printf("%s\n\n%s\n%d episodes in %.1f s on %d threads; wrote %s\n", summary.brief_report().c_str(),
+              summary.markdown().c_str(), episodes, run.wall_s, run.threads_used,
+              (common.out / "episodes.csv").string().c_str());
   return 0;
 }
 

@@ -40,7 +40,9 @@ int call_command(CommandFn fn, const std::string& name, const std::vector<std::s
 
 // The spec fields that decide a run's result (compared with run.json).
 nlohmann::json spec_json(const RunSpec& s) {
-  return {{"train_args", s.train_args}, {"seed", s.seed}, {"eval_episodes", s.eval_episodes},
+  return {{"train_args", s.train_args},
+          {"seed", s.seed},
+          {"eval_episodes", s.eval_episodes},
           {"eval_seed", s.eval_seed}};
 }
 
@@ -54,10 +56,12 @@ std::vector<std::string> train_argv(const RunSpec& s, bool resume) {
 }
 
 std::vector<std::string> evaluate_argv(const RunSpec& s) {
-  std::vector<std::string> a = {"--robot", "policy", "--policy", (s.dir / "train" / "policy.bin").string(),
-                                "--episodes", std::to_string(s.eval_episodes), "--seed",
-                                std::to_string(s.eval_seed), "--threads", std::to_string(s.threads),
-                                "--out", (s.dir / "eval").string()};
+  std::vector<std::string> a = {"--robot",    "policy",
+                                "--policy",   (s.dir / "train" / "policy.bin").string(),
+                                "--episodes", std::to_string(s.eval_episodes),
+                                "--seed",     std::to_string(s.eval_seed),
+                                "--threads",  std::to_string(s.threads),
+                                "--out",      (s.dir / "eval").string()};
   if (!s.traces) a.push_back("--no-traces");
   return a;
 }
@@ -117,10 +121,12 @@ RunOutcome run_or_reuse(const RunSpec& s, const RunContext& c) {
   out.eval_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (out.exit_code != 0) return out;
   out.metrics = read_run_metrics(s, c);
-  write_json(s.dir / "run.json",
-             {{"label", s.label}, {"spec", spec_json(s)}, {"train_command", "salsa train " + shell_join(targs)},
-              {"evaluate_command", "salsa evaluate " + shell_join(eargs)}, {"eval_wall_s", out.eval_wall_s},
-              {"metrics", to_json(out.metrics)}});
+  write_json(s.dir / "run.json", {{"label", s.label},
+                                  {"spec", spec_json(s)},
+                                  {"train_command", "salsa train " + shell_join(targs)},
+                                  {"evaluate_command", "salsa evaluate " + shell_join(eargs)},
+                                  {"eval_wall_s", out.eval_wall_s},
+                                  {"metrics", to_json(out.metrics)}});
   return out;
 }
 
@@ -129,10 +135,10 @@ void check_train_option(const std::string& name, const std::vector<std::string>&
   for (const char* own : {"seed", "threads", "out", "resume", "help"})
     if (name == own)
       throw UsageError(where + ": '" + name + "' is set by the experiment itself (" +
-                       (name == "seed" ? std::string("use the 'seeds' field") :
-                        name == "threads" ? std::string("use --threads on the command line") :
-                        name == "out" ? std::string("use --out on the command line") :
-                                        std::string("finished runs are reused, unfinished ones resumed")) +
+                       (name == "seed"      ? std::string("use the 'seeds' field")
+                        : name == "threads" ? std::string("use --threads on the command line")
+                        : name == "out"     ? std::string("use --out on the command line")
+                                        : std::string("finished runs are reused, unfinished ones resumed")) +
                        "); remove it");
   for (const std::string& k : known)
     if (k == name) return;
@@ -185,8 +191,8 @@ RunMetrics metrics_from_json(const nlohmann::json& j) {
   RunMetrics m;
   for (const MetricInfo& info : run_metric_infos()) {
     const auto it = j.find(info.name);
-    m.*(info.field) = (it != j.end() && it->is_number()) ? it->get<double>()
-                                                         : std::numeric_limits<double>::quiet_NaN();
+    m.*(info.field) =
+        (it != j.end() && it->is_number()) ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
   }
   return m;
 }

@@ -32,10 +32,10 @@ struct RunSpec {
 
 // What a run gave.
 struct RunOutcome {
-  RunMetrics metrics;          // from train/curve.csv and eval/episodes.csv
-  double eval_wall_s = 0;      // [s] wall time of the evaluation
-  bool reused = false;         // [-] true: run.json existed and matched, nothing was run
-  int exit_code = 0;           // [-] 0, or 130 when training was interrupted (SIGINT)
+  RunMetrics metrics;      // from train/curve.csv and eval/episodes.csv
+  double eval_wall_s = 0;  // [s] wall time of the evaluation
+  bool reused = false;     // [-] true: run.json existed and matched, nothing was run
+  int exit_code = 0;       // [-] 0, or 130 when training was interrupted (SIGINT)
 };
 
 // Where and how the runs go.

@@ -43,11 +43,14 @@ std::uint64_t read_count(const nlohmann::json& v, const std::string& where) {
 std::vector<std::uint64_t> read_seeds(const nlohmann::json& v, const std::string& where) {
   std::vector<std::uint64_t> seeds;
   if (v.is_array()) {
-    for (std::size_t i = 0; i < v.size(); ++i) seeds.push_back(read_count(v[i], where + "[" + std::to_string(i) + "]"));
-    if (seeds.empty()) throw UsageError(where + ": is empty; list at least one seed, e.g. [1, 2, 3], or give a count");
+    for (std::size_t i = 0; i < v.size(); ++i)
+      seeds.push_back(read_count(v[i], where + "[" + std::to_string(i) + "]"));
+    if (seeds.empty())
+      throw UsageError(where + ": is empty; list at least one seed, e.g. [1, 2, 3], or give a count");
     for (std::size_t i = 0; i < seeds.size(); ++i)
       for (std::size_t j = 0; j < i; ++j)
-        if (seeds[i] == seeds[j]) throw UsageError(where + ": seed " + std::to_string(seeds[i]) + " is listed twice");
+        if (seeds[i] == seeds[j])
+          throw UsageError(where + ": seed " + std::to_string(seeds[i]) + " is listed twice");
     return seeds;
   }
   const std::uint64_t count = read_count(v, where);
@@ -110,7 +113,8 @@ nlohmann::json read_config_file(const fs::path& path) {
   return config;
 }
 
-void check_keys(const nlohmann::json& object, const std::vector<std::string>& valid, const std::string& where) {
+void check_keys(const nlohmann::json& object, const std::vector<std::string>& valid,
+                const std::string& where) {
   for (const auto& [key, value] : object.items()) {
     if (std::find(valid.begin(), valid.end(), key) != valid.end()) continue;
     std::string list;
@@ -121,7 +125,8 @@ void check_keys(const nlohmann::json& object, const std::vector<std::string>& va
 
 std::string option_text(const nlohmann::json& v, const std::string& where) {
   if (v.is_string()) {
-    if (v.get<std::string>().empty()) throw UsageError(where + ": is an empty string; give a value or remove it");
+    if (v.get<std::string>().empty())
+      throw UsageError(where + ": is an empty string; give a value or remove it");
     return v.get<std::string>();
   }
   if (v.is_number_integer()) return v.dump();
@@ -160,7 +165,8 @@ ExperimentSettings read_settings(const nlohmann::json& config, const std::string
   s.known_options = train_option_names(builtin_trainers());
   if (config.contains("base")) {
     if (!config["base"].is_object())
-      throw UsageError(file + ": 'base' must be an object of salsa train options, e.g. {\"trainer\": \"openai-es\"}");
+      throw UsageError(
+          file + ": 'base' must be an object of salsa train options, e.g. {\"trainer\": \"openai-es\"}");
     s.base = config["base"];
     for (const auto& [key, value] : s.base.items()) {
       check_train_option(key, s.known_options, file + ": base");
@@ -195,9 +201,14 @@ std::vector<PointResult> run_points(const std::vector<ExperimentPoint>& points, 
   for (std::uint64_t seed : s.seeds) {
     for (std::size_t p = 0; p < points.size(); ++p) {
       const ExperimentPoint& point = points[p];
-      RunSpec spec{point.name, options_to_args(point.options, s.file + ": " + point.name), seed,
-                   out / folder / safe_name(point.name) / ("seed-" + std::to_string(seed)), s.eval_episodes,
-                   s.eval_seed, threads, false};
+      RunSpec spec{point.name,
+                   options_to_args(point.options, s.file + ": " + point.name),
+                   seed,
+                   out / folder / safe_name(point.name) / ("seed-" + std::to_string(seed)),
+                   s.eval_episodes,
+                   s.eval_seed,
+                   threads,
+                   false};
       std::fprintf(stderr, "[%s] run %zu/%zu: %s seed %llu\n", tag.c_str(), ++done, total, point.name.c_str(),
                    static_cast<unsigned long long>(seed));
       RunOutcome outcome;
@@ -237,11 +248,14 @@ std::string varied_text(const nlohmann::json& varied) {
 
 std::optional<ExperimentCommand> read_experiment_command(cxxopts::Options& options, int argc, char** argv,
                                                          const std::vector<std::string>& valid_keys,
-                                                         const std::string& example, const std::string& default_out) {
+                                                         const std::string& example,
+                                                         const std::string& default_out) {
+  // clang-format off
   options.add_options()
       ("config", "the config (JSON; docs/sweeps.md)", cxxopts::value<std::string>()->default_value(""))
       ("force", "rerun runs whose outputs exist")
       ("dry-run", "list the runs and their train options; run nothing");
+  // clang-format on
   add_common_options(options, default_out);
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -263,7 +277,8 @@ std::optional<ExperimentCommand> read_experiment_command(cxxopts::Options& optio
 
 void print_dry_run(const std::vector<ExperimentPoint>& points, std::size_t seeds, const std::string& what) {
   for (const ExperimentPoint& p : points)
-    std::printf("%s: salsa train %s\n", p.name.c_str(), shell_join(options_to_args(p.options, p.name)).c_str());
+    std::printf("%s: salsa train %s\n", p.name.c_str(),
+                shell_join(options_to_args(p.options, p.name)).c_str());
   std::printf("%zu %s x %zu seeds\n", points.size(), what.c_str(), seeds);
 }
 
@@ -279,7 +294,8 @@ int finish_experiment(const ExperimentCommand& c, const std::string& name, const
                       const std::string& table, int exit_code) {
   write_text(c.common.out / "summary.md", summary);
   if (exit_code != 0) {
-    std::fprintf(stderr, "salsa %s: interrupted; rerun the same command to continue (finished runs are reused)\n",
+    std::fprintf(stderr,
+                 "salsa %s: interrupted; rerun the same command to continue (finished runs are reused)\n",
                  name.c_str());
     return exit_code;
   }

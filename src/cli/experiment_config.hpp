@@ -24,16 +24,17 @@ nlohmann::json read_config_file(const std::filesystem::path& path);
 
 // Throws UsageError naming the file and listing `valid` when `config` has a
 // key outside it.
-void check_keys(const nlohmann::json& object, const std::vector<std::string>& valid, const std::string& where);
+void check_keys(const nlohmann::json& object, const std::vector<std::string>& valid,
+                const std::string& where);
 
 // The fields shared by sweep and ablate.
 struct ExperimentSettings {
-  std::string file;                         // the config file (for messages and summary.md)
+  std::string file;                                // the config file (for messages and summary.md)
   nlohmann::json base = nlohmann::json::object();  // train options every point starts from
-  std::vector<std::uint64_t> seeds = {1};   // [-] training seeds ("seeds": [1, 2] or a count)
-  int eval_episodes = 200;                  // [-] evaluation episodes (MODEL 7: 200)
-  std::uint64_t eval_seed = 1;              // [-] evaluation seed
-  std::vector<std::string> known_options;   // `salsa train` option names
+  std::vector<std::uint64_t> seeds = {1};          // [-] training seeds ("seeds": [1, 2] or a count)
+  int eval_episodes = 200;                         // [-] evaluation episodes (MODEL 7: 200)
+  std::uint64_t eval_seed = 1;                     // [-] evaluation seed
+  std::vector<std::string> known_options;          // `salsa train` option names
 };
 
 // Reads base, seeds, eval_episodes, eval_seed; checks base's keys and values.
@@ -50,9 +51,9 @@ std::vector<std::string> options_to_args(const nlohmann::json& options, const st
 
 // One configuration to train and evaluate for every seed.
 struct ExperimentPoint {
-  std::string name;             // folder name and table label
-  nlohmann::json options;       // train options (base merged with the point's own)
-  nlohmann::json varied;        // what differs from base (shown in the tables)
+  std::string name;        // folder name and table label
+  nlohmann::json options;  // train options (base merged with the point's own)
+  nlohmann::json varied;   // what differs from base (shown in the tables)
 };
 
 // One point's runs, one per seed (seeds that failed are missing).
@@ -82,12 +83,12 @@ std::string varied_text(const nlohmann::json& varied);
 // What `salsa sweep` and `salsa ablate` read from their command line and config.
 struct ExperimentCommand {
   CommonArgs common;
-  std::string file;                // the config path
-  nlohmann::json config;           // checked against the command's keys
-  ExperimentSettings settings;     // base, seeds, evaluation
-  bool force = false;              // rerun finished runs
-  bool dry_run = false;            // list, run nothing
-  std::string command_line;        // "salsa sweep --config ...", for summary.md
+  std::string file;             // the config path
+  nlohmann::json config;        // checked against the command's keys
+  ExperimentSettings settings;  // base, seeds, evaluation
+  bool force = false;           // rerun finished runs
+  bool dry_run = false;         // list, run nothing
+  std::string command_line;     // "salsa sweep --config ...", for summary.md
 };
 
 // Adds --config, --force, --dry-run and the common options to `options`,
@@ -96,7 +97,8 @@ struct ExperimentCommand {
 // config file for the error without --config.
 std::optional<ExperimentCommand> read_experiment_command(cxxopts::Options& options, int argc, char** argv,
                                                          const std::vector<std::string>& valid_keys,
-                                                         const std::string& example, const std::string& default_out);
+                                                         const std::string& example,
+                                                         const std::string& default_out);
 
 // --dry-run: one line per point with its train options, then "N <what> x S seeds".
 void print_dry_run(const std::vector<ExperimentPoint>& points, std::size_t seeds, const std::string& what);

@@ -64,10 +64,10 @@ const Robot kRobots[] = {{"social-forces", ""}, {"basic", "basic"}, {"risk-avers
 // What a stage did, for the report.
 struct StageRecord {
   std::string name;
-  std::string command;  // the equivalent command line
-  double wall_s = 0.0;  // [s] of the run that made the outputs
-  bool skipped = false; // outputs were up to date
-  long work = 0;        // [-] episodes it ran (0: not an episode stage)
+  std::string command;   // the equivalent command line
+  double wall_s = 0.0;   // [s] of the run that made the outputs
+  bool skipped = false;  // outputs were up to date
+  long work = 0;         // [-] episodes it ran (0: not an episode stage)
 };
 
 // FNV-1a 64 over a file's bytes: whether an input changed since the stage ran.
@@ -122,13 +122,16 @@ class StageLedger {
       json_ = nlohmann::json::object();  // unreadable: every stage reruns
     }
   }
-  bool up_to_date(const std::string& stage, const std::string& key, const std::vector<fs::path>& outputs) const {
+  bool up_to_date(const std::string& stage, const std::string& key,
+                  const std::vector<fs::path>& outputs) const {
     if (!json_.contains(stage) || json_[stage].value("key", "") != key) return false;
     for (const auto& o : outputs)
       if (!fs::exists(o)) return false;
     return true;
   }
-  double wall_s(const std::string& stage) const { return json_.contains(stage) ? json_[stage].value("wall_s", 0.0) : 0.0; }
+  double wall_s(const std::string& stage) const {
+    return json_.contains(stage) ? json_[stage].value("wall_s", 0.0) : 0.0;
+  }
   void record(const std::string& stage, const std::string& key, double wall_s) {
     json_[stage] = {{"key", key}, {"wall_s", wall_s}};
     write_json(path_, json_);
@@ -146,7 +149,8 @@ class StageLedger {
 // Runs one stage unless it is up to date; `run` returns the command's exit code.
 class StageRunner {
  public:
-  StageRunner(const ReproduceArgs& a, int total) : a_(a), total_(total), ledger_(a.common.out / "stages.json") {}
+  StageRunner(const ReproduceArgs& a, int total)
+      : a_(a), total_(total), ledger_(a.common.out / "stages.json") {}
 
   // `key` identifies options and inputs; `outputs` must exist afterwards.
   void stage(const std::string& name, const std::string& command, const std::string& key,
@@ -172,8 +176,8 @@ class StageRunner {
     for (const auto& o : outputs)
       if (!fs::exists(o)) throw std::runtime_error("stage " + name + " did not write " + o.string());
     ledger_.record(name, key, r.wall_s);
-    std::fprintf(stderr, "[%d/%d] %s: done in %.1f s (its output: logs/%s.log)\n", index_, total_, name.c_str(),
-                 r.wall_s, name.c_str());
+    std::fprintf(stderr, "[%d/%d] %s: done in %.1f s (its output: logs/%s.log)\n", index_, total_,
+                 name.c_str(), r.wall_s, name.c_str());
     records_.push_back(r);
   }
   const std::vector<StageRecord>& records() const { return records_; }
@@ -197,7 +201,8 @@ ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
   if (args.count("train-episodes")) {
     a.train_episodes = args["train-episodes"].as<long>();
     if (a.train_episodes <= 0)
-      throw UsageError("--train-episodes " + std::to_string(a.train_episodes) + ": must be a positive number");
+      throw UsageError("--train-episodes " + std::to_string(a.train_episodes) +
+                       ": must be a positive number");
   }
   if (args.count("eval-episodes")) a.eval_episodes = read_positive(args, "eval-episodes");
   a.hidden = args["hidden"].as<std::string>();
@@ -249,35 +254,47 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   if (a.quick || a.train_episodes != kPaperTrainEpisodes || a.eval_episodes != kPaperEvalEpisodes)
     md << "> **Reduced run" << (a.quick ? " (`--quick`)" : "") << ":** " << a.train_episodes
        << " training episodes per agent (paper: 12,000) and " << a.eval_episodes
-       << " evaluation episodes per robot (paper: 200). A smoke test of the pipeline; its numbers are not the paper's "
+       << " evaluation episodes per robot (paper: 200). A smoke test of the pipeline; its numbers are not "
+          "the paper's "
           "protocol.\n\n";
   md << "Produced by `" << shell_join(argv_words) << "` (salsa " << SALSA_VERSION << "). "
-     << "Every stage below lists the command it is equivalent to; every option used is in the stage's `config.json`.\n\n";
+     << "Every stage below lists the command it is equivalent to; every option used is in the stage's "
+        "`config.json`.\n\n";
   md << "## Set-up\n\n"
      << "- Training (MODEL 7): REINFORCE, AdamW, batches of 20 episodes, gamma 0.99, " << a.train_episodes
-     << " episodes per agent, curriculum 1000 episodes without a pedestrian, 1000 with a stationary one, then the CEI "
-        "pedestrian; threshold ~ U[0.6, 0.9], start offsets ~ U[-0.4, 0.4] m; network 13-[" << a.hidden
-     << "]-2; seed " << a.common.seed << ". The learning rate is 3e-4, not the paper's 1e-3 (docs/training.md).\n"
-     << "- Rewards (MODEL 6): `basic`; `risk-averse` adds -0.1 x the CEI pedestrian's perceived risk per step.\n"
+     << " episodes per agent, curriculum 1000 episodes without a pedestrian, 1000 with a stationary one, "
+        "then the CEI "
+        "pedestrian; threshold ~ U[0.6, 0.9], start offsets ~ U[-0.4, 0.4] m; network 13-["
+     << a.hidden << "]-2; seed " << a.common.seed
+     << ". The learning rate is 3e-4, not the paper's 1e-3 (docs/training.md).\n"
+     << "- Rewards (MODEL 6): `basic`; `risk-averse` adds -0.1 x the CEI pedestrian's perceived risk per "
+        "step.\n"
      << "- Evaluation (MODEL 7): " << a.eval_episodes
-     << " episodes per robot, mean action, threshold ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m, until both "
-        "agents finish or fail; CEI replan solver `" << a.planner << "`; seed " << a.common.seed << ".\n"
-     << "- Statistics: Kruskal-Wallis H (tie corrected, chi-square p) across the three robots, Dunn pairs with "
+     << " episodes per robot, mean action, threshold ~ U[0.6, 0.7], start offsets ~ U[-0.1, 0.1] m, until "
+        "both "
+        "agents finish or fail; CEI replan solver `"
+     << a.planner << "`; seed " << a.common.seed << ".\n"
+     << "- Statistics: Kruskal-Wallis H (tie corrected, chi-square p) across the three robots, Dunn pairs "
+        "with "
         "Bonferroni correction (docs/statistics.md).\n\n";
 
-  md << "## Training\n\n| agent | episodes | env steps | training wall time | last batch: mean return | last batch: success |\n"
+  md << "## Training\n\n| agent | episodes | env steps | training wall time | last batch: mean return | last "
+        "batch: success |\n"
         "|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < training.size(); ++i) {
     const auto& t = training[i];
-    md << "| " << kRobots[i + 1].label << " | " << fmt("%.0f", t.train_episodes) << " | " << fmt("%.0f", t.env_steps)
-       << " | " << (std::isfinite(t.train_wall_s) ? fmt("%.1f s", t.train_wall_s) : "") << " | "
-       << fmt("%.2f", t.final_train_return) << " | " << fmt("%.0f %%", 100.0 * t.final_train_success) << " |\n";
+    md << "| " << kRobots[i + 1].label << " | " << fmt("%.0f", t.train_episodes) << " | "
+       << fmt("%.0f", t.env_steps) << " | "
+       << (std::isfinite(t.train_wall_s) ? fmt("%.1f s", t.train_wall_s) : "") << " | "
+       << fmt("%.2f", t.final_train_return) << " | " << fmt("%.0f %%", 100.0 * t.final_train_success)
+       << " |\n";
   }
   md << "\nLearning curves: `train-basic/curve.csv`, `train-risk-averse/curve.csv`.\n\n";
 
   md << "## Evaluation per robot\n\nMedian [q25, q75] over the episodes where the metric applies.\n\n"
         "| robot | finished | collision | out of bounds | timeout | CEI at its threshold |";
-  for (const auto& m : c.metrics) md << " " << m.metric.title << (m.metric.unit == "-" ? "" : " [" + m.metric.unit + "]") << " |";
+  for (const auto& m : c.metrics)
+    md << " " << m.metric.title << (m.metric.unit == "-" ? "" : " [" + m.metric.unit + "]") << " |";
   md << "\n|---|---|---|---|---|---|";
   for (std::size_t k = 0; k < c.metrics.size(); ++k) md << "---|";
   md << "\n";
@@ -286,36 +303,43 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
     md << "| " << s.label << " | " << s.finished << "/" << s.episodes << " | " << s.collision << " | "
        << s.out_of_bounds << " | " << s.timeout << " | " << s.threshold_reached << "/" << s.episodes << " |";
     for (const auto& m : c.metrics)
-      md << " " << fmt("%.3g", m.median[g]) << " [" << fmt("%.3g", m.q25[g]) << ", " << fmt("%.3g", m.q75[g]) << "] |";
+      md << " " << fmt("%.3g", m.median[g]) << " [" << fmt("%.3g", m.q25[g]) << ", " << fmt("%.3g", m.q75[g])
+         << "] |";
     md << "\n";
   }
 
   md << "\n## Statistics\n\n| metric | Kruskal-Wallis | ";
   const auto& pairs0 = c.metrics.front().dunn.pairs;
-  for (const auto& p : pairs0) md << c.samples[p.i].label << " vs " << c.samples[p.j].label << ": z, p (Bonferroni) | ";
+  for (const auto& p : pairs0)
+    md << c.samples[p.i].label << " vs " << c.samples[p.j].label << ": z, p (Bonferroni) | ";
   md << "\n|---|---|";
   for (std::size_t k = 0; k < pairs0.size(); ++k) md << "---|";
   md << "\n";
   for (const auto& m : c.metrics) {
     const auto& kw = m.kruskal_wallis;
     md << "| " << m.metric.title << " | "
-       << (kw.defined ? "H(" + std::to_string(kw.df) + ") = " + fmt("%.2f", kw.h) + ", p = " + format_p_value(kw.p_value) +
-                            ", eps^2 = " + fmt("%.3f", kw.epsilon_squared)
+       << (kw.defined ? "H(" + std::to_string(kw.df) + ") = " + fmt("%.2f", kw.h) + ", p = " +
+                            format_p_value(kw.p_value) + ", eps^2 = " + fmt("%.3f", kw.epsilon_squared)
                       : "undefined: " + kw.message)
        << " | ";
-    for (const auto& p : m.dunn.pairs) md << fmt("%.2f", p.z) << ", " << format_p_value(p.p_adjusted) << " | ";
+    for (const auto& p : m.dunn.pairs)
+      md << fmt("%.2f", p.z) << ", " << format_p_value(p.p_adjusted) << " | ";
     md << "\n";
   }
   md << "\nThe full tables (medians, IQRs, median differences) are in `stats.md` and `stats.json`.\n\n";
 
   md << "## Figures\n\n";
   if (a.figures) {
-    md << "Drawn by `$(bash scripts/find_python.sh) scripts/plot_paper.py " << a.common.out.string() << "`.\n\n"
-       << "![position traces](figures/traces.png)\n\n*Position traces per robot: the CEI pedestrian and the robot, "
+    md << "Drawn by `$(bash scripts/find_python.sh) scripts/plot_paper.py " << a.common.out.string()
+       << "`.\n\n"
+       << "![position traces](figures/traces.png)\n\n*Position traces per robot: the CEI pedestrian and the "
+          "robot, "
           "coloured until they pass, grey after.*\n\n"
-       << "![normalised max risk](figures/risk.png)\n\n*Normalised max risk of the CEI pedestrian per robot: every "
+       << "![normalised max risk](figures/risk.png)\n\n*Normalised max risk of the CEI pedestrian per robot: "
+          "every "
           "episode a dot, the IQR dashed, its threshold at 1.0.*\n\n"
-       << "![CEI effort](figures/effort.png)\n\n*The CEI pedestrian's cumulative steering and sidestepping input "
+       << "![CEI effort](figures/effort.png)\n\n*The CEI pedestrian's cumulative steering and sidestepping "
+          "input "
           "per robot.*\n\n";
   } else {
     md << "Not drawn (`--no-figures`).\n\n";
@@ -324,32 +348,40 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   // The paper comparison: each claim checked against our numbers, not asserted (eval/paper_claims).
   md << paper_claims_markdown(check_paper_claims(c));
 
-  md << "## Where the maximum risk occurs\n\nThe normalised max risk is max_t risk_before / theta. Episodes in which "
-        "no later step exceeds the CEI pedestrian's risk at its first step (from each `traces.csv`, agent 0): there "
-        "the maximum is set by the start positions, before the robot has acted, and no policy can lower it.\n\n"
+  md << "## Where the maximum risk occurs\n\nThe normalised max risk is max_t risk_before / theta. Episodes "
+        "in which "
+        "no later step exceeds the CEI pedestrian's risk at its first step (from each `traces.csv`, agent "
+        "0): there "
+        "the maximum is set by the start positions, before the robot has acted, and no policy can lower "
+        "it.\n\n"
         "| robot | episodes | maximum at the first step |\n|---|---|---|\n";
   for (std::size_t g = 0; g < peaks.size() && g < c.samples.size(); ++g)
     md << "| " << c.samples[g].label << " | " << peaks[g].episodes << " | " << peaks[g].at_first_step << " ("
        << fmt("%.0f %%", 100.0 * peaks[g].at_first_step / std::max(1, peaks[g].episodes)) << ") |\n";
-  md << "\nWhere both learned agents' maximum is their first step's risk, no reward can separate them on this "
+  md << "\nWhere both learned agents' maximum is their first step's risk, no reward can separate them on "
+        "this "
         "metric; the risk-averse reward can only act on the episodes in which the risk rises later.\n\n";
 
   md << "## Wall time\n\nOn " << resolve_threads(a.common.threads) << " threads.\n\n"
      << "| stage | command | wall time | per episode |\n|---|---|---|---|\n";
   const StageRecord* dominant = nullptr;
   for (const auto& s : stages) {
-    md << "| " << s.name << " | `" << s.command << "` | " << fmt("%.1f s", s.wall_s) << (s.skipped ? " (earlier run)" : "")
-       << " | " << (s.work > 0 ? fmt("%.2f ms", 1e3 * s.wall_s / s.work) : "") << " |\n";
+    md << "| " << s.name << " | `" << s.command << "` | " << fmt("%.1f s", s.wall_s)
+       << (s.skipped ? " (earlier run)" : "") << " | "
+       << (s.work > 0 ? fmt("%.2f ms", 1e3 * s.wall_s / s.work) : "") << " |\n";
     if (!dominant || s.wall_s > dominant->wall_s) dominant = &s;
   }
   double stage_sum = 0.0;
   for (const auto& s : stages) stage_sum += s.wall_s;
   md << "\nSum of the stages: " << fmt("%.1f s", stage_sum) << " (" << fmt("%.1f", stage_sum / 60.0)
-     << " min; target: under 10 min for the default run). This invocation took " << fmt("%.1f s", total_wall_s)
-     << " end to end (stages skipped as up to date cost nothing).";
+     << " min; target: under 10 min for the default run). This invocation took "
+     << fmt("%.1f s", total_wall_s) << " end to end (stages skipped as up to date cost nothing).";
   if (dominant)
-    md << " The dominant stage is " << dominant->name << " (" << fmt("%.0f %%", 100.0 * dominant->wall_s / std::max(stage_sum, 1e-9))
-       << " of the sum" << (dominant->work > 0 ? ", " + fmt("%.2f ms", 1e3 * dominant->wall_s / dominant->work) + " per episode" : "")
+    md << " The dominant stage is " << dominant->name << " ("
+       << fmt("%.0f %%", 100.0 * dominant->wall_s / std::max(stage_sum, 1e-9)) << " of the sum"
+       << (dominant->work > 0
+               ? ", " + fmt("%.2f ms", 1e3 * dominant->wall_s / dominant->work) + " per episode"
+               : "")
        << ").";
   md << "\n";
   return md.str();
@@ -364,6 +396,7 @@ int run_reproduce(int argc, char** argv) {
       "evaluates them and the social forces robot, runs the statistics, draws the three figures and writes "
       "report.md. A stage whose outputs exist and were made with the same options and inputs is skipped "
       "(stages.json); --force reruns everything. --quick: 3000 training and 50 evaluation episodes.");
+  // clang-format off
   options.add_options()
       ("quick", "smoke run: 3000 training episodes per agent, 50 evaluation episodes per robot")
       ("force", "rerun every stage, even those that are up to date")
@@ -372,6 +405,7 @@ int run_reproduce(int argc, char** argv) {
       ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
       ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
       ("no-figures", "skip the figures (no Python needed)");
+  // clang-format on
   add_common_options(options, "results/paper");
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -392,10 +426,23 @@ int run_reproduce(int argc, char** argv) {
   for (const Robot& r : kRobots) {
     if (r.reward.empty()) continue;
     const fs::path dir = out / ("train-" + r.label);
-    std::vector<std::string> words = {"train", "--trainer", "reinforce", "--reward", r.reward,
-                                      "--episodes", std::to_string(a.train_episodes), "--hidden", a.hidden,
-                                      "--planner", a.planner, "--seed", seed, "--threads", threads,
-                                      "--out", dir.string()};
+    std::vector<std::string> words = {"train",
+                                      "--trainer",
+                                      "reinforce",
+                                      "--reward",
+                                      r.reward,
+                                      "--episodes",
+                                      std::to_string(a.train_episodes),
+                                      "--hidden",
+                                      a.hidden,
+                                      "--planner",
+                                      a.planner,
+                                      "--seed",
+                                      seed,
+                                      "--threads",
+                                      threads,
+                                      "--out",
+                                      dir.string()};
     runner.stage("train-" + r.label, "salsa " + shell_join(words), stage_key(words),
                  {dir / "policy.bin", dir / "curve.csv"}, a.train_episodes, [&] {
                    fs::remove_all(dir);  // a stale or partial run: start afresh
@@ -414,8 +461,8 @@ int run_reproduce(int argc, char** argv) {
       words.insert(words.end(), {"--robot", "policy", "--policy", policy.string()});
       inputs = file_digest(policy);
     }
-    words.insert(words.end(), {"--episodes", std::to_string(a.eval_episodes), "--planner", a.planner, "--seed",
-                               seed, "--threads", threads, "--out", dir.string()});
+    words.insert(words.end(), {"--episodes", std::to_string(a.eval_episodes), "--planner", a.planner,
+                               "--seed", seed, "--threads", threads, "--out", dir.string()});
     runner.stage("eval-" + r.label, "salsa " + shell_join(words), stage_key(words) + inputs,
                  {dir / "episodes.csv", dir / "traces.csv"}, a.eval_episodes,
                  [&] { return run_in_process(run_evaluate, words); });
@@ -428,7 +475,8 @@ int run_reproduce(int argc, char** argv) {
   for (const auto& d : eval_dirs) stats_inputs += file_digest(d / "episodes.csv");
   std::vector<std::string> stats_words = {"stats"};
   for (const auto& d : eval_dirs) stats_words.push_back(d.string());
-  stats_words.insert(stats_words.end(), {"--labels", "social-forces,basic,risk-averse", "--out", out.string()});
+  stats_words.insert(stats_words.end(),
+                     {"--labels", "social-forces,basic,risk-averse", "--out", out.string()});
   runner.stage("stats", "salsa " + shell_join(stats_words), stage_key(stats_words) + stats_inputs,
                {out / "stats.json", out / "stats.md"}, 0, [&] {
                  write_stats(eval_dirs, labels, out);
@@ -444,16 +492,17 @@ int run_reproduce(int argc, char** argv) {
       for (const char* ext : {".png", ".svg"}) figures.push_back(out / "figures" / (std::string(name) + ext));
     runner.stage("figures", "python3 scripts/plot_paper.py " + out.string(), figure_inputs, figures, 0, [&] {
       std::fflush(stdout);
-      const int status = std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() +
-                                      "')\" && \"$PY\" '" + (scripts / "plot_paper.py").string() + "' '" +
-                                      out.string() + "'")
-                                         .c_str());
+      const int status =
+          std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() + "')\" && \"$PY\" '" +
+                       (scripts / "plot_paper.py").string() + "' '" + out.string() + "'")
+                          .c_str());
       return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
     });
   }
   // The report.
   std::vector<EvaluationSample> samples;
-  for (std::size_t i = 0; i < eval_dirs.size(); ++i) samples.push_back(read_evaluation(eval_dirs[i], labels[i]));
+  for (std::size_t i = 0; i < eval_dirs.size(); ++i)
+    samples.push_back(read_evaluation(eval_dirs[i], labels[i]));
   const EvaluationComparison comparison = compare_evaluations(std::move(samples));
   std::vector<RunMetrics> training;
   for (const Robot& r : kRobots)
@@ -465,15 +514,17 @@ int run_reproduce(int argc, char** argv) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<RiskPeak> peaks;
   for (const auto& d : eval_dirs) peaks.push_back(read_risk_peak(d / "traces.csv"));
-  write_text(out / "report.md", report_markdown(a, argv_words, comparison, training, peaks, runner.records(), total));
+  write_text(out / "report.md",
+             report_markdown(a, argv_words, comparison, training, peaks, runner.records(), total));
   std::fprintf(stderr, "[report] wrote %s\n", (out / "report.md").string().c_str());
   const MetricComparison& risk = comparison.metric("max_norm_risk_0");
-  std::printf("normalised max risk medians: social-forces %.3f, basic %.3f, risk-averse %.3f; %s\n"
-              "finished: %d/%d, %d/%d, %d/%d; wrote %s\n",
-              risk.median[0], risk.median[1], risk.median[2], risk.kruskal_wallis.brief_report().c_str(),
-              comparison.samples[0].finished, comparison.samples[0].episodes, comparison.samples[1].finished,
-              comparison.samples[1].episodes, comparison.samples[2].finished, comparison.samples[2].episodes,
-              (out / "report.md").string().c_str());
+  std::printf(
+      "normalised max risk medians: social-forces %.3f, basic %.3f, risk-averse %.3f; %s\n"
+      "finished: %d/%d, %d/%d, %d/%d; wrote %s\n",
+      risk.median[0], risk.median[1], risk.median[2], risk.kruskal_wallis.brief_report().c_str(),
+      comparison.samples[0].finished, comparison.samples[0].episodes, comparison.samples[1].finished,
+      comparison.samples[1].episodes, comparison.samples[2].finished, comparison.samples[2].episodes,
+      (out / "report.md").string().c_str());
   return 0;
 }
 

@@ -22,9 +22,11 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
                           const std::vector<EpisodeRecord>& records) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
-              "switches per pedestrian (0/1/2/3+) | median replans | median solver failures | "
-              "solver failures / solves | median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::snprintf(
+      line, sizeof line,
+      "| scenario | episodes | finished | collision | out_of_bounds | timeout | salsa | "
+      "switches per pedestrian (0/1/2/3+) | median replans | median solver failures | "
+      "solver failures / solves | median wall ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   out += line;
   for (const auto& sc : scenarios) {
     std::map<EndState, int> ends;
@@ -47,12 +49,13 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
       wall_ms.push_back(r.wall_s * 1e3);
     }
     if (n == 0) continue;
-    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %d/%d (%.1f %%) | %.1f |\n",
-                sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
-                ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count,
-                switch_hist[0], switch_hist[1], switch_hist[2], switch_hist[3], median(replans),
-                median(failures), failed, solves, 100.0 * failed / std::max(solves, 1),
-                median(wall_ms));
+    std::snprintf(
+        line, sizeof line,
+        "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %d/%d (%.1f %%) | %.1f |\n",
+        sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
+        ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count, switch_hist[0], switch_hist[1],
+        switch_hist[2], switch_hist[3], median(replans), median(failures), failed, solves,
+        100.0 * failed / std::max(solves, 1), median(wall_ms));
     out += line;
   }
   return out;
@@ -64,11 +67,13 @@ int run_simulate(int argc, char** argv) {
   cxxopts::Options options("salsa simulate",
                            "Two CEI pedestrians meet on the sidewalk (MODEL 4). Writes episodes.csv, "
                            "traces.csv and config.json to --out.");
+  // clang-format off
   options.add_options()
       ("scenario", "symmetric, different_belief_bias, same_belief_bias, different_sides, "
                    "different_risk_thresholds, or all", cxxopts::value<std::string>()->default_value("all"))
       ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("100"))
       ("no-perception-noise", "switch the CEI perception noise off");
+  // clang-format on
   add_episode_output_options(options);
   add_common_options(options, "out/simulate");
   const auto args = parse_or_throw(options, argc, argv);
@@ -119,9 +124,9 @@ int run_simulate(int argc, char** argv) {
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
   const std::string table = summary_table(scenarios, records);
-  write_text(common.out / "summary.md", "# salsa simulate: " + scenario + ", " +
-                                             std::to_string(episodes) + " episodes per scenario, seed " +
-                                             std::to_string(common.seed) + "\n\n" + table);
+  write_text(common.out / "summary.md", "# salsa simulate: " + scenario + ", " + std::to_string(episodes) +
+                                            " episodes per scenario, seed " + std::to_string(common.seed) +
+                                            "\n\n" + table);
   std::fputs(table.c_str(), stdout);
   std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());

@@ -62,8 +62,10 @@ StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
   r.json_path = out / "stats.json";
   r.markdown_path = out / "stats.md";
   write_json(r.json_path, comparison.to_json());
-  write_text(r.markdown_path, "# Statistics (MODEL 7): Kruskal-Wallis across robots, Dunn pairs with "
-                              "Bonferroni correction\n\n" + comparison.markdown());
+  write_text(r.markdown_path,
+             "# Statistics (MODEL 7): Kruskal-Wallis across robots, Dunn pairs with "
+             "Bonferroni correction\n\n" +
+                 comparison.markdown());
   r.comparison = std::move(comparison);
   return r;
 }
@@ -76,9 +78,11 @@ int run_stats(int argc, char** argv) {
                            "chi-square p, epsilon^2) and pairwise Dunn tests (Bonferroni). Reads "
                            "DIR/episodes.csv of each DIR (from `salsa evaluate`); writes stats.json "
                            "and stats.md.\n\nusage: salsa stats DIR... [--labels a,b,...] [--out DIR]");
+  // clang-format off
   options.add_options()
       ("labels", "robot names, comma-separated, one per DIR (default: the folder names)", cxxopts::value<std::string>()->default_value(""))
       ("evaluations", "evaluation folders (positional)", cxxopts::value<std::vector<std::string>>());
+  // clang-format on
   add_common_options(options, "out/stats");
   options.parse_positional({"evaluations"});
   options.positional_help("DIR...");
@@ -92,8 +96,8 @@ int run_stats(int argc, char** argv) {
   if (args.count("evaluations"))
     for (const auto& d : args["evaluations"].as<std::vector<std::string>>()) dirs.emplace_back(d);
   const std::string label_text = args["labels"].as<std::string>();
-  const StatsResult r =
-      write_stats(dirs, label_text.empty() ? std::vector<std::string>{} : split_labels(label_text), common.out);
+  const StatsResult r = write_stats(
+      dirs, label_text.empty() ? std::vector<std::string>{} : split_labels(label_text), common.out);
   for (const auto& m : r.comparison.metrics)
     std::printf("%-24s %s\n", m.metric.column.c_str(), m.kruskal_wallis.brief_report().c_str());
   std::printf("wrote %s and %s\n", r.json_path.string().c_str(), r.markdown_path.string().c_str());

@@ -41,13 +41,15 @@ ExperimentPoint make_point(std::size_t index, const nlohmann::json& base, const 
 std::vector<ExperimentPoint> grid_points(const nlohmann::json& grid, const ExperimentSettings& s) {
   const std::string where = s.file + ": grid";
   if (!grid.is_object() || grid.empty())
-    throw UsageError(where + ": is empty; give each option a list of values, e.g. \"grid\": {\"sigma\": [0.02, 0.05]}");
+    throw UsageError(
+        where + ": is empty; give each option a list of values, e.g. \"grid\": {\"sigma\": [0.02, 0.05]}");
   for (const auto& [key, values] : grid.items()) {
     check_train_option(key, s.known_options, where);
     if (!values.is_array() || values.empty())
       throw UsageError(where + "." + key + ": must be a non-empty list of values, e.g. [0.02, 0.05]; got " +
                        values.dump());
-    for (std::size_t i = 0; i < values.size(); ++i) option_text(values[i], where + "." + key + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < values.size(); ++i)
+      option_text(values[i], where + "." + key + "[" + std::to_string(i) + "]");
   }
   std::vector<nlohmann::json> combos = {nlohmann::json::object()};
   for (const auto& [key, values] : grid.items()) {
@@ -81,15 +83,18 @@ std::pair<double, double> read_bounds(const nlohmann::json& v, const std::string
     throw UsageError(where + ": expected two numbers [low, high], got " + v.dump());
   const double a = v[0].get<double>(), b = v[1].get<double>();
   if (!(a < b) || (positive && a <= 0))
-    throw UsageError(where + ": needs low < high" + std::string(positive ? " and low > 0" : "") + ", got " + v.dump());
+    throw UsageError(where + ": needs low < high" + std::string(positive ? " and low > 0" : "") + ", got " +
+                     v.dump());
   return {a, b};
 }
 
 // One draw of a distribution {"uniform"|"log_uniform"|"int_uniform"|"choice": ...}.
 nlohmann::json draw(const nlohmann::json& dist, const std::string& where, std::mt19937_64& rng) {
   if (!dist.is_object() || dist.size() != 1)
-    throw UsageError(where + ": expected one distribution such as {\"log_uniform\": [1e-4, 1e-3]}, "
-                             "{\"uniform\": [a, b]}, {\"int_uniform\": [a, b]} or {\"choice\": [x, y]}; got " + dist.dump());
+    throw UsageError(where +
+                     ": expected one distribution such as {\"log_uniform\": [1e-4, 1e-3]}, "
+                     "{\"uniform\": [a, b]}, {\"int_uniform\": [a, b]} or {\"choice\": [x, y]}; got " +
+                     dist.dump());
   const std::string kind = dist.begin().key();
   const nlohmann::json& v = dist.begin().value();
   const std::string at = where + "." + kind;
@@ -102,24 +107,30 @@ nlohmann::json draw(const nlohmann::json& dist, const std::string& where, std::m
     return round3(std::exp(std::log(a) + (std::log(b) - std::log(a)) * uniform01(rng)));
   }
   if (kind == "int_uniform") {
-    if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer() || v[0] > v[1])
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer() ||
+        v[0] > v[1])
       throw UsageError(at + ": expected two whole numbers [low, high] with low <= high, got " + v.dump());
     const long long a = v[0].get<long long>(), b = v[1].get<long long>();
     return a + static_cast<long long>(uniform01(rng) * static_cast<double>(b - a + 1));
   }
   if (kind == "choice") {
-    if (!v.is_array() || v.empty()) throw UsageError(at + ": expected a non-empty list of values, got " + v.dump());
+    if (!v.is_array() || v.empty())
+      throw UsageError(at + ": expected a non-empty list of values, got " + v.dump());
     for (const nlohmann::json& x : v) option_text(x, at);
     return v[static_cast<std::size_t>(uniform01(rng) * static_cast<double>(v.size()))];
   }
-  throw UsageError(where + ": distribution '" + kind + "' is unknown; valid: uniform, log_uniform, int_uniform, choice");
+  throw UsageError(where + ": distribution '" + kind +
+                   "' is unknown; valid: uniform, log_uniform, int_uniform, choice");
 }
 
 // "random": {"samples": 8, "seed": 1, "lr": {"log_uniform": [1e-4, 1e-3]}, ...}.
 std::vector<ExperimentPoint> random_points(const nlohmann::json& random, const ExperimentSettings& s) {
   const std::string where = s.file + ": random";
-  if (!random.is_object()) throw UsageError(where + ": must be an object such as {\"samples\": 8, \"lr\": {\"log_uniform\": [1e-4, 1e-3]}}");
-  if (!random.contains("samples") || !random["samples"].is_number_integer() || random["samples"].get<long long>() < 1)
+  if (!random.is_object())
+    throw UsageError(where +
+                     ": must be an object such as {\"samples\": 8, \"lr\": {\"log_uniform\": [1e-4, 1e-3]}}");
+  if (!random.contains("samples") || !random["samples"].is_number_integer() ||
+      random["samples"].get<long long>() < 1)
     throw UsageError(where + ".samples: required, a whole number >= 1 (how many points to draw)");
   const long long samples = random["samples"].get<long long>();
   std::uint64_t seed = 1;
@@ -134,7 +145,8 @@ std::vector<ExperimentPoint> random_points(const nlohmann::json& random, const E
     dists[key] = dist;
   }
   if (dists.empty())
-    throw UsageError(where + ": names no option to draw; add one, e.g. \"lr\": {\"log_uniform\": [1e-4, 1e-3]}");
+    throw UsageError(where +
+                     ": names no option to draw; add one, e.g. \"lr\": {\"log_uniform\": [1e-4, 1e-3]}");
   std::mt19937_64 rng(seed);
   std::vector<ExperimentPoint> points;
   for (long long i = 0; i < samples; ++i) {
@@ -150,7 +162,9 @@ std::vector<std::string> read_rank_by(const nlohmann::json& config, const std::s
   if (!config.contains("rank_by")) return kDefaultRankBy;
   const nlohmann::json& v = config["rank_by"];
   if (!v.is_array() || v.empty())
-    throw UsageError(file + ": rank_by: expected a non-empty list of metric names, e.g. [\"success_rate\", \"max_norm_risk\"]");
+    throw UsageError(
+        file +
+        ": rank_by: expected a non-empty list of metric names, e.g. [\"success_rate\", \"max_norm_risk\"]");
   std::vector<std::string> keys;
   for (const nlohmann::json& k : v) {
     if (!k.is_string()) throw UsageError(file + ": rank_by: " + k.dump() + " is not a metric name");
@@ -165,7 +179,8 @@ std::vector<std::string> read_rank_by(const nlohmann::json& config, const std::s
 }
 
 // The ranking, best first.
-std::vector<std::size_t> rank_points(const std::vector<PointResult>& results, const std::vector<std::string>& rank_by) {
+std::vector<std::size_t> rank_points(const std::vector<PointResult>& results,
+                                     const std::vector<std::string>& rank_by) {
   std::vector<std::vector<double>> rows;
   std::vector<bool> higher;
   for (const std::string& k : rank_by) higher.push_back(find_run_metric(k).higher_is_better);
@@ -208,17 +223,19 @@ void write_ranking_csv(const fs::path& path, const std::vector<PointResult>& res
 
 // The ranked markdown table.
 std::string ranking_table(const std::vector<PointResult>& results, const std::vector<std::size_t>& order) {
-  std::string md = "| rank | point | options | seeds | success rate | normalised max risk | CEI effort | eval return "
-                   "| final train return | episodes to 95 % | train wall s |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string md =
+      "| rank | point | options | seeds | success rate | normalised max risk | CEI effort | eval return "
+      "| final train return | episodes to 95 % | train wall s |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < order.size(); ++i) {
     const PointResult& r = results[order[i]];
-    md += "| " + std::to_string(i + 1) + " | " + r.point->name + " | " + varied_text(r.point->varied) + " | " +
-          std::to_string(r.runs.size()) + (r.failures.empty() ? "" : " (" + std::to_string(r.failures.size()) + " failed)") +
-          " | " + spread_text(r.spread("success_rate")) + " | " + spread_text(r.spread("max_norm_risk")) + " | " +
+    md += "| " + std::to_string(i + 1) + " | " + r.point->name + " | " + varied_text(r.point->varied) +
+          " | " + std::to_string(r.runs.size()) +
+          (r.failures.empty() ? "" : " (" + std::to_string(r.failures.size()) + " failed)") + " | " +
+          spread_text(r.spread("success_rate")) + " | " + spread_text(r.spread("max_norm_risk")) + " | " +
           spread_text(r.spread("cei_effort")) + " | " + spread_text(r.spread("eval_return")) + " | " +
-          spread_text(r.spread("final_train_return")) + " | " + spread_text(r.spread("episodes_to_95")) + " | " +
-          spread_text(r.spread("train_wall_s")) + " |\n";
+          spread_text(r.spread("final_train_return")) + " | " + spread_text(r.spread("episodes_to_95")) +
+          " | " + spread_text(r.spread("train_wall_s")) + " |\n";
   }
   return md;
 }
@@ -226,18 +243,20 @@ std::string ranking_table(const std::vector<PointResult>& results, const std::ve
 }  // namespace
 
 int run_sweep(int argc, char** argv) {
-  cxxopts::Options options("salsa sweep",
-                           "A grid or random search over salsa train options (--config FILE, JSON; "
-                           "docs/sweeps.md). Every point is trained and evaluated (MODEL 7 protocol) for every "
-                           "seed into OUT/points/<point>/seed-<s>/; a point whose outputs exist is reused "
-                           "(--force reruns it). Writes runs.csv, ranking.csv and summary.md.");
+  cxxopts::Options options(
+      "salsa sweep",
+      "A grid or random search over salsa train options (--config FILE, JSON; "
+      "docs/sweeps.md). Every point is trained and evaluated (MODEL 7 protocol) for every "
+      "seed into OUT/points/<point>/seed-<s>/; a point whose outputs exist is reused "
+      "(--force reruns it). Writes runs.csv, ranking.csv and summary.md.");
   const auto command = read_experiment_command(options, argc, argv, kSweepKeys,
                                                "benchmarks/configs/sweep_openai_es.json", "out/sweep");
   if (!command) return 0;
   const ExperimentCommand& c = *command;
   const ExperimentSettings& s = c.settings;
   if (c.config.contains("grid") == c.config.contains("random"))
-    throw UsageError(c.file + ": give exactly one of 'grid' (every combination) or 'random' (sampled points)");
+    throw UsageError(c.file +
+                     ": give exactly one of 'grid' (every combination) or 'random' (sampled points)");
   const std::vector<ExperimentPoint> points =
       c.config.contains("grid") ? grid_points(c.config["grid"], s) : random_points(c.config["random"], s);
   const std::vector<std::string> rank_by = read_rank_by(c.config, c.file);
@@ -254,11 +273,12 @@ int run_sweep(int argc, char** argv) {
   std::string by;
   for (const std::string& k : rank_by) by += (by.empty() ? "" : ", ") + k;
   const std::string table = ranking_table(results, order);
-  return finish_experiment(c, "sweep",
-                           experiment_summary_head("Sweep", c) + "Ranked by " + by +
-                               " (medians across seeds; median [q25, q75] shown).\n\n" + table +
-                               "\nPer run: runs.csv; per point: ranking.csv; each run's files: points/<point>/seed-<s>/.\n",
-                           table, exit_code);
+  return finish_experiment(
+      c, "sweep",
+      experiment_summary_head("Sweep", c) + "Ranked by " + by +
+          " (medians across seeds; median [q25, q75] shown).\n\n" + table +
+          "\nPer run: runs.csv; per point: ranking.csv; each run's files: points/<point>/seed-<s>/.\n",
+      table, exit_code);
 }
 
 }  // namespace salsa::cli

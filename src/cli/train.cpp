@@ -69,6 +69,7 @@ std::string trainer_list(const TrainerRegistry& registry) {
 void add_train_options(cxxopts::Options& options, const TrainerRegistry& registry) {
   const ReinforceOptions d;
   const std::string first = registry.entries().empty() ? "" : registry.entries().front().name;
+  // clang-format off
   options.add_options()
       ("trainer", "trainer: " + trainer_list(registry), cxxopts::value<std::string>()->default_value(first))
       ("reward", "reward: basic or risk-averse (adds the CEI perceived-risk term, MODEL 6)", cxxopts::value<std::string>()->default_value("basic"))
@@ -85,6 +86,7 @@ void add_train_options(cxxopts::Options& options, const TrainerRegistry& registr
       ("checkpoint-every", "updates (generations) between checkpoints (policy.bin, train_state.bin, curve.csv)", cxxopts::value<int>()->default_value("10"))
       ("resume", "continue the run in --out from its train_state.bin (same options)")
       ("no-wall-time", "leave curve.csv's wall_s empty so that runs compare byte for byte");
+  // clang-format on
   for (const TrainerOption& o : registry.options()) {
     std::string group;
     for (const TrainerEntry& e : registry.entries())
@@ -193,19 +195,31 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args, const TrainerRegistr
 }
 
 nlohmann::json to_json(const PolicyOptions& p) {
-  return {{"obs_size", p.obs_size}, {"hidden_sizes", p.hidden_sizes}, {"action_size", p.action_size},
-          {"leaky_slope", p.leaky_slope}, {"layer_norm_eps", p.layer_norm_eps},
-          {"mean_squash", to_string(p.mean_squash)}, {"std_squash", to_string(p.std_squash)},
-          {"min_std", p.min_std}, {"log_std_min", p.log_std_min}, {"log_std_max", p.log_std_max},
-          {"init_std", p.init_std}, {"hidden_init_gain", p.hidden_init_gain},
-          {"head_init_gain", p.head_init_gain}, {"num_params", Policy(p).num_params()}};
+  return {{"obs_size", p.obs_size},
+          {"hidden_sizes", p.hidden_sizes},
+          {"action_size", p.action_size},
+          {"leaky_slope", p.leaky_slope},
+          {"layer_norm_eps", p.layer_norm_eps},
+          {"mean_squash", to_string(p.mean_squash)},
+          {"std_squash", to_string(p.std_squash)},
+          {"min_std", p.min_std},
+          {"log_std_min", p.log_std_min},
+          {"log_std_max", p.log_std_max},
+          {"init_std", p.init_std},
+          {"hidden_init_gain", p.hidden_init_gain},
+          {"head_init_gain", p.head_init_gain},
+          {"num_params", Policy(p).num_params()}};
 }
 
 nlohmann::json to_json(const EnvParams& e) {
   const BicycleParams& b = e.bicycle;
-  return {{"world", salsa::to_json(e.world)}, {"cei", salsa::to_json(e.cei)},
-          {"bicycle", {{"wheelbase_m", b.wheelbase_m}, {"max_acc_mps2", b.max_acc_mps2},
-                       {"max_steering_rad", b.max_steering_rad}, {"initial_speed_mps", b.initial_speed_mps}}},
+  return {{"world", salsa::to_json(e.world)},
+          {"cei", salsa::to_json(e.cei)},
+          {"bicycle",
+           {{"wheelbase_m", b.wheelbase_m},
+            {"max_acc_mps2", b.max_acc_mps2},
+            {"max_steering_rad", b.max_steering_rad},
+            {"initial_speed_mps", b.initial_speed_mps}}},
           {"reward", salsa::to_json(e.reward)},
           {"threshold", {e.threshold.min, e.threshold.max}},
           {"offset_x_m", {e.offset_x_m.min, e.offset_x_m.max}},
@@ -215,14 +229,23 @@ nlohmann::json to_json(const EnvParams& e) {
 
 // config.json: every resolved option. The keys under "run" must match on --resume.
 nlohmann::json train_config(const TrainArgs& a, const Trainer& trainer) {
-  nlohmann::json run = {{"trainer", a.config.trainer}, {"reward", a.risk_averse ? "risk-averse" : "basic"},
-                        {"seed", a.common.seed}, {"policy", to_json(a.config.policy)}, {"env", to_json(a.env)}};
+  nlohmann::json run = {{"trainer", a.config.trainer},
+                        {"reward", a.risk_averse ? "risk-averse" : "basic"},
+                        {"seed", a.common.seed},
+                        {"policy", to_json(a.config.policy)},
+                        {"env", to_json(a.env)}};
   nlohmann::json scale = nlohmann::json::object();
   for (const auto& [term, factor] : a.reward_scale) scale[term] = factor;
-  nlohmann::json config = {{"command", "train"}, {"run", run}, {"episodes", a.config.episodes},
-                           {"budget_env_steps", a.config.env_steps_budget}, {"reward_scale", scale},
-                           {"threads_given", a.common.threads}, {"threads_used", resolve_threads(a.common.threads)},
-                           {"checkpoint_every", a.checkpoint_every}, {"resume", a.resume}, {"wall_time", a.wall_time}};
+  nlohmann::json config = {{"command", "train"},
+                           {"run", run},
+                           {"episodes", a.config.episodes},
+                           {"budget_env_steps", a.config.env_steps_budget},
+                           {"reward_scale", scale},
+                           {"threads_given", a.common.threads},
+                           {"threads_used", resolve_threads(a.common.threads)},
+                           {"checkpoint_every", a.checkpoint_every},
+                           {"resume", a.resume},
+                           {"wall_time", a.wall_time}};
   trainer.describe(config);
   return config;
 }
@@ -247,8 +270,8 @@ std::string json_difference(const nlohmann::json& saved, const nlohmann::json& n
 // Column names of curve.csv: DESIGN's five first, the step counter, the stage,
 // the mean length, the reward terms, the CEI risks, then the trainer's own.
 std::vector<std::string> curve_columns(const CurveLayout& layout) {
-  std::vector<std::string> columns = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
-                                      layout.counter, "stage", "mean_steps"};
+  std::vector<std::string> columns = {"episodes",     "env_steps",    "wall_s", "mean_return",
+                                      "success_rate", layout.counter, "stage",  "mean_steps"};
   for (const RewardTerm& t : reward_terms()) columns.push_back("reward_" + std::string(t.name));
   columns.insert(columns.end(), {"mean_max_norm_risk", "mean_cei_risk"});
   columns.insert(columns.end(), layout.extra_columns.begin(), layout.extra_columns.end());
@@ -267,8 +290,10 @@ std::vector<CsvField> curve_fields(const CurveRow& r, bool wall_time) {
     stage += '+';
     stage += to_string(m.stage_last);
   }
-  std::vector<CsvField> fields = {r.episodes, r.env_steps, wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
-                                  m.mean_return, m.success_rate, r.step, stage, m.mean_steps};
+  std::vector<CsvField> fields = {
+      r.episodes,    r.env_steps,    wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt),
+      m.mean_return, m.success_rate, r.step,
+      stage,         m.mean_steps};
   for (const RewardTerm& term : reward_terms()) fields.push_back(m.mean_rewards.*term.total);
   fields.insert(fields.end(), {value_or_empty(m.mean_max_norm_risk), value_or_empty(m.mean_cei_risk)});
   for (double v : r.extra) fields.push_back(value_or_empty(v));
@@ -276,8 +301,8 @@ std::vector<CsvField> curve_fields(const CurveRow& r, bool wall_time) {
 }
 
 // Writes curve.csv from the log, one row per step (atomically).
-void write_curve(const std::filesystem::path& path, const CurveLayout& layout, const std::vector<CurveRow>& log,
-                 bool wall_time) {
+void write_curve(const std::filesystem::path& path, const CurveLayout& layout,
+                 const std::vector<CurveRow>& log, bool wall_time) {
   CsvWriter out(path, curve_columns(layout));
   for (const CurveRow& r : log) out.write_row(curve_fields(r, wall_time));
   out.commit();
@@ -297,7 +322,8 @@ bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   const std::filesystem::path state_path = a.common.out / "train_state.bin";
   if (!a.resume) {
     if (std::filesystem::exists(state_path))
-      throw UsageError("--out " + a.common.out.string() + " already holds a training run (train_state.bin); "
+      throw UsageError("--out " + a.common.out.string() +
+                       " already holds a training run (train_state.bin); "
                        "pass --resume to continue it or choose another --out");
     return false;
   }
@@ -311,8 +337,7 @@ bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
     throw UsageError("--resume: cannot read " + (a.common.out / "config.json").string() + ": " + e.what());
   }
   const std::string diff = json_difference(saved.value("run", nlohmann::json::object()), config["run"], "");
-  if (!diff.empty())
-    throw UsageError("--resume: option " + diff + "; pass the options of the original run");
+  if (!diff.empty()) throw UsageError("--resume: option " + diff + "; pass the options of the original run");
   return true;
 }
 
@@ -326,7 +351,8 @@ TrainState starting_state(const TrainArgs& a, const nlohmann::json& config, Trai
   }
 }
 
-// "update 12  return -3.21  success 45%" (and "  best -1.02" when the trainer has a best) for the progress line.
+// "update 12  return -3.21  success 45%" (and "  best -1.02" when the trainer has a best) for the progress
+// line.
 std::string progress_extra(const Trainer& trainer, const TrainState& s) {
   if (s.log.empty()) return "";
   const CurveRow& r = s.log.back();
@@ -356,7 +382,8 @@ struct SigintScope {
 // Trains with progress, periodic checkpoints and the SIGINT flag.
 TrainSummary run_training(const TrainArgs& a, Trainer& trainer, TrainState& state) {
   const long start = state.episodes;
-  const std::string label = "train " + a.config.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
+  const std::string label =
+      "train " + a.config.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
   Progress progress(label, static_cast<int>(std::max(0L, trainer.budget().episodes - start)));
   std::string extra = progress_extra(trainer, state);
   TrainHooks hooks;
@@ -383,13 +410,18 @@ int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& co
   const TrainSummary summary = run_training(a, trainer, state);
   write_checkpoint(a, trainer, state);
   const std::string counter = trainer.layout().counter;
-  if (summary.termination == TrainTermination::non_finite || summary.termination == TrainTermination::trainer_failed)
+  if (summary.termination == TrainTermination::non_finite ||
+      summary.termination == TrainTermination::trainer_failed)
     throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
-                             " keeps the last good checkpoint (" + counter + " " + std::to_string(state.steps) + ")");
-  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(), (a.common.out / "policy.bin").string().c_str());
+                             " keeps the last good checkpoint (" + counter + " " +
+                             std::to_string(state.steps) + ")");
+  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(),
+              (a.common.out / "policy.bin").string().c_str());
   if (summary.termination == TrainTermination::stop_requested) {
-    std::fprintf(stderr, "salsa train: interrupted; checkpoint written at %s %ld (%ld episodes); "
-                         "continue with --resume\n", counter.c_str(), state.steps, state.episodes);
+    std::fprintf(stderr,
+                 "salsa train: interrupted; checkpoint written at %s %ld (%ld episodes); "
+                 "continue with --resume\n",
+                 counter.c_str(), state.steps, state.episodes);
     return 130;
   }
   return 0;

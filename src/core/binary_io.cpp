@@ -20,8 +20,8 @@ void BinaryReader::read_bytes(void* data, std::size_t size, const char* section)
   const auto got = static_cast<std::size_t>(in_.gcount());
   if (got != size) {
     std::ostringstream msg;
-    msg << "'" << source_ << "' is truncated: it ends inside the " << section << " (read " << got
-        << " of " << size << " bytes)";
+    msg << "'" << source_ << "' is truncated: it ends inside the " << section << " (read " << got << " of "
+        << size << " bytes)";
     throw std::runtime_error(msg.str());
   }
   hash_ = fnv1a64(data, size, hash_);

@@ -30,8 +30,7 @@ std::string located(const std::string& source, std::size_t line) {
 }
 
 // Splits one line into unquoted fields; throws std::runtime_error on a malformed quote.
-std::vector<std::string> split_fields(std::string_view line, const std::string& source,
-                                      std::size_t line_no) {
+std::vector<std::string> split_fields(std::string_view line, const std::string& source, std::size_t line_no) {
   std::vector<std::string> fields;
   std::size_t pos = 0;
   while (true) {
@@ -40,8 +39,7 @@ std::vector<std::string> split_fields(std::string_view line, const std::string& 
       ++pos;
       while (true) {
         if (pos >= line.size())
-          throw std::runtime_error(located(source, line_no) + ", field " +
-                                   std::to_string(fields.size() + 1) +
+          throw std::runtime_error(located(source, line_no) + ", field " + std::to_string(fields.size() + 1) +
                                    ": unterminated quoted field (a field cannot span lines)");
         if (line[pos] == '"') {
           if (pos + 1 < line.size() && line[pos + 1] == '"') {
@@ -55,8 +53,7 @@ std::vector<std::string> split_fields(std::string_view line, const std::string& 
         field += line[pos++];
       }
       if (pos < line.size() && line[pos] != ',')
-        throw std::runtime_error(located(source, line_no) + ", field " +
-                                 std::to_string(fields.size() + 1) +
+        throw std::runtime_error(located(source, line_no) + ", field " + std::to_string(fields.size() + 1) +
                                  ": text after the closing quote of a quoted field");
     } else {
       const std::size_t end = std::min(line.find(',', pos), line.size());
@@ -110,15 +107,11 @@ std::string read_file_text(const std::filesystem::path& path) {
     throw std::runtime_error("cannot read CSV file " + path.string() +
                              ": no such file (check the path or run the command that writes it)");
   if (std::filesystem::is_directory(path, ec))
-    throw std::runtime_error("cannot read CSV file " + path.string() +
-                             ": it is a directory, not a file");
+    throw std::runtime_error("cannot read CSV file " + path.string() + ": it is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw std::runtime_error("cannot read CSV file " + path.string() + ": " +
-                             std::strerror(errno));
+  if (!in) throw std::runtime_error("cannot read CSV file " + path.string() + ": " + std::strerror(errno));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad())
-    throw std::runtime_error("cannot read CSV file " + path.string() + ": read error");
+  if (in.bad()) throw std::runtime_error("cannot read CSV file " + path.string() + ": read error");
   return text;
 }
 
@@ -154,9 +147,8 @@ CsvTable CsvTable::parse(std::string_view text, const std::string& source) {
     std::vector<std::string> fields = split_fields(line, source, line_no);
     if (fields.size() != t.columns_.size())
       throw std::runtime_error(located(source, line_no) + ": " + std::to_string(fields.size()) +
-                               " field(s), but the header has " +
-                               std::to_string(t.columns_.size()) + " column(s) (" +
-                               join_names(t.columns_) + ")");
+                               " field(s), but the header has " + std::to_string(t.columns_.size()) +
+                               " column(s) (" + join_names(t.columns_) + ")");
     for (std::size_t c = 0; c < fields.size(); ++c) t.cells_[c].push_back(std::move(fields[c]));
     t.row_lines_.push_back(line_no);
   }
@@ -194,8 +186,8 @@ std::vector<std::optional<double>> CsvTable::numeric_column(std::string_view nam
     }
     const std::optional<double> v = parse_number(raw[r], why);
     if (!v)
-      throw std::runtime_error(located(source_, row_lines_[r]) + ", column '" +
-                               std::string(name) + "': '" + raw[r] + "' " + why +
+      throw std::runtime_error(located(source_, row_lines_[r]) + ", column '" + std::string(name) + "': '" +
+                               raw[r] + "' " + why +
                                "; expected a finite decimal number, or an empty field for "
                                "not applicable");
     out.push_back(v);
@@ -223,14 +215,12 @@ namespace {
 // The columns, unless one is empty, repeated or holds ',', '"' or a line break.
 std::vector<std::string> checked_columns(const std::filesystem::path& path,
                                          std::vector<std::string> columns) {
-  if (columns.empty())
-    throw std::invalid_argument("CsvWriter for " + path.string() + ": no columns given");
+  if (columns.empty()) throw std::invalid_argument("CsvWriter for " + path.string() + ": no columns given");
   for (std::size_t a = 0; a < columns.size(); ++a) {
     const std::string& name = columns[a];
     if (name.empty() || name.find_first_of(",\"\r\n") != std::string::npos)
-      throw std::invalid_argument("CsvWriter for " + path.string() + ": column " +
-                                  std::to_string(a + 1) + " name '" + name +
-                                  "' must be non-empty without ',', '\"' or line breaks");
+      throw std::invalid_argument("CsvWriter for " + path.string() + ": column " + std::to_string(a + 1) +
+                                  " name '" + name + "' must be non-empty without ',', '\"' or line breaks");
     for (std::size_t b = a + 1; b < columns.size(); ++b)
       if (columns[b] == name)
         throw std::invalid_argument("CsvWriter for " + path.string() + ": column '" + name +
@@ -267,13 +257,12 @@ void CsvWriter::append_field(std::string& line, const std::string& text) const {
 void CsvWriter::write_row(const std::vector<CsvField>& fields) {
   if (file_.committed())
     throw std::logic_error("CsvWriter for " + path().string() + ": write_row after commit()");
-  const std::string where = path().string() + " row " + std::to_string(rows_ + 1) + " (line " +
-                            std::to_string(rows_ + 2) + ")";
+  const std::string where =
+      path().string() + " row " + std::to_string(rows_ + 1) + " (line " + std::to_string(rows_ + 2) + ")";
   if (fields.size() != columns_.size())
     throw std::invalid_argument(where + ": " + std::to_string(fields.size()) +
-                                " field(s), but the header has " +
-                                std::to_string(columns_.size()) + " column(s) (" +
-                                join_names(columns_) + ")");
+                                " field(s), but the header has " + std::to_string(columns_.size()) +
+                                " column(s) (" + join_names(columns_) + ")");
   std::string line;
   for (std::size_t c = 0; c < fields.size(); ++c) {
     const CsvField& f = fields[c];

@@ -28,10 +28,8 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 const std::vector<ComparedMetric>& compared_metrics() {
   static const std::vector<ComparedMetric> m = {
-      {"max_norm_risk_0", "normalised max risk", "-"},
-      {"steer_input_0", "CEI steering input", "s"},
-      {"sidestep_input_0", "CEI sidestepping input", "s"},
-      {"robot_finish_s", "robot time to finish", "s"},
+      {"max_norm_risk_0", "normalised max risk", "-"},     {"steer_input_0", "CEI steering input", "s"},
+      {"sidestep_input_0", "CEI sidestepping input", "s"}, {"robot_finish_s", "robot time to finish", "s"},
       {"min_distance", "minimum distance", "m"},
   };
   return m;
@@ -39,7 +37,8 @@ const std::vector<ComparedMetric>& compared_metrics() {
 
 EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, const std::string& label) {
   if (!std::filesystem::exists(episodes_csv))
-    throw std::runtime_error(episodes_csv.string() + ": no such folder or file; expected an evaluation folder "
+    throw std::runtime_error(episodes_csv.string() +
+                             ": no such folder or file; expected an evaluation folder "
                              "holding episodes.csv (from salsa evaluate) or the episodes.csv itself");
   const std::filesystem::path path =
       std::filesystem::is_directory(episodes_csv) ? episodes_csv / "episodes.csv" : episodes_csv;
@@ -136,8 +135,8 @@ nlohmann::json EvaluationComparison::to_json() const {
                            {"q25", number_or_null(m.q25[g])},
                            {"q75", number_or_null(m.q75[g])}});
     const auto& kw = m.kruskal_wallis;
-    nlohmann::json kw_json = {{"defined", kw.defined}, {"message", kw.message}, {"N", kw.total},
-                              {"df", kw.df}};
+    nlohmann::json kw_json = {
+        {"defined", kw.defined}, {"message", kw.message}, {"N", kw.total}, {"df", kw.df}};
     kw_json["H"] = kw.defined ? nlohmann::json(kw.h) : nlohmann::json();
     kw_json["p"] = kw.defined ? nlohmann::json(kw.p_value) : nlohmann::json();
     kw_json["epsilon_squared"] = kw.defined ? nlohmann::json(kw.epsilon_squared) : nlohmann::json();
@@ -156,10 +155,11 @@ nlohmann::json EvaluationComparison::to_json() const {
                            {"unit", m.metric.unit},
                            {"robots", per_robot},
                            {"kruskal_wallis", kw_json},
-                           {"dunn", {{"defined", m.dunn.defined},
-                                     {"message", m.dunn.message},
-                                     {"correction", "bonferroni"},
-                                     {"pairs", pairs}}}});
+                           {"dunn",
+                            {{"defined", m.dunn.defined},
+                             {"message", m.dunn.message},
+                             {"correction", "bonferroni"},
+                             {"pairs", pairs}}}});
   }
   return {{"robots", robots}, {"metrics", out_metrics}};
 }
@@ -169,8 +169,8 @@ std::string EvaluationComparison::markdown() const {
       "| robot | episodes | finished | collision | out of bounds | timeout | CEI at its threshold |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const auto& s : samples)
-    out += "| " + s.label + " | " + std::to_string(s.episodes) + " | " + std::to_string(s.finished) +
-           " | " + std::to_string(s.collision) + " | " + std::to_string(s.out_of_bounds) + " | " +
+    out += "| " + s.label + " | " + std::to_string(s.episodes) + " | " + std::to_string(s.finished) + " | " +
+           std::to_string(s.collision) + " | " + std::to_string(s.out_of_bounds) + " | " +
            std::to_string(s.timeout) + " | " + std::to_string(s.threshold_reached) + " |\n";
   for (const auto& m : metrics) {
     const std::string unit = m.metric.unit == "-" ? "" : " [" + m.metric.unit + "]";
@@ -191,8 +191,8 @@ std::string EvaluationComparison::markdown() const {
     if (m.dunn.defined && !m.dunn.pairs.empty()) {
       out += "\n| pair (Dunn) | z | p (Bonferroni) | median difference |\n|---|---|---|---|\n";
       for (const auto& p : m.dunn.pairs)
-        out += "| " + samples[p.i].label + " vs " + samples[p.j].label + " | " + format("%.2f", p.z) +
-               " | " + format_p_value(p.p_adjusted) + " | " + format("%.4g", p.median_difference) + " |\n";
+        out += "| " + samples[p.i].label + " vs " + samples[p.j].label + " | " + format("%.2f", p.z) + " | " +
+               format_p_value(p.p_adjusted) + " | " + format("%.4g", p.median_difference) + " |\n";
     }
   }
   return out;

@@ -25,8 +25,7 @@ const std::vector<std::pair<std::string, Getter>>& metric_getters() {
       {"switches_0", cei([](const CeiMetrics& m) { return double(m.switches); })},
       {"min_distance", [](const EpisodeRecord& r) { return r.min_distance_m; }},
       {"lateral_distance_at_pass", [](const EpisodeRecord& r) { return r.lateral_distance_at_pass_m; }},
-      {"lateral_difference_at_pass",
-       [](const EpisodeRecord& r) { return r.lateral_difference_at_pass_m; }},
+      {"lateral_difference_at_pass", [](const EpisodeRecord& r) { return r.lateral_difference_at_pass_m; }},
       {"robot_finish_s", [](const EpisodeRecord& r) { return r.robot_finish_s; }},
       {"duration_s", [](const EpisodeRecord& r) { return r.duration_s; }},
       {"return", [](const EpisodeRecord& r) { return r.rewards ? r.rewards->total() : kNotApplicable; }},
@@ -87,8 +86,8 @@ std::string EvaluationSummary::markdown() const {
     if (m.count == 0) {
       std::snprintf(buf, sizeof buf, "| %s | 0 | | | |\n", m.name.c_str());
     } else {
-      std::snprintf(buf, sizeof buf, "| %s | %d | %.4g | %.4g | %.4g |\n", m.name.c_str(), m.count,
-                    m.median, m.q25, m.q75);
+      std::snprintf(buf, sizeof buf, "| %s | %d | %.4g | %.4g | %.4g |\n", m.name.c_str(), m.count, m.median,
+                    m.q25, m.q75);
     }
     out += buf;
   }

@@ -47,36 +47,53 @@ void add_outcome_claims(const EvaluationComparison& c, const Roles& r, std::vect
     collisions += s.collision;
     out_of_bounds += s.out_of_bounds;
   }
-  out.push_back({"episodes finished", "600/600", std::to_string(finished) + "/" + std::to_string(episodes),
-                 {double(finished), double(episodes)}, finished == episodes, ""});
-  out.push_back({"collisions, out of bounds", "0, 0",
+  out.push_back({"episodes finished",
+                 "600/600",
+                 std::to_string(finished) + "/" + std::to_string(episodes),
+                 {double(finished), double(episodes)},
+                 finished == episodes,
+                 ""});
+  out.push_back({"collisions, out of bounds",
+                 "0, 0",
                  std::to_string(collisions) + ", " + std::to_string(out_of_bounds),
-                 {double(collisions), double(out_of_bounds)}, collisions == 0 && out_of_bounds == 0, ""});
+                 {double(collisions), double(out_of_bounds)},
+                 collisions == 0 && out_of_bounds == 0,
+                 ""});
   const MetricComparison& risk = metric_of(c, "max_norm_risk_0");
   const double m_sf = risk.median[r.sf], m_basic = risk.median[r.basic], m_averse = risk.median[r.averse];
-  out.push_back({"normalised max risk: social forces > basic > risk-averse (medians)", "yes",
+  out.push_back({"normalised max risk: social forces > basic > risk-averse (medians)",
+                 "yes",
                  fmt("%.3f", m_sf) + " > " + fmt("%.3f", m_basic) + " > " + fmt("%.3f", m_averse),
-                 {m_sf, m_basic, m_averse}, m_sf > m_basic && m_basic > m_averse, ""});
+                 {m_sf, m_basic, m_averse},
+                 m_sf > m_basic && m_basic > m_averse,
+                 ""});
   const EvaluationSample& sf = c.samples[r.sf];
-  out.push_back({"social forces: almost all at the threshold (1.0)", "yes",
+  out.push_back({"social forces: almost all at the threshold (1.0)",
+                 "yes",
                  std::to_string(sf.threshold_reached) + "/" + std::to_string(sf.episodes),
                  {double(sf.threshold_reached), double(sf.episodes)},
-                 sf.threshold_reached >= 0.9 * sf.episodes, ""});
+                 sf.threshold_reached >= 0.9 * sf.episodes,
+                 ""});
   const EvaluationSample& averse = c.samples[r.averse];
-  out.push_back({"risk-averse: almost none at the threshold", "yes",
+  out.push_back({"risk-averse: almost none at the threshold",
+                 "yes",
                  std::to_string(averse.threshold_reached) + "/" + std::to_string(averse.episodes),
                  {double(averse.threshold_reached), double(averse.episodes)},
-                 averse.threshold_reached <= 0.1 * averse.episodes, ""});
+                 averse.threshold_reached <= 0.1 * averse.episodes,
+                 ""});
 }
 
 // The claims on the statistics of the risk (Kruskal-Wallis, Dunn pairs).
 void add_test_claims(const EvaluationComparison& c, std::vector<PaperClaim>& out) {
   const MetricComparison& risk = metric_of(c, "max_norm_risk_0");
   const KruskalWallisResult& kw = risk.kruskal_wallis;
-  out.push_back({"Kruskal-Wallis on the risk", "H(2) = 427.55, p < .001",
-                 kw.defined ? "H(2) = " + fmt("%.2f", kw.h) + ", p = " + format_p_value(kw.p_value) : "undefined",
-                 {kw.h, kw.p_value}, kw.defined && kw.p_value < 1e-3,
-                 " (H differs by " + fmt("%.1f", kw.h - kPaperRiskKruskalWallisH) + ")"});
+  out.push_back(
+      {"Kruskal-Wallis on the risk",
+       "H(2) = 427.55, p < .001",
+       kw.defined ? "H(2) = " + fmt("%.2f", kw.h) + ", p = " + format_p_value(kw.p_value) : "undefined",
+       {kw.h, kw.p_value},
+       kw.defined && kw.p_value < 1e-3,
+       " (H differs by " + fmt("%.1f", kw.h - kPaperRiskKruskalWallisH) + ")"});
   bool all_pairs = risk.dunn.defined;
   std::string pair_ps;
   std::vector<double> ps;
@@ -95,15 +112,23 @@ void add_effort_claims(const EvaluationComparison& c, const Roles& r, std::vecto
   const MetricComparison& side = metric_of(c, "sidestep_input_0");
   for (const MetricComparison* m : {&steer, &side}) {
     const double sf = m->median[r.sf], basic = m->median[r.basic], averse = m->median[r.averse];
-    out.push_back({std::string("CEI ") + (m == &steer ? "steering" : "sidestepping") +
-                       " effort highest against social forces",
-                   "yes", "medians " + fmt("%.3g", sf) + ", " + fmt("%.3g", basic) + ", " + fmt("%.3g", averse) + " s",
-                   {sf, basic, averse}, sf >= basic && sf >= averse && sf > 0.0, ""});
+    out.push_back(
+        {std::string("CEI ") + (m == &steer ? "steering" : "sidestepping") +
+             " effort highest against social forces",
+         "yes",
+         "medians " + fmt("%.3g", sf) + ", " + fmt("%.3g", basic) + ", " + fmt("%.3g", averse) + " s",
+         {sf, basic, averse},
+         sf >= basic && sf >= averse && sf > 0.0,
+         ""});
   }
   const double steer_q75 = steer.q75[r.averse], side_q75 = side.q75[r.averse];
-  out.push_back({"CEI effort near zero against risk-averse", "yes",
-                 "steering q75 " + fmt("%.3g", steer_q75) + " s, sidestepping q75 " + fmt("%.3g", side_q75) + " s",
-                 {steer_q75, side_q75}, steer_q75 < 0.01 && side_q75 < 0.01, ""});
+  out.push_back(
+      {"CEI effort near zero against risk-averse",
+       "yes",
+       "steering q75 " + fmt("%.3g", steer_q75) + " s, sidestepping q75 " + fmt("%.3g", side_q75) + " s",
+       {steer_q75, side_q75},
+       steer_q75 < 0.01 && side_q75 < 0.01,
+       ""});
 }
 
 }  // namespace
@@ -122,8 +147,10 @@ std::string paper_claims_markdown(const std::vector<PaperClaim>& claims) {
   std::string md = "## Beside the paper\n\n| claim | paper | here | agrees |\n|---|---|---|---|\n";
   for (const PaperClaim& k : claims)
     md += "| " + k.claim + " | " + k.paper + " | " + k.here + " | " + yes_no(k.agrees) + k.note + " |\n";
-  md += "\nMedians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper quartile "
-        "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n";
+  md +=
+      "\nMedians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper "
+      "quartile "
+      "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n";
   return md;
 }
 

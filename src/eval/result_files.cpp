@@ -13,9 +13,7 @@ namespace salsa {
 
 namespace {
 
-CsvField number_or_empty(double v) {
-  return std::isfinite(v) ? CsvField(v) : CsvField(std::nullopt);
-}
+CsvField number_or_empty(double v) { return std::isfinite(v) ? CsvField(v) : CsvField(std::nullopt); }
 
 // Trace values as short text: rounded to 1e-5 (traces are for plots).
 CsvField rounded(float v) {
@@ -102,8 +100,7 @@ void append_reward_fields(std::vector<CsvField>& row, const RewardTotals& totals
   for (const RewardTerm& t : reward_terms()) row.emplace_back(totals.*t.total);
 }
 
-void write_episodes_csv(const std::filesystem::path& path,
-                        const std::vector<EpisodeRecord>& records,
+void write_episodes_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                         const ResultFileOptions& options) {
   CsvWriter out(path, episode_columns());
   for (const EpisodeRecord& r : records) {
@@ -139,18 +136,16 @@ void write_episodes_csv(const std::filesystem::path& path,
 void write_traces_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                       const std::vector<std::vector<TraceRow>>& traces) {
   if (records.size() != traces.size())
-    throw std::invalid_argument("write_traces_csv: " + std::to_string(traces.size()) +
-                                " traces for " + std::to_string(records.size()) + " episodes");
-  CsvWriter out(
-      path, {"scenario", "robot", "episode", "step", "t", "agent", "x", "y", "heading", "v_lon",
-             "v_lat", "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"});
+    throw std::invalid_argument("write_traces_csv: " + std::to_string(traces.size()) + " traces for " +
+                                std::to_string(records.size()) + " episodes");
+  CsvWriter out(path, {"scenario", "robot", "episode", "step", "t", "agent", "x", "y", "heading", "v_lon",
+                       "v_lat", "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"});
   for (size_t k = 0; k < records.size(); ++k) {
     for (const TraceRow& r : traces[k]) {
-      out.write_row({records[k].scenario, records[k].robot, r.episode, r.step, rounded(r.t_s),
-                     r.agent, rounded(r.x), rounded(r.y), rounded(r.heading), rounded(r.v_lon),
-                     rounded(r.v_lat), rounded(r.u0), rounded(r.u1), rounded(r.u2),
-                     rounded(r.risk_before), rounded(r.risk_after),
-                     r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
+      out.write_row({records[k].scenario, records[k].robot, r.episode, r.step, rounded(r.t_s), r.agent,
+                     rounded(r.x), rounded(r.y), rounded(r.heading), rounded(r.v_lon), rounded(r.v_lat),
+                     rounded(r.u0), rounded(r.u1), rounded(r.u2), rounded(r.risk_before),
+                     rounded(r.risk_after), r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
                      rounded(r.plan_mean_x)});
     }
   }

@@ -52,8 +52,8 @@ double quantile_of_sorted(const std::vector<double>& sorted, double q) {
 
 // Average ranks and the tie sum sum(t^3 - t) of one pooled sample.
 struct PooledRanks {
-  std::vector<double> ranks;  // rank of each value, in input order
-  double tie_sum = 0.0;       // sum over tie groups of t^3 - t
+  std::vector<double> ranks;    // rank of each value, in input order
+  double tie_sum = 0.0;         // sum over tie groups of t^3 - t
   std::size_t largest_tie = 0;  // size of the largest group of equal values
 };
 
@@ -219,8 +219,7 @@ DunnResult dunn_test(const std::vector<std::vector<double>>& groups) {
       p.i = i;
       p.j = j;
       p.mean_rank_difference = g.mean_ranks[i] - g.mean_ranks[j];
-      p.z = p.mean_rank_difference /
-            std::sqrt(variance * (1.0 / g.sizes[i] + 1.0 / g.sizes[j]));
+      p.z = p.mean_rank_difference / std::sqrt(variance * (1.0 / g.sizes[i] + 1.0 / g.sizes[j]));
       p.p_value = 2.0 * boost::math::cdf(boost::math::complement(normal, std::abs(p.z)));
       p.p_adjusted = std::min(1.0, p.p_value * r.number_of_pairs);
       p.median_difference = medians[i] - medians[j];
@@ -235,8 +234,8 @@ DunnResult dunn_test(const std::vector<std::vector<double>>& groups) {
 std::string KruskalWallisResult::brief_report() const {
   if (!defined) return "Kruskal-Wallis undefined: " + message;
   return "Kruskal-Wallis H(" + std::to_string(df) + ") = " + format_number("%.2f", h) +
-         ", p = " + format_number("%.3g", p_value) + ", epsilon^2 = " +
-         format_number("%.3f", epsilon_squared) + ", N = " + std::to_string(total);
+         ", p = " + format_number("%.3g", p_value) +
+         ", epsilon^2 = " + format_number("%.3f", epsilon_squared) + ", N = " + std::to_string(total);
 }
 
 std::string DunnResult::brief_report(const std::vector<std::string>& labels) const {

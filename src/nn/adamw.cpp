@@ -51,9 +51,8 @@ AdamW<S>::AdamW(const AdamWOptions& options, AdamWState<S> state)
     : options_(options), state_(std::move(state)) {
   require_valid(options_);
   if (state_.m.size() != state_.v.size() || state_.steps < 0) {
-    throw std::invalid_argument("AdamW: inconsistent state (m has " +
-                                std::to_string(state_.m.size()) + " entries, v " +
-                                std::to_string(state_.v.size()) + ", steps " +
+    throw std::invalid_argument("AdamW: inconsistent state (m has " + std::to_string(state_.m.size()) +
+                                " entries, v " + std::to_string(state_.v.size()) + ", steps " +
                                 std::to_string(state_.steps) + ")");
   }
 }
@@ -84,8 +83,8 @@ void AdamW<S>::step(VecRef<S> params, ConstVecRef<S> grad) {
   params *= static_cast<S>(1.0 - o.lr * o.weight_decay);
   state_.m = b1 * state_.m + ((S(1) - b1) * sign) * grad;
   state_.v = b2 * state_.v + (S(1) - b2) * grad.cwiseAbs2();
-  params.array() -= step_size * state_.m.array() /
-                    (state_.v.array().sqrt() * inv_sqrt_bc2 + static_cast<S>(o.eps));
+  params.array() -=
+      step_size * state_.m.array() / (state_.v.array().sqrt() * inv_sqrt_bc2 + static_cast<S>(o.eps));
 }
 
 template <typename S>
@@ -133,7 +132,7 @@ AdamW<S> read_adamw(std::istream& in, const std::string& source) {
   AdamWState<S> s;
   s.steps = static_cast<std::int64_t>(r.read_u64("header"));
   const std::uint64_t n = r.read_u64("header");
-  if (s.steps < 0 || n > (1ull << 32)) r.fail_corrupt("implausible step count or size in the header");
+  if ((s.steps < 0) || n > (1ull << 32)) r.fail_corrupt("implausible step count or size in the header");
   s.m.resize(static_cast<Eigen::Index>(n));
   s.v.resize(static_cast<Eigen::Index>(n));
   r.read_bytes(s.m.data(), n * sizeof(S), "first moments");
@@ -155,11 +154,11 @@ AdamW<S> load_adamw(const std::string& path) {
   return optimiser;
 }
 
-#define SALSA_NN_INSTANTIATE_ADAMW(S)                                      \
-  template class AdamW<S>;                                                 \
-  template void write_adamw<S>(std::ostream&, const AdamW<S>&);            \
-  template AdamW<S> read_adamw<S>(std::istream&, const std::string&);      \
-  template void save_adamw<S>(const std::string&, const AdamW<S>&);        \
+#define SALSA_NN_INSTANTIATE_ADAMW(S)                                 \
+  template class AdamW<S>;                                            \
+  template void write_adamw<S>(std::ostream&, const AdamW<S>&);       \
+  template AdamW<S> read_adamw<S>(std::istream&, const std::string&); \
+  template void save_adamw<S>(const std::string&, const AdamW<S>&);   \
   template AdamW<S> load_adamw<S>(const std::string&);
 
 SALSA_NN_INSTANTIATE_ADAMW(float)

@@ -37,8 +37,8 @@ void write_options(BinaryWriter& w, const PolicyOptions& o) {
   w.write_u32(static_cast<std::uint32_t>(o.hidden_sizes.size()));
   w.write_u32(o.mean_squash == MeanSquash::tanh ? 0u : 1u);
   w.write_u32(o.std_squash == StdSquash::softplus ? 0u : 1u);
-  for (const double v : {o.leaky_slope, o.layer_norm_eps, o.min_std, o.log_std_min, o.log_std_max,
-                         o.init_std, o.hidden_init_gain, o.head_init_gain})
+  for (const double v : {o.leaky_slope, o.layer_norm_eps, o.min_std, o.log_std_min, o.log_std_max, o.init_std,
+                         o.hidden_init_gain, o.head_init_gain})
     w.write_f64(v);
   for (const int h : o.hidden_sizes) w.write_u32(static_cast<std::uint32_t>(h));
 }
@@ -47,8 +47,8 @@ void write_options(BinaryWriter& w, const PolicyOptions& o) {
 std::uint32_t read_size(BinaryReader& r, const char* name, std::uint32_t max) {
   const std::uint32_t v = r.read_u32("header");
   if (v > max) {
-    r.fail_corrupt(std::string("header field ") + name + " = " + std::to_string(v) +
-                   " exceeds " + std::to_string(max));
+    r.fail_corrupt(std::string("header field ") + name + " = " + std::to_string(v) + " exceeds " +
+                   std::to_string(max));
   }
   return v;
 }
@@ -63,8 +63,8 @@ PolicyOptions read_options(BinaryReader& r) {
   const std::uint32_t std_code = read_size(r, "std squashing", 1);
   o.mean_squash = mean == 0 ? MeanSquash::tanh : MeanSquash::linear;
   o.std_squash = std_code == 0 ? StdSquash::softplus : StdSquash::exp_clamped;
-  for (double* v : {&o.leaky_slope, &o.layer_norm_eps, &o.min_std, &o.log_std_min,
-                    &o.log_std_max, &o.init_std, &o.hidden_init_gain, &o.head_init_gain})
+  for (double* v : {&o.leaky_slope, &o.layer_norm_eps, &o.min_std, &o.log_std_min, &o.log_std_max,
+                    &o.init_std, &o.hidden_init_gain, &o.head_init_gain})
     *v = r.read_f64("header");
   o.hidden_sizes.resize(hidden);
   for (int& h : o.hidden_sizes) h = static_cast<int>(read_size(r, "hidden size", kMaxWidth));
@@ -131,9 +131,8 @@ PolicyCheckpoint<S> read_policy(std::istream& in, const std::string& source) {
     throw std::runtime_error("'" + source + "' is not a salsa policy file (no SALSAPOL magic)");
   const std::uint32_t version = r.read_u32("header");
   if (version != kPolicyFileVersion) {
-    throw std::runtime_error("'" + source + "' has policy format version " +
-                             std::to_string(version) + "; this build reads version " +
-                             std::to_string(kPolicyFileVersion));
+    throw std::runtime_error("'" + source + "' has policy format version " + std::to_string(version) +
+                             "; this build reads version " + std::to_string(kPolicyFileVersion));
   }
   PolicyCheckpoint<S> c;
   c.file_scalar_bytes = r.read_u32("header");
@@ -180,11 +179,11 @@ Eigen::VectorX<S> load_policy_params(const std::string& path, const Policy& expe
   return std::move(c.params);
 }
 
-#define SALSA_NN_INSTANTIATE_CHECKPOINT(S)                                                  \
-  template void write_policy_as<S>(std::ostream&, const Policy&, ConstVecRef<S>);              \
-  template PolicyCheckpoint<S> read_policy<S>(std::istream&, const std::string&);           \
-  template void save_policy_as<S>(const std::string&, const Policy&, ConstVecRef<S>);          \
-  template PolicyCheckpoint<S> load_policy<S>(const std::string&);                          \
+#define SALSA_NN_INSTANTIATE_CHECKPOINT(S)                                            \
+  template void write_policy_as<S>(std::ostream&, const Policy&, ConstVecRef<S>);     \
+  template PolicyCheckpoint<S> read_policy<S>(std::istream&, const std::string&);     \
+  template void save_policy_as<S>(const std::string&, const Policy&, ConstVecRef<S>); \
+  template PolicyCheckpoint<S> load_policy<S>(const std::string&);                    \
   template Eigen::VectorX<S> load_policy_params<S>(const std::string&, const Policy&);
 
 SALSA_NN_INSTANTIATE_CHECKPOINT(float)

@@ -16,8 +16,8 @@ void linear_forward(ConstMatRef<S> w, ConstVecRef<S> b, ConstMatRef<S> x, MatRef
 }
 
 template <typename S>
-void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatRef<S> dw,
-                     VecRef<S> db, MatRef<S> dx) {
+void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatRef<S> dw, VecRef<S> db,
+                     MatRef<S> dx) {
   if (dz.cols() == 1) {
     dw.noalias() = dz.col(0) * x.col(0).transpose();  // outer product, not a depth-1 GEMM
   } else {
@@ -29,8 +29,8 @@ void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatR
 }
 
 template <typename S>
-void layer_norm_forward(MatRef<S> z_to_xhat, ConstVecRef<S> gain, ConstVecRef<S> shift, S eps,
-                        VecRef<S> rstd, MatRef<S> y) {
+void layer_norm_forward(MatRef<S> z_to_xhat, ConstVecRef<S> gain, ConstVecRef<S> shift, S eps, VecRef<S> rstd,
+                        MatRef<S> y) {
   const S inv_width = S(1) / static_cast<S>(z_to_xhat.rows());
   for (Eigen::Index i = 0; i < z_to_xhat.cols(); ++i) {
     auto c = z_to_xhat.col(i);
@@ -43,8 +43,8 @@ void layer_norm_forward(MatRef<S> z_to_xhat, ConstVecRef<S> gain, ConstVecRef<S>
 }
 
 template <typename S>
-void layer_norm_backward(ConstMatRef<S> dy, ConstMatRef<S> xhat, ConstVecRef<S> rstd,
-                         ConstVecRef<S> gain, MatRef<S> dz, VecRef<S> dgain, VecRef<S> dshift) {
+void layer_norm_backward(ConstMatRef<S> dy, ConstMatRef<S> xhat, ConstVecRef<S> rstd, ConstVecRef<S> gain,
+                         MatRef<S> dz, VecRef<S> dgain, VecRef<S> dshift) {
   const S inv_width = S(1) / static_cast<S>(dy.rows());
   dgain.setZero();
   dshift.setZero();
@@ -80,8 +80,7 @@ void squash_mean_forward(const PolicyOptions& options, ConstMatRef<S> pre, MatRe
 }
 
 template <typename S>
-void squash_mean_backward(const PolicyOptions& options, ConstMatRef<S> mean,
-                          MatRef<S> dmean_to_dpre) {
+void squash_mean_backward(const PolicyOptions& options, ConstMatRef<S> mean, MatRef<S> dmean_to_dpre) {
   if (options.mean_squash == MeanSquash::tanh) {
     dmean_to_dpre.array() *= S(1) - mean.array().square();
   }
@@ -91,8 +90,7 @@ template <typename S>
 void squash_std_forward(const PolicyOptions& options, ConstMatRef<S> pre, MatRef<S> std) {
   if (options.std_squash == StdSquash::softplus) {
     // softplus(x) = max(x, 0) + log1p(exp(-|x|)): no overflow for large |x|.
-    std = (pre.array().max(S(0)) + (-pre.array().abs()).exp().log1p() +
-           static_cast<S>(options.min_std))
+    std = (pre.array().max(S(0)) + (-pre.array().abs()).exp().log1p() + static_cast<S>(options.min_std))
               .matrix();
   } else {
     const S lo = static_cast<S>(options.log_std_min), hi = static_cast<S>(options.log_std_max);
@@ -119,8 +117,7 @@ double unsquash_std(const PolicyOptions& options, double std) {
 }
 
 template <typename S>
-void gaussian_log_prob(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions,
-                       VecRef<S> logp) {
+void gaussian_log_prob(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions, VecRef<S> logp) {
   const S half_log_2pi = static_cast<S>(0.5 * std::log(2.0 * std::numbers::pi));
   for (Eigen::Index i = 0; i < mean.cols(); ++i) {
     const auto z = (actions.col(i) - mean.col(i)).array() / std.col(i).array();
@@ -136,8 +133,8 @@ S gaussian_entropy(ConstVecRef<S> std) {
 }
 
 template <typename S>
-S gaussian_backward(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions,
-                    ConstVecRef<S> weights, S entropy_coef, MatRef<S> dmean, MatRef<S> dstd) {
+S gaussian_backward(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions, ConstVecRef<S> weights,
+                    S entropy_coef, MatRef<S> dmean, MatRef<S> dstd) {
   const double half_log_2pi = 0.5 * std::log(2.0 * std::numbers::pi);
   const double half_log_2pi_e = 0.5 * std::log(2.0 * std::numbers::pi * std::numbers::e);
   const double a = static_cast<double>(mean.rows());
@@ -156,26 +153,23 @@ S gaussian_backward(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> acti
   return static_cast<S>(objective);
 }
 
-#define SALSA_NN_INSTANTIATE_LAYERS(S)                                                       \
-  template void linear_forward<S>(ConstMatRef<S>, ConstVecRef<S>, ConstMatRef<S>, MatRef<S>); \
-  template void linear_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>, MatRef<S>, \
-                                   VecRef<S>, MatRef<S>);                                     \
-  template void layer_norm_forward<S>(MatRef<S>, ConstVecRef<S>, ConstVecRef<S>, S, VecRef<S>, \
-                                      MatRef<S>);                                             \
-  template void layer_norm_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstVecRef<S>,        \
-                                       ConstVecRef<S>, MatRef<S>, VecRef<S>, VecRef<S>);      \
-  template void leaky_relu_forward<S>(MatRef<S>, S);                                          \
-  template void leaky_relu_backward<S>(ConstMatRef<S>, S, MatRef<S>);                         \
-  template void squash_mean_forward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);      \
-  template void squash_mean_backward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);     \
-  template void squash_std_forward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);       \
-  template void squash_std_backward<S>(const PolicyOptions&, ConstMatRef<S>, ConstMatRef<S>,  \
-                                       MatRef<S>);                                            \
-  template void gaussian_log_prob<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>,          \
-                                     VecRef<S>);                                              \
-  template S gaussian_entropy<S>(ConstVecRef<S>);                                             \
-  template S gaussian_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>,             \
-                                  ConstVecRef<S>, S, MatRef<S>, MatRef<S>);
+#define SALSA_NN_INSTANTIATE_LAYERS(S)                                                                     \
+  template void linear_forward<S>(ConstMatRef<S>, ConstVecRef<S>, ConstMatRef<S>, MatRef<S>);              \
+  template void linear_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>, MatRef<S>, VecRef<S>,   \
+                                   MatRef<S>);                                                             \
+  template void layer_norm_forward<S>(MatRef<S>, ConstVecRef<S>, ConstVecRef<S>, S, VecRef<S>, MatRef<S>); \
+  template void layer_norm_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstVecRef<S>, ConstVecRef<S>,     \
+                                       MatRef<S>, VecRef<S>, VecRef<S>);                                   \
+  template void leaky_relu_forward<S>(MatRef<S>, S);                                                       \
+  template void leaky_relu_backward<S>(ConstMatRef<S>, S, MatRef<S>);                                      \
+  template void squash_mean_forward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);                   \
+  template void squash_mean_backward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);                  \
+  template void squash_std_forward<S>(const PolicyOptions&, ConstMatRef<S>, MatRef<S>);                    \
+  template void squash_std_backward<S>(const PolicyOptions&, ConstMatRef<S>, ConstMatRef<S>, MatRef<S>);   \
+  template void gaussian_log_prob<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>, VecRef<S>);           \
+  template S gaussian_entropy<S>(ConstVecRef<S>);                                                          \
+  template S gaussian_backward<S>(ConstMatRef<S>, ConstMatRef<S>, ConstMatRef<S>, ConstVecRef<S>, S,       \
+                                  MatRef<S>, MatRef<S>);
 
 SALSA_NN_INSTANTIATE_LAYERS(float)
 SALSA_NN_INSTANTIATE_LAYERS(double)

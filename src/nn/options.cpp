@@ -27,8 +27,7 @@ std::string_view to_string(StdSquash s) {
 MeanSquash parse_mean_squash(std::string_view name) {
   if (name == "tanh") return MeanSquash::tanh;
   if (name == "linear") return MeanSquash::linear;
-  throw std::invalid_argument("unknown mean squashing '" + std::string(name) +
-                              "': use one of tanh, linear");
+  throw std::invalid_argument("unknown mean squashing '" + std::string(name) + "': use one of tanh, linear");
 }
 
 StdSquash parse_std_squash(std::string_view name) {

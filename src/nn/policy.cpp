@@ -61,12 +61,10 @@ Eigen::MatrixXd orthogonal(Eigen::Index out, Eigen::Index in, double gain, Norma
 }
 
 // Throws std::invalid_argument unless `actual` == `expected`, naming both.
-void require_size(Eigen::Index actual, Eigen::Index expected, const char* what,
-                  const Policy& policy) {
+void require_size(Eigen::Index actual, Eigen::Index expected, const char* what, const Policy& policy) {
   if (actual != expected) {
     std::ostringstream msg;
-    msg << what << " has size " << actual << " but the policy " << policy.shape() << " needs "
-        << expected;
+    msg << what << " has size " << actual << " but the policy " << policy.shape() << " needs " << expected;
     throw std::invalid_argument(msg.str());
   }
 }
@@ -91,8 +89,7 @@ Eigen::Map<const Eigen::MatrixX<S>> weight_of(const S* p, const LayerSlices& s) 
 
 // Read-only view of a vector of length s.out at `offset`.
 template <typename S>
-Eigen::Map<const Eigen::VectorX<S>> vector_at(const S* p, Eigen::Index offset,
-                                               const LayerSlices& s) {
+Eigen::Map<const Eigen::VectorX<S>> vector_at(const S* p, Eigen::Index offset, const LayerSlices& s) {
   return Eigen::Map<const Eigen::VectorX<S>>(p + offset, s.out);
 }
 
@@ -131,8 +128,7 @@ ConstMatRef<S> input_of(std::size_t l, ConstMatRef<S> obs, const PolicyWorkspace
 // Where a Linear layer writes dL/dx (rows x n); rows 0 (the observation's
 // gradient) gives an empty view, which linear_backward skips.
 template <typename S>
-Eigen::Block<Eigen::MatrixX<S>> input_gradient(PolicyWorkspace<S>& ws, Eigen::Index rows,
-                                               Eigen::Index n) {
+Eigen::Block<Eigen::MatrixX<S>> input_gradient(PolicyWorkspace<S>& ws, Eigen::Index rows, Eigen::Index n) {
   return ws.grad_a.block(0, 0, rows, rows > 0 ? n : 0);
 }
 
@@ -147,8 +143,8 @@ void backward_hidden(const Policy& policy, const S* p, std::size_t l, ConstMatRe
   auto dz = ws.grad_b.topRows(s.out).leftCols(n);
   leaky_relu_backward<S>(ws.act[l].leftCols(n), static_cast<S>(policy.options().leaky_slope), dh);
   Eigen::Map<Eigen::VectorX<S>> dgain(g + s.gain, s.out), dshift(g + s.shift, s.out);
-  layer_norm_backward<S>(dh, ws.xhat[l].leftCols(n), ws.rstd[l].head(n),
-                         vector_at(p, s.gain, s), dz, dgain, dshift);
+  layer_norm_backward<S>(dh, ws.xhat[l].leftCols(n), ws.rstd[l].head(n), vector_at(p, s.gain, s), dz, dgain,
+                         dshift);
   Eigen::Map<Eigen::MatrixX<S>> dw(g + s.weight, s.out, s.in);
   Eigen::Map<Eigen::VectorX<S>> db(g + s.bias, s.out);
   linear_backward<S>(weight_of(p, s), input_of<S>(l, obs, ws), dz, dw, db,
@@ -199,8 +195,7 @@ Eigen::VectorX<S> init_params(const Policy& policy, std::uint64_t seed) {
   const LayerSlices& h = policy.head();
   Eigen::Map<Eigen::MatrixXd>(p.data() + h.weight, h.out, h.in) =
       orthogonal(h.out, h.in, o.head_init_gain, normal);
-  p.segment(h.bias + policy.action_size(), policy.action_size())
-      .setConstant(unsquash_std(o, o.init_std));
+  p.segment(h.bias + policy.action_size(), policy.action_size()).setConstant(unsquash_std(o, o.init_std));
   return p.cast<S>();
 }
 
@@ -256,22 +251,21 @@ void forward_policy_batch(const Policy& policy, ConstVecRef<S> params, ConstMatR
 }
 
 template <typename S>
-void forward_policy(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                    PolicyWorkspace<S>& ws) {
+void forward_policy(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, PolicyWorkspace<S>& ws) {
   forward_policy_batch<S>(policy, params, obs, ws);
 }
 
 template <typename S>
-void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                 PolicyWorkspace<S>& ws, VecRef<S> action) {
+void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, PolicyWorkspace<S>& ws,
+                 VecRef<S> action) {
   require_size(action.size(), policy.action_size(), "action vector", policy);
   forward_policy<S>(policy, params, obs, ws);
   action = ws.mean.col(0);
 }
 
 template <typename S>
-void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                   ConstVecRef<S> noise, PolicyWorkspace<S>& ws, VecRef<S> action) {
+void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, ConstVecRef<S> noise,
+                   PolicyWorkspace<S>& ws, VecRef<S> action) {
   require_size(noise.size(), policy.action_size(), "noise vector", policy);
   require_size(action.size(), policy.action_size(), "action vector", policy);
   forward_policy<S>(policy, params, obs, ws);
@@ -279,8 +273,8 @@ void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> o
 }
 
 template <typename S>
-void log_prob_batch(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs,
-                    ConstMatRef<S> actions, PolicyWorkspace<S>& ws, VecRef<S> logp) {
+void log_prob_batch(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                    PolicyWorkspace<S>& ws, VecRef<S> logp) {
   require_size(actions.rows(), policy.action_size(), "actions (rows of the batch)", policy);
   require_size(actions.cols(), obs.cols(), "actions (columns: one per observation)", policy);
   require_size(logp.size(), obs.cols(), "log-probability output", policy);
@@ -300,9 +294,8 @@ S log_prob(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, Cons
 }
 
 template <typename S>
-S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs,
-                  ConstMatRef<S> actions, ConstVecRef<S> weights, S entropy_coef,
-                  PolicyWorkspace<S>& ws, VecRef<S> grad) {
+S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                  ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad) {
   require_size(actions.rows(), policy.action_size(), "actions (rows of the batch)", policy);
   require_size(actions.cols(), obs.cols(), "actions (columns: one per observation)", policy);
   require_size(weights.size(), obs.cols(), "weights (one per observation)", policy);
@@ -326,22 +319,20 @@ S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> ob
   return objective;
 }
 
-#define SALSA_NN_INSTANTIATE_POLICY(S)                                                          \
-  template Eigen::VectorX<S> init_params<S>(const Policy&, std::uint64_t);                      \
-  template struct PolicyWorkspace<S>;                                                           \
-  template void forward_policy<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>,                \
-                                  PolicyWorkspace<S>&);                                         \
-  template void forward_policy_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>,          \
-                                        PolicyWorkspace<S>&);                                   \
-  template void mean_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>,                   \
-                               PolicyWorkspace<S>&, VecRef<S>);                                 \
-  template void sample_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>, \
-                                 PolicyWorkspace<S>&, VecRef<S>);                               \
-  template S log_prob<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>,         \
-                         PolicyWorkspace<S>&);                                                  \
-  template void log_prob_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>,                \
-                                  ConstMatRef<S>, PolicyWorkspace<S>&, VecRef<S>);              \
-  template S policy_gradient<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,  \
+#define SALSA_NN_INSTANTIATE_POLICY(S)                                                                       \
+  template Eigen::VectorX<S> init_params<S>(const Policy&, std::uint64_t);                                   \
+  template struct PolicyWorkspace<S>;                                                                        \
+  template void forward_policy<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, PolicyWorkspace<S>&);       \
+  template void forward_policy_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, PolicyWorkspace<S>&); \
+  template void mean_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, PolicyWorkspace<S>&,           \
+                               VecRef<S>);                                                                   \
+  template void sample_action<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>,              \
+                                 PolicyWorkspace<S>&, VecRef<S>);                                            \
+  template S log_prob<S>(const Policy&, ConstVecRef<S>, ConstVecRef<S>, ConstVecRef<S>,                      \
+                         PolicyWorkspace<S>&);                                                               \
+  template void log_prob_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,             \
+                                  PolicyWorkspace<S>&, VecRef<S>);                                           \
+  template S policy_gradient<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,               \
                                 ConstVecRef<S>, S, PolicyWorkspace<S>&, VecRef<S>);
 
 SALSA_NN_INSTANTIATE_POLICY(float)

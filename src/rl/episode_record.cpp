@@ -34,8 +34,7 @@ void InteractionTracker::observe(const Body& a, const Body& b, bool both_walking
   }
 }
 
-void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s,
-                         CeiMetrics& m) {
+void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, CeiMetrics& m) {
   m.max_norm_risk = std::max(m.max_norm_risk, state.risk_before.risk / m.threshold);
   m.steer_input += std::abs(u.u_omega) * dt_s;
   m.sidestep_input += std::abs(u.u_lat) * dt_s;

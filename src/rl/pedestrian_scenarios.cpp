@@ -21,8 +21,8 @@ CeiParams agent_params(const CeiParams& base, const PedestrianScenario& sc, int 
 }
 
 // Agent i's start state: its x offset, its end of the sidewalk, walking at v*.
-PedestrianState agent_start(const SidewalkParams& world, const CeiParams& p,
-                            const PedestrianScenario& sc, int i) {
+PedestrianState agent_start(const SidewalkParams& world, const CeiParams& p, const PedestrianScenario& sc,
+                            int i) {
   PedestrianState s;
   s.x = sc.offset_x_m[i];
   s.y = i == 0 ? 0.0 : world.length_m;
@@ -83,8 +83,8 @@ EnvState reset_pedestrian_pair(const SidewalkParams& world, const CeiParams& bas
 }
 
 EpisodeRecord run_pedestrian_episode(const SidewalkParams& world, const CeiParams& base,
-                                     const PedestrianScenario& sc, std::uint64_t run_seed,
-                                     int episode, std::vector<TraceRow>* trace) {
+                                     const PedestrianScenario& sc, std::uint64_t run_seed, int episode,
+                                     std::vector<TraceRow>* trace) {
   const EnvParams env = pair_env_params(world, base);
   EnvState s = reset_pedestrian_pair(world, base, sc, run_seed, episode);
   EpisodeHooks hooks;

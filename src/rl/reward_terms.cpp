@@ -39,7 +39,8 @@ const RewardTerm* find_reward_term(std::string_view name) {
 const RewardTerm& reward_term(std::string_view name) {
   const RewardTerm* t = find_reward_term(name);
   if (t == nullptr)
-    throw std::invalid_argument("'" + std::string(name) + "' is not a reward term; valid: " + reward_term_list());
+    throw std::invalid_argument("'" + std::string(name) +
+                                "' is not a reward term; valid: " + reward_term_list());
   return *t;
 }
 

@@ -36,8 +36,8 @@ std::optional<Body> pedestrian_body(const EnvState& s) {
 }
 
 // Adds the per-step terms of MODEL 6 for the robot's move and action.
-double add_step_terms(const RewardWeights& w, const Body& before, const Body& after,
-                      const BicycleInput& u, const BicycleInput& u_prev, RewardTotals& t) {
+double add_step_terms(const RewardWeights& w, const Body& before, const Body& after, const BicycleInput& u,
+                      const BicycleInput& u_prev, RewardTotals& t) {
   const double progress = w.progress_per_m * (before.y - after.y);
   const double speed = std::hypot(after.v_lon, after.v_lat);
   const double dv = speed - w.target_speed_mps;
@@ -107,19 +107,18 @@ TraceRow cei_trace_row(const EnvState& s, double dt_s, int agent, const CeiState
 
 // The inputs of one step's agents (MODEL 1: all from the states before anyone moves).
 struct StepInputs {
-  bool ped_walking = false;    // agent 0 is a CEI pedestrian that still walks
-  bool robot_cei = false;      // agent 1 is a CEI pedestrian that still walks
-  PedestrianInput u_ped;       // agent 0's input when ped_walking
-  PedestrianInput u_robot_cei; // agent 1's input when robot_cei
-  BicycleInput u;              // the robot's clipped action
+  bool ped_walking = false;     // agent 0 is a CEI pedestrian that still walks
+  bool robot_cei = false;       // agent 1 is a CEI pedestrian that still walks
+  PedestrianInput u_ped;        // agent 0's input when ped_walking
+  PedestrianInput u_robot_cei;  // agent 1's input when robot_cei
+  BicycleInput u;               // the robot's clipped action
 };
 
 // Rows of the agents about to move (called before the move).
-void append_trace(const EnvParams& params, const EnvState& s, const StepInputs& in,
-                  const Body& robot, std::vector<TraceRow>& trace) {
+void append_trace(const EnvParams& params, const EnvState& s, const StepInputs& in, const Body& robot,
+                  std::vector<TraceRow>& trace) {
   const double dt = params.world.dt_s;
-  if (in.ped_walking)
-    trace.push_back(cei_trace_row(s, dt, 0, s.cei, in.u_ped));
+  if (in.ped_walking) trace.push_back(cei_trace_row(s, dt, 0, s.cei, in.u_ped));
   else if (s.status[0].present && !s.status[0].finished)
     trace.push_back(trace_row(s, dt, 0, body_of(s.pedestrian)));  // standing pedestrian
   if (in.robot_cei) {
@@ -164,12 +163,12 @@ StepInputs decide_inputs(const EnvParams& params, EnvState& s, const BicycleInpu
   in.ped_walking = s.spec.opponent == Opponent::cei && !s.status[0].finished;
   in.robot_cei = s.spec.robot == RobotKind::cei_pedestrian && !s.status[1].finished;
   if (in.ped_walking)
-    in.u_ped = decide_cei_agent(params.world, s, {s.cei_params, s.cei, s.cei_rng, s.cei_metrics},
-                                robot_before);
+    in.u_ped =
+        decide_cei_agent(params.world, s, {s.cei_params, s.cei, s.cei_rng, s.cei_metrics}, robot_before);
   if (in.robot_cei)
-    in.u_robot_cei = decide_cei_agent(
-        params.world, s, {s.robot_cei_params, s.robot_cei, s.robot_cei_rng, s.robot_cei_metrics},
-        *ped_before);
+    in.u_robot_cei = decide_cei_agent(params.world, s,
+                                      {s.robot_cei_params, s.robot_cei, s.robot_cei_rng, s.robot_cei_metrics},
+                                      *ped_before);
   in.u = {std::clamp(action.u_a, -1.0, 1.0), std::clamp(action.u_delta, -1.0, 1.0)};
   return in;
 }
@@ -245,8 +244,9 @@ EnvParams evaluation_env_params() {
 
 EnvState reset_env(const EnvParams& params, const EpisodeSpec& spec) {
   if (spec.robot == RobotKind::cei_pedestrian)
-    throw std::invalid_argument("reset_env: a CEI pedestrian as agent 1 starts from reset_pedestrian_pair "
-                                "(the scenarios of MODEL 4), not from a randomised robot episode");
+    throw std::invalid_argument(
+        "reset_env: a CEI pedestrian as agent 1 starts from reset_pedestrian_pair "
+        "(the scenarios of MODEL 4), not from a randomised robot episode");
   EnvState s;
   s.spec = spec;
   s.seed = episode_seed(spec.run_seed, static_cast<std::uint64_t>(spec.index));
@@ -339,8 +339,7 @@ EnvStep step_env(const EnvParams& params, EnvState& s, const BicycleInput& actio
     s.rewards.perceived_risk += r;
     out.reward += r;
   }
-  out.reward += add_terminal_terms(params.reward, s, !robot_was_finished && s.status[1].finished,
-                                   s.rewards);
+  out.reward += add_terminal_terms(params.reward, s, !robot_was_finished && s.status[1].finished, s.rewards);
   out.done = s.check.state != EndState::running;
   return out;
 }

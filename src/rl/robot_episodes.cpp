@@ -4,9 +4,8 @@
 
 namespace salsa {
 
-EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec,
-                                const RobotDriver& driver, const std::string& scenario,
-                                std::vector<TraceRow>* trace) {
+EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec, const RobotDriver& driver,
+                                const std::string& scenario, std::vector<TraceRow>* trace) {
   EnvState s = reset_env(params, spec);
   EpisodeHooks hooks;
   hooks.trace = trace;
@@ -17,9 +16,8 @@ EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec
 }
 
 std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const RobotDriver& driver,
-                                              Opponent opponent, std::uint64_t run_seed,
-                                              int first_index, int count, int threads,
-                                              const std::string& scenario,
+                                              Opponent opponent, std::uint64_t run_seed, int first_index,
+                                              int count, int threads, const std::string& scenario,
                                               std::vector<std::vector<TraceRow>>* traces,
                                               const std::function<void(int)>& progress,
                                               ParallelSummary* summary) {
@@ -33,8 +31,8 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
         spec.index = first_index + k;
         spec.opponent = opponent;
         spec.robot = driver.kind;
-        records[k] = run_robot_episode(params, spec, driver, scenario,
-                                       traces != nullptr ? &(*traces)[k] : nullptr);
+        records[k] =
+            run_robot_episode(params, spec, driver, scenario, traces != nullptr ? &(*traces)[k] : nullptr);
       },
       progress);
   if (summary != nullptr) *summary = s;

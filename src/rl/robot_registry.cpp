@@ -24,10 +24,9 @@ RobotDriver policy_driver(const std::string& path) {
     throw std::invalid_argument(std::string("policy file '") + path + "': " + e.what());
   }
   if (ckpt.options.obs_size != kObservationSize || ckpt.options.action_size != 2)
-    throw std::invalid_argument("policy file '" + path + "' maps " +
-                                std::to_string(ckpt.options.obs_size) + " observations to " +
-                                std::to_string(ckpt.options.action_size) + " actions; the robot needs " +
-                                std::to_string(kObservationSize) + " -> 2");
+    throw std::invalid_argument("policy file '" + path + "' maps " + std::to_string(ckpt.options.obs_size) +
+                                " observations to " + std::to_string(ckpt.options.action_size) +
+                                " actions; the robot needs " + std::to_string(kObservationSize) + " -> 2");
   auto policy = std::make_shared<const Policy>(ckpt.options);
   auto params = std::make_shared<const Eigen::VectorXf>(std::move(ckpt.params));
   RobotDriver d;

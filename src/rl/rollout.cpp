@@ -16,8 +16,7 @@ namespace {
 
 // Per-thread buffers: the network workspace and the per-step vectors.
 struct ThreadScratch {
-  explicit ThreadScratch(const Policy& policy)
-      : ws(policy), obs(kObservationSize), noise(2), action(2) {}
+  explicit ThreadScratch(const Policy& policy) : ws(policy), obs(kObservationSize), noise(2), action(2) {}
   PolicyWorkspace<float> ws;
   Eigen::VectorXf obs, noise, action;
 };
@@ -29,9 +28,9 @@ void check_rollout_inputs(const Policy& policy, const Eigen::Ref<const Eigen::Ma
     throw std::invalid_argument("run_rollouts: the policy " + policy.shape() + " must map " +
                                 std::to_string(kObservationSize) + " observations to 2 actions");
   if (params.rows() != policy.num_params())
-    throw std::invalid_argument("run_rollouts: parameter vectors have " +
-                                std::to_string(params.rows()) + " rows but the policy " +
-                                policy.shape() + " has " + std::to_string(policy.num_params()) +
+    throw std::invalid_argument("run_rollouts: parameter vectors have " + std::to_string(params.rows()) +
+                                " rows but the policy " + policy.shape() + " has " +
+                                std::to_string(policy.num_params()) +
                                 " parameters (one candidate per column)");
   for (std::size_t e = 0; e < specs.size(); ++e)
     if (specs[e].robot != RobotKind::bicycle)
@@ -42,8 +41,8 @@ void check_rollout_inputs(const Policy& policy, const Eigen::Ref<const Eigen::Ma
 }
 
 // The action of one step: a Gaussian sample or the mean, written to scratch.action.
-void choose_action(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& params,
-                   const float* obs, ActionMode mode, std::mt19937_64& rng, ThreadScratch& t) {
+void choose_action(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& params, const float* obs,
+                   ActionMode mode, std::mt19937_64& rng, ThreadScratch& t) {
   const Eigen::Map<const Eigen::VectorXf> o(obs, kObservationSize);
   if (mode == ActionMode::mean) {
     mean_action<float>(policy, params, o, t.ws, t.action);
@@ -55,9 +54,9 @@ void choose_action(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>
 
 // Runs one episode of one candidate on the episode loop; fills `result` and,
 // when given, `traj`.
-void run_one(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& params,
-             const EnvParams& env, const EpisodeSpec& spec, ActionMode mode, ThreadScratch& t,
-             RolloutResult& result, Trajectory* traj) {
+void run_one(const Policy& policy, const Eigen::Map<const Eigen::VectorXf>& params, const EnvParams& env,
+             const EpisodeSpec& spec, ActionMode mode, ThreadScratch& t, RolloutResult& result,
+             Trajectory* traj) {
   EnvState s = reset_env(env, spec);
   std::mt19937_64 rng = make_rng(s.seed, RngStream::policy);
   const int max_steps = env.world.max_steps();

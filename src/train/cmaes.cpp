@@ -89,11 +89,9 @@ CmaParameters make_cma_parameters(int n, int lambda) {
   p.d_sigma = 1.0 + 2.0 * std::max(0.0, std::sqrt((p.mueff - 1.0) / (nd + 1.0)) - 1.0) + p.c_sigma;
   p.c_c = (4.0 + p.mueff / nd) / (nd + 4.0 + 2.0 * p.mueff / nd);
   p.c_1 = 2.0 / ((nd + 1.3) * (nd + 1.3) + p.mueff);
-  p.c_mu = std::min(1.0 - p.c_1,
-                    2.0 * (p.mueff - 2.0 + 1.0 / p.mueff) / ((nd + 2.0) * (nd + 2.0) + p.mueff));
+  p.c_mu = std::min(1.0 - p.c_1, 2.0 * (p.mueff - 2.0 + 1.0 / p.mueff) / ((nd + 2.0) * (nd + 2.0) + p.mueff));
   p.chi_n = std::sqrt(nd) * (1.0 - 1.0 / (4.0 * nd) + 1.0 / (21.0 * nd * nd));
-  p.eigen_interval =
-      std::max(1, static_cast<int>(std::floor(1.0 / (10.0 * nd * (p.c_1 + p.c_mu)))));
+  p.eigen_interval = std::max(1, static_cast<int>(std::floor(1.0 / (10.0 * nd * (p.c_1 + p.c_mu)))));
   return p;
 }
 
@@ -114,18 +112,18 @@ std::size_t fitness_history_capacity(int n, int lambda) {
   return std::max<std::size_t>(20000, stagnation_min_window(n, lambda));
 }
 
-void push_fitness_history(CmaFitnessHistory& h, const Eigen::VectorXd& sorted_fitness,
-                          std::size_t capacity) {
+void push_fitness_history(CmaFitnessHistory& h, const Eigen::VectorXd& sorted_fitness, std::size_t capacity) {
   h.best.push_back(sorted_fitness(0));
-  h.median.push_back(median_of_sorted(sorted_fitness.data(), static_cast<std::size_t>(sorted_fitness.size())));
+  h.median.push_back(
+      median_of_sorted(sorted_fitness.data(), static_cast<std::size_t>(sorted_fitness.size())));
   if (h.best.size() > capacity) {
     h.best.erase(h.best.begin());
     h.median.erase(h.median.begin());
   }
 }
 
-bool fitness_range_below(const CmaFitnessHistory& h, const Eigen::VectorXd& fitness, int n,
-                         int lambda, double tol_fun) {
+bool fitness_range_below(const CmaFitnessHistory& h, const Eigen::VectorXd& fitness, int n, int lambda,
+                         double tol_fun) {
   const std::size_t window = tol_fun_window(n, lambda);
   if (tol_fun <= 0.0 || h.best.size() < window) return false;
   double lo = fitness.minCoeff(), hi = fitness.maxCoeff();
@@ -139,8 +137,8 @@ bool fitness_range_below(const CmaFitnessHistory& h, const Eigen::VectorXd& fitn
 bool fitness_stagnates(const CmaFitnessHistory& h, long run_generations, int n, int lambda) {
   const std::size_t min_window = stagnation_min_window(n, lambda);
   if (h.best.size() < min_window) return false;
-  const std::size_t window = std::clamp<std::size_t>(static_cast<std::size_t>(0.2 * run_generations),
-                                                     min_window, h.best.size());
+  const std::size_t window =
+      std::clamp<std::size_t>(static_cast<std::size_t>(0.2 * run_generations), min_window, h.best.size());
   const auto part = static_cast<std::ptrdiff_t>(std::ceil(0.3 * static_cast<double>(window)));
   auto stalls = [&](const std::vector<double>& v) {
     const auto first = v.end() - static_cast<std::ptrdiff_t>(window);
@@ -156,7 +154,8 @@ CmaEs::CmaEs(const Eigen::VectorXd& x0, const CmaesOptions& options)
   std::string error;
   if (!options_.is_valid(&error)) throw std::invalid_argument("CmaEs: " + error);
   if (x0_.size() < 1) throw std::invalid_argument("CmaEs: x0 is empty; pass the initial mean (n >= 1)");
-  if (!x0_.allFinite()) throw std::invalid_argument("CmaEs: x0 has a non-finite entry; pass a finite initial mean");
+  if (!x0_.allFinite())
+    throw std::invalid_argument("CmaEs: x0 has a non-finite entry; pass a finite initial mean");
   if (x0_.size() > kMaxDimension)
     throw std::invalid_argument("CmaEs: dimension " + std::to_string(x0_.size()) + " exceeds " +
                                 std::to_string(kMaxDimension) +
@@ -207,8 +206,8 @@ void CmaEs::update_eigensystem() {
   if (eig.info() != Eigen::Success)
     throw std::runtime_error("CmaEs: eigendecomposition of C failed at generation " +
                              std::to_string(progress_.generations) + " (C not finite?)");
-  const double floor_value = std::max(eig.eigenvalues().maxCoeff(), 0.0) * 1e-20 +
-                             std::numeric_limits<double>::min();
+  const double floor_value =
+      std::max(eig.eigenvalues().maxCoeff(), 0.0) * 1e-20 + std::numeric_limits<double>::min();
   axis_ = eig.eigenvalues().cwiseMax(floor_value).cwiseSqrt();
   basis_ = eig.eigenvectors();
   eigen_generation_ = run_generation_;
@@ -239,8 +238,8 @@ void CmaEs::tell(const Eigen::VectorXd& fitness) {
   }
   termination_ = check_budget();
   if (termination_ != SearchTermination::running) {
-    stop_reason_ = std::string(to_string(termination_)) + " after " +
-                   std::to_string(progress_.evaluations) + " evaluations";
+    stop_reason_ = std::string(to_string(termination_)) + " after " + std::to_string(progress_.evaluations) +
+                   " evaluations";
     return;
   }
   const SearchTermination converged = check_convergence(fitness);
@@ -269,14 +268,13 @@ void CmaEs::update_distribution(const std::vector<int>& order) {
   // 3. step-size path with C^{-1/2} y_w = B D^{-1} B^T y_w.
   const Eigen::VectorXd c_inv_sqrt_y =
       basis_ * (axis_.cwiseInverse().asDiagonal() * (basis_.transpose() * y_w));
-  path_sigma_ = (1.0 - p.c_sigma) * path_sigma_ +
-                std::sqrt(p.c_sigma * (2.0 - p.c_sigma) * p.mueff) * c_inv_sqrt_y;
+  path_sigma_ =
+      (1.0 - p.c_sigma) * path_sigma_ + std::sqrt(p.c_sigma * (2.0 - p.c_sigma) * p.mueff) * c_inv_sqrt_y;
   const double ps_norm = path_sigma_.norm();
   const double decay = 1.0 - std::pow(1.0 - p.c_sigma, 2.0 * (run_generation_ + 1));
   const bool h_sigma = ps_norm / std::sqrt(decay) < (1.4 + 2.0 / (n + 1.0)) * p.chi_n;
   // 4. covariance path and covariance (rank-one + rank-mu).
-  path_c_ = (1.0 - p.c_c) * path_c_ +
-            (h_sigma ? std::sqrt(p.c_c * (2.0 - p.c_c) * p.mueff) : 0.0) * y_w;
+  path_c_ = (1.0 - p.c_c) * path_c_ + (h_sigma ? std::sqrt(p.c_c * (2.0 - p.c_c) * p.mueff) : 0.0) * y_w;
   const double delta_h = h_sigma ? 0.0 : p.c_c * (2.0 - p.c_c);
   const Eigen::MatrixXd y_weighted = y_sel * p.weights.cwiseSqrt().asDiagonal();
   cov_ *= 1.0 - p.c_1 - p.c_mu + p.c_1 * delta_h;
@@ -293,7 +291,8 @@ SearchTermination CmaEs::check_budget() const {
     return SearchTermination::max_evaluations;
   if (options_.max_generations > 0 && progress_.generations >= options_.max_generations)
     return SearchTermination::max_generations;
-  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) return SearchTermination::target_fitness;
+  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness))
+    return SearchTermination::target_fitness;
   return SearchTermination::running;
 }
 
@@ -449,12 +448,13 @@ TrainerEntry cmaes_trainer_entry() {
   // so a resumed run with a larger --episodes keeps the same options.
   p.feasibility = [](const TrainerConfig&, const SearchTrainerOptions& o, int d) -> std::string {
     const double bytes = 16.0 * static_cast<double>(d) * static_cast<double>(d);
-    const int dmax = std::min<int>(CmaEs::kMaxDimension, static_cast<int>(std::sqrt(o.max_memory_mb * 1e6 / 16.0)));
+    const int dmax =
+        std::min<int>(CmaEs::kMaxDimension, static_cast<int>(std::sqrt(o.max_memory_mb * 1e6 / 16.0)));
     if (d <= dmax) return "";
     return "cmaes needs " + format_bytes(bytes) + " for d = " + std::to_string(d) +
            " (C and B: 16 d^2 bytes; an O(d^3) eigendecomposition; at most d = " + std::to_string(dmax) +
-           ") in --space " + to_string(o.space) + "; use --space subspace:" + std::to_string(std::min(500, dmax)) +
-           " or --trainer sep-cmaes";
+           ") in --space " + to_string(o.space) +
+           "; use --space subspace:" + std::to_string(std::min(500, dmax)) + " or --trainer sep-cmaes";
   };
   p.make = [](const TrainerConfig& c, const SearchTrainerOptions& o,
               const StrategyStart& s) -> std::unique_ptr<SearchStrategy> {

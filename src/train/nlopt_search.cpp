@@ -34,9 +34,8 @@ struct AlgorithmEntry {
 };
 
 constexpr AlgorithmEntry kAlgorithms[] = {
-    {"GN_ESCH", nlopt::GN_ESCH},         {"GN_CRS2_LM", nlopt::GN_CRS2_LM},
-    {"GN_ISRES", nlopt::GN_ISRES},       {"LN_SBPLX", nlopt::LN_SBPLX},
-    {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD}, {"LN_BOBYQA", nlopt::LN_BOBYQA},
+    {"GN_ESCH", nlopt::GN_ESCH},     {"GN_CRS2_LM", nlopt::GN_CRS2_LM},       {"GN_ISRES", nlopt::GN_ISRES},
+    {"LN_SBPLX", nlopt::LN_SBPLX},   {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD}, {"LN_BOBYQA", nlopt::LN_BOBYQA},
     {"LN_COBYLA", nlopt::LN_COBYLA},
 };
 
@@ -149,7 +148,8 @@ bool NloptSearchOptions::is_valid(std::string* error) const {
     return detail::option_fails(error, "NloptSearchOptions::max_evaluations", max_evaluations,
                                 "<= 2147483647 (NLopt counts in int)");
   if (std::isnan(target_fitness))
-    return detail::option_fails(error, "NloptSearchOptions::target_fitness", target_fitness, "a number or -inf");
+    return detail::option_fails(error, "NloptSearchOptions::target_fitness", target_fitness,
+                                "a number or -inf");
   SALSA_OPTION_GE(NloptSearchOptions, ftol_rel, 0.0);
   SALSA_OPTION_GE(NloptSearchOptions, ftol_abs, 0.0);
   SALSA_OPTION_GE(NloptSearchOptions, xtol_rel, 0.0);
@@ -166,28 +166,28 @@ struct NloptRun {
   // Shared with the worker, guarded by mutex.
   std::mutex mutex;
   std::condition_variable changed;
-  std::vector<double> request;       // (n) the point NLopt waits for
-  bool has_request = false;          // request is valid and unanswered
-  double reply = 0.0;                // the value for request
-  bool has_reply = false;            // reply is valid and not yet taken
-  bool cancel = false;               // destructor: stop as soon as possible
-  bool done = false;                 // optimize() has returned or thrown
-  long told = 0;                     // values handed to NLopt
-  long budget = 0;                   // max_evaluations (0: none)
-  bool budget_hit = false;           // force_stop() called for the budget
+  std::vector<double> request;  // (n) the point NLopt waits for
+  bool has_request = false;     // request is valid and unanswered
+  double reply = 0.0;           // the value for request
+  bool has_reply = false;       // reply is valid and not yet taken
+  bool cancel = false;          // destructor: stop as soon as possible
+  bool done = false;            // optimize() has returned or thrown
+  long told = 0;                // values handed to NLopt
+  long budget = 0;              // max_evaluations (0: none)
+  bool budget_hit = false;      // force_stop() called for the budget
   SearchTermination outcome = SearchTermination::running;
   std::string outcome_reason;
   // Used by the worker only while it runs.
   nlopt::opt opt;
-  std::vector<double> start;         // x0 in, NLopt's best x out
+  std::vector<double> start;  // x0 in, NLopt's best x out
   std::uint64_t seed = 0;
   std::thread worker;
   // Main thread only.
-  Eigen::VectorXd next_point;        // copy of request once it arrived
-  bool pending = false;              // an ask() awaits its tell()
+  Eigen::VectorXd next_point;  // copy of request once it arrived
+  bool pending = false;        // an ask() awaits its tell()
   SearchProgress progress;
-  std::vector<double> fitness_history;       // every told value, in order
-  std::vector<std::uint64_t> point_hashes;   // FNV-1a of every told point
+  std::vector<double> fitness_history;      // every told value, in order
+  std::vector<std::uint64_t> point_hashes;  // FNV-1a of every told point
   SearchTermination termination = SearchTermination::running;
   std::string reason;
 
@@ -229,11 +229,26 @@ double objective(unsigned n, const double* x, double* /*grad: derivative-free*/,
 // Maps a positive NLopt result to a termination and reason.
 void describe_result(nlopt::result r, SearchTermination& t, std::string& reason) {
   switch (r) {
-    case nlopt::STOPVAL_REACHED: t = SearchTermination::target_fitness; reason = "NLopt: stopval (target_fitness) reached"; return;
-    case nlopt::FTOL_REACHED: t = SearchTermination::solver_converged; reason = "NLopt: ftol reached"; return;
-    case nlopt::XTOL_REACHED: t = SearchTermination::solver_converged; reason = "NLopt: xtol reached"; return;
-    case nlopt::MAXEVAL_REACHED: t = SearchTermination::max_evaluations; reason = "NLopt: maxeval reached"; return;
-    case nlopt::SUCCESS: t = SearchTermination::solver_converged; reason = "NLopt: success"; return;
+    case nlopt::STOPVAL_REACHED:
+      t = SearchTermination::target_fitness;
+      reason = "NLopt: stopval (target_fitness) reached";
+      return;
+    case nlopt::FTOL_REACHED:
+      t = SearchTermination::solver_converged;
+      reason = "NLopt: ftol reached";
+      return;
+    case nlopt::XTOL_REACHED:
+      t = SearchTermination::solver_converged;
+      reason = "NLopt: xtol reached";
+      return;
+    case nlopt::MAXEVAL_REACHED:
+      t = SearchTermination::max_evaluations;
+      reason = "NLopt: maxeval reached";
+      return;
+    case nlopt::SUCCESS:
+      t = SearchTermination::solver_converged;
+      reason = "NLopt: success";
+      return;
     default:
       t = SearchTermination::solver_failure;
       reason = "NLopt returned unexpected result " + std::to_string(static_cast<int>(r));
@@ -282,7 +297,8 @@ void await_worker(NloptRun& run) {
   std::unique_lock<std::mutex> lock(run.mutex);
   run.changed.wait(lock, [&] { return run.has_request || run.done; });
   if (run.has_request) {
-    run.next_point = Eigen::Map<const Eigen::VectorXd>(run.request.data(), static_cast<Eigen::Index>(run.request.size()));
+    run.next_point =
+        Eigen::Map<const Eigen::VectorXd>(run.request.data(), static_cast<Eigen::Index>(run.request.size()));
     return;
   }
   run.termination = run.outcome;
@@ -371,24 +387,28 @@ NloptSearch::~NloptSearch() = default;  // ~NloptRun cancels and joins the worke
 void NloptSearch::check_preamble() const {
   std::string error;
   if (!options_.is_valid(&error)) throw std::invalid_argument("NloptSearch: " + error);
-  if (x0_.size() < 1) throw std::invalid_argument("NloptSearch: x0 is empty; pass the initial point (n >= 1)");
-  if (!x0_.allFinite()) throw std::invalid_argument("NloptSearch: x0 has a non-finite entry; pass a finite initial point");
+  if (x0_.size() < 1)
+    throw std::invalid_argument("NloptSearch: x0 is empty; pass the initial point (n >= 1)");
+  if (!x0_.allFinite())
+    throw std::invalid_argument("NloptSearch: x0 has a non-finite entry; pass a finite initial point");
   const int n = static_cast<int>(x0_.size());
   const std::string& alg = options_.algorithm;
   const std::string at = "NloptSearch: " + alg + " at n = " + std::to_string(n);
   if (alg == "LN_BOBYQA" && n < 2)
-    throw std::invalid_argument(at + ": BOBYQA needs n >= 2 (Powell's quadratic model); use LN_SBPLX or "
+    throw std::invalid_argument(at +
+                                ": BOBYQA needs n >= 2 (Powell's quadratic model); use LN_SBPLX or "
                                 "LN_NELDERMEAD for n = 1");
   if (alg == "GN_CRS2_LM" && options_.population > 0 && options_.population < n + 1)
-    throw std::invalid_argument(at + ": NloptSearchOptions::population = " + std::to_string(options_.population) +
+    throw std::invalid_argument(at +
+                                ": NloptSearchOptions::population = " + std::to_string(options_.population) +
                                 " is below n + 1 = " + std::to_string(n + 1) +
                                 " (CRS2 reflects through simplices); set 0 (10 (n + 1)) or >= n + 1");
   const NloptFootprint fp = nlopt_footprint(alg, n, options_.population);
   if (fp.memory_bytes > options_.max_memory_mb * 1048576.0) {
     std::ostringstream m;
     m << at << " needs about " << fp.memory_bytes / 1048576.0 << " MB (" << fp.memory_formula
-      << "), above NloptSearchOptions::max_memory_mb = " << options_.max_memory_mb << "; it fits up to n = "
-      << nlopt_max_dimension(alg, options_.population, options_.max_memory_mb)
+      << "), above NloptSearchOptions::max_memory_mb = " << options_.max_memory_mb
+      << "; it fits up to n = " << nlopt_max_dimension(alg, options_.population, options_.max_memory_mb)
       << ". For this n use LN_SBPLX or GN_ESCH (O(n) memory), SepCmaEs or OpenAiEs, or raise max_memory_mb";
     throw std::invalid_argument(m.str());
   }
@@ -474,15 +494,16 @@ void NloptSearch::read_state(std::istream& in) {
   std::unique_ptr<NloptRun> fresh = start_run(options_, x0, lower, upper);
   for (std::size_t k = 0; k < values.size(); ++k) {
     if (fresh->termination != SearchTermination::running || hash_point(fresh->next_point) != hashes[k])
-      throw std::runtime_error("NloptSearch::read_state: the replay diverged at evaluation " + std::to_string(k + 1) +
-                               " (NLopt asked for another point); resume with the same NLopt build, options and x0");
+      throw std::runtime_error(
+          "NloptSearch::read_state: the replay diverged at evaluation " + std::to_string(k + 1) +
+          " (NLopt asked for another point); resume with the same NLopt build, options and x0");
     hand_value(*fresh, values[k]);
   }
   const bool running = fresh->termination == SearchTermination::running;
   if ((running ? hash_point(fresh->next_point) : 0) != next_hash)
-    throw std::runtime_error("NloptSearch::read_state: the replay diverged after evaluation " +
-                             std::to_string(values.size()) +
-                             " (NLopt's next point or end differs); resume with the same NLopt build, options and x0");
+    throw std::runtime_error(
+        "NloptSearch::read_state: the replay diverged after evaluation " + std::to_string(values.size()) +
+        " (NLopt's next point or end differs); resume with the same NLopt build, options and x0");
   fresh->pending = pending && fresh->termination == SearchTermination::running;
   x0_ = x0;
   lower_ = lower;
@@ -513,8 +534,9 @@ namespace {
 std::string nlopt_problem(const TrainerConfig& c, const SearchTrainerOptions& o, int d) {
   const NloptFootprint f = nlopt_footprint(c.variant(), d, o.population);
   if (f.memory_bytes > o.max_memory_mb * 1e6)
-    return "needs " + format_bytes(f.memory_bytes) + " for d = " + std::to_string(d) + " (" + f.memory_formula +
-           "), above --max-memory-mb " + std::to_string(static_cast<long>(o.max_memory_mb));
+    return "needs " + format_bytes(f.memory_bytes) + " for d = " + std::to_string(d) + " (" +
+           f.memory_formula + "), above --max-memory-mb " +
+           std::to_string(static_cast<long>(o.max_memory_mb));
   const double episodes = static_cast<double>(f.evaluations_before_first_step) * o.eval_episodes;
   if (episodes > static_cast<double>(o.episodes))
     return "needs " + std::to_string(f.evaluations_before_first_step) + " evaluations (" +
@@ -568,9 +590,10 @@ TrainerEntry nlopt_trainer_entry() {
   p.describe = [](const TrainerConfig& c, const StrategyStart& s, nlohmann::json& j) {
     j["box_half_width"] = resolved_box(nlopt_trainer_options(c), s.sigma);
   };
-  return search_trainer_entry("nlopt", "NLopt's derivative-free algorithms (nlopt:ALGORITHM) behind ask/tell",
-                              {{"box", OptionKind::real, "0", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)"}}, p,
-                              nlopt_search_algorithms());
+  return search_trainer_entry(
+      "nlopt", "NLopt's derivative-free algorithms (nlopt:ALGORITHM) behind ask/tell",
+      {{"box", OptionKind::real, "0", "nlopt: bounds z0 -/+ this (0: auto, 10 sigma)"}}, p,
+      nlopt_search_algorithms());
 }
 
 }  // namespace salsa

@@ -74,7 +74,8 @@ OpenAiEs::OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options)
     : options_(options), rng_(options.seed), theta_(x0) {
   std::string error;
   if (!options_.is_valid(&error)) throw std::invalid_argument("OpenAiEs: " + error);
-  if (theta_.size() < 1) throw std::invalid_argument("OpenAiEs: x0 is empty; pass the initial parameters (n >= 1)");
+  if (theta_.size() < 1)
+    throw std::invalid_argument("OpenAiEs: x0 is empty; pass the initial parameters (n >= 1)");
   if (!theta_.allFinite())
     throw std::invalid_argument("OpenAiEs: x0 has a non-finite entry; pass finite initial parameters");
   const int n = static_cast<int>(theta_.size());

@@ -39,7 +39,8 @@ VarianceReduction parse_variance_reduction(std::string_view name) {
 
 AdamWOptions reinforce_adamw_defaults() {
   AdamWOptions o;
-  o.lr = 3e-4;  // MODEL 7 says 1e-3; 3e-4 chosen by measurement (docs/training.md): 1e-3 collapsed to 0 % success late in training
+  o.lr = 3e-4;  // MODEL 7 says 1e-3; 3e-4 chosen by measurement (docs/training.md): 1e-3 collapsed to 0 %
+                // success late in training
   o.maximize = true;
   return o;
 }
@@ -81,18 +82,19 @@ namespace {
 
 // Buffers of the update, reused from batch to batch (they only grow).
 struct UpdateBuffers {
-  explicit UpdateBuffers(const Policy& policy) : ws(policy), grad(policy.num_params()), chunk_grad(policy.num_params()) {}
+  explicit UpdateBuffers(const Policy& policy)
+      : ws(policy), grad(policy.num_params()), chunk_grad(policy.num_params()) {}
   PolicyWorkspace<float> ws;
-  Eigen::MatrixXf obs, actions;   // (13 x steps), (2 x steps) of the whole batch
-  Eigen::VectorXd returns;        // (steps) G_t, then A_t
-  Eigen::VectorXf weights;        // (steps) A_t / B
+  Eigen::MatrixXf obs, actions;      // (13 x steps), (2 x steps) of the whole batch
+  Eigen::VectorXd returns;           // (steps) G_t, then A_t
+  Eigen::VectorXf weights;           // (steps) A_t / B
   Eigen::VectorXf grad, chunk_grad;  // (num_params)
-  Eigen::Index steps = 0;         // [-] filled columns
+  Eigen::Index steps = 0;            // [-] filled columns
 };
 
 // What one update computed before it is accepted.
 struct UpdateResult {
-  std::string failure;   // "" when every value is finite; else what is not
+  std::string failure;  // "" when every value is finite; else what is not
   double objective = 0.0, grad_norm = 0.0, mean_std = 0.0;
 };
 
@@ -188,9 +190,9 @@ UpdateResult compute_gradient(const Policy& policy, const ReinforceOptions& opti
   double std_sum = 0.0;
   for (Eigen::Index c0 = 0; c0 < b.steps; c0 += kGradientChunk) {
     const Eigen::Index n = std::min(kGradientChunk, b.steps - c0);
-    r.objective += policy_gradient<float>(policy, params, b.obs.middleCols(c0, n),
-                                          b.actions.middleCols(c0, n), b.weights.segment(c0, n),
-                                          entropy, b.ws, b.chunk_grad);
+    r.objective +=
+        policy_gradient<float>(policy, params, b.obs.middleCols(c0, n), b.actions.middleCols(c0, n),
+                               b.weights.segment(c0, n), entropy, b.ws, b.chunk_grad);
     std_sum += b.ws.stddev.leftCols(n).cast<double>().sum();
     b.grad += b.chunk_grad;
   }
@@ -203,8 +205,8 @@ UpdateResult compute_gradient(const Policy& policy, const ReinforceOptions& opti
 
 // Checks J and the gradient, clips, steps a copy of the optimiser and the
 // parameters, and checks them; fills r.failure instead of committing on a NaN/inf.
-void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuffers& b,
-                     PolicyVector& params, AdamW<float>& optimiser) {
+void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuffers& b, PolicyVector& params,
+                     AdamW<float>& optimiser) {
   if (!std::isfinite(r.objective)) {
     r.failure = "the objective J is " + std::to_string(r.objective);
     return;
@@ -265,9 +267,12 @@ ReinforceOptions resolved_options(ReinforceOptions o, std::uint64_t seed) {
 }  // namespace
 
 ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_t seed)
-    : options_(resolved_options(options, seed)), seed_(seed), policy_(options_.policy),
+    : options_(resolved_options(options, seed)),
+      seed_(seed),
+      policy_(options_.policy),
       params_(init_params<float>(policy_, options_.init_seed)),
-      optimiser_(options_.adamw, policy_.num_params()), buffers_(std::make_unique<Buffers>(policy_)) {
+      optimiser_(options_.adamw, policy_.num_params()),
+      buffers_(std::make_unique<Buffers>(policy_)) {
   layout_.counter = "update";
   layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
 }
@@ -289,14 +294,15 @@ StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const Train
   rollout.keep_trajectories = true;
   rollout.threads = threads;
   const int count = static_cast<int>(next_step_episodes(state, options_.episodes - state.episodes));
-  const RolloutBatch batch =
-      run_rollouts(policy_, params_, env, batch_specs(options_, seed_, state.episodes, count), rollout, on_episode);
+  const RolloutBatch batch = run_rollouts(
+      policy_, params_, env, batch_specs(options_, seed_, state.episodes, count), rollout, on_episode);
   out.threads_used = batch.run.threads_used;
   out.rollout_wall_s = batch.run.wall_s;
   // 3.-5. Returns, weights, gradient, checked step.
   const auto u0 = std::chrono::steady_clock::now();
   double baseline = baseline_;
-  const UpdateResult r = update_from_batch(policy_, options_, batch, baseline, *buffers_, params_, optimiser_);
+  const UpdateResult r =
+      update_from_batch(policy_, options_, batch, baseline, *buffers_, params_, optimiser_);
   out.overhead_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
   if (!r.failure.empty()) {
     out.failure = update_label(state.steps + 1) + r.failure + "; training stopped, the state keeps update " +
@@ -312,22 +318,32 @@ StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const Train
 }
 
 std::string ReinforceTrainer::termination_name(TrainTermination t) const {
-  if (t == TrainTermination::budget_episodes || t == TrainTermination::budget_env_steps) return "budget_reached";
+  if (t == TrainTermination::budget_episodes || t == TrainTermination::budget_env_steps)
+    return "budget_reached";
   return Trainer::termination_name(t);
 }
 
 void ReinforceTrainer::describe(nlohmann::json& config) const {
   const ReinforceOptions& r = options_;
   const AdamWOptions& o = r.adamw;
-  config["run"]["reinforce"] = {
-      {"gamma", r.gamma}, {"batch_episodes", r.batch_episodes},
-      {"variance_reduction", to_string(r.variance_reduction)},
-      {"normalisation_eps", r.normalisation_eps}, {"baseline_decay", r.baseline_decay},
-      {"max_grad_norm", r.max_grad_norm}, {"entropy_coef", r.entropy_coef}, {"init_seed", r.init_seed},
-      {"adamw", {{"lr", o.lr}, {"beta1", o.beta1}, {"beta2", o.beta2}, {"eps", o.eps},
-                 {"weight_decay", o.weight_decay}, {"maximize", o.maximize}}},
-      {"curriculum", {{"none_episodes", r.curriculum.none_episodes},
-                      {"stationary_episodes", r.curriculum.stationary_episodes}}}};
+  config["run"]["reinforce"] = {{"gamma", r.gamma},
+                                {"batch_episodes", r.batch_episodes},
+                                {"variance_reduction", to_string(r.variance_reduction)},
+                                {"normalisation_eps", r.normalisation_eps},
+                                {"baseline_decay", r.baseline_decay},
+                                {"max_grad_norm", r.max_grad_norm},
+                                {"entropy_coef", r.entropy_coef},
+                                {"init_seed", r.init_seed},
+                                {"adamw",
+                                 {{"lr", o.lr},
+                                  {"beta1", o.beta1},
+                                  {"beta2", o.beta2},
+                                  {"eps", o.eps},
+                                  {"weight_decay", o.weight_decay},
+                                  {"maximize", o.maximize}}},
+                                {"curriculum",
+                                 {{"none_episodes", r.curriculum.none_episodes},
+                                  {"stationary_episodes", r.curriculum.stationary_episodes}}}};
 }
 
 // ---- 8. The trainer's part of the state file -------------------------------------------
@@ -337,8 +353,10 @@ namespace {
 // "" when the saved optimiser options equal `expected`; else the first difference.
 std::string adamw_mismatch(const AdamWOptions& saved, const AdamWOptions& expected) {
   const std::pair<const char*, std::pair<double, double>> fields[] = {
-      {"lr", {saved.lr, expected.lr}},           {"beta1", {saved.beta1, expected.beta1}},
-      {"beta2", {saved.beta2, expected.beta2}},  {"eps", {saved.eps, expected.eps}},
+      {"lr", {saved.lr, expected.lr}},
+      {"beta1", {saved.beta1, expected.beta1}},
+      {"beta2", {saved.beta2, expected.beta2}},
+      {"eps", {saved.eps, expected.eps}},
       {"weight_decay", {saved.weight_decay, expected.weight_decay}},
       {"maximize", {saved.maximize ? 1.0 : 0.0, expected.maximize ? 1.0 : 0.0}}};
   for (const auto& [name, v] : fields) {
@@ -401,7 +419,8 @@ ReinforceOptions reinforce_options(const TrainerConfig& c) {
   r.adamw.lr = c.real("lr", r.adamw.lr);
   r.adamw.weight_decay = c.real("weight-decay", r.adamw.weight_decay);
   r.gamma = c.real("gamma", r.gamma);
-  if (c.has("variance-reduction")) r.variance_reduction = parse_variance_reduction(c.text("variance-reduction", ""));
+  if (c.has("variance-reduction"))
+    r.variance_reduction = parse_variance_reduction(c.text("variance-reduction", ""));
   r.baseline_decay = c.real("baseline-decay", r.baseline_decay);
   r.max_grad_norm = c.real("max-grad-norm", r.max_grad_norm);
   r.entropy_coef = c.real("entropy-coef", r.entropy_coef);
@@ -417,7 +436,8 @@ TrainerEntry reinforce_trainer_entry() {
   using K = OptionKind;
   e.options = {
       {"batch", K::integer, "20", "reinforce: episodes per update (MODEL 7: 20)"},
-      {"lr", K::real, "", "reinforce: AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)"},
+      {"lr", K::real, "",
+       "reinforce: AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)"},
       {"weight-decay", K::real, "", "reinforce: AdamW decoupled weight decay (default 0.01)"},
       {"gamma", K::real, "0.99", "reinforce: discount of the returns-to-go (MODEL 7: 0.99)"},
       {"variance-reduction", K::text, "normalise",

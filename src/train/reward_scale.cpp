@@ -28,8 +28,9 @@ RewardScale parse_reward_scale(std::string_view text) {
     const std::size_t eq = item.find('=');
     const std::string term = item.substr(0, eq);
     if (eq == std::string::npos || find_reward_term(term) == nullptr)
-      throw std::invalid_argument("--reward-scale '" + std::string(text) + "': '" + item +
-                                  "' is not TERM=FACTOR with a valid term; valid terms: " + reward_term_list());
+      throw std::invalid_argument(
+          "--reward-scale '" + std::string(text) + "': '" + item +
+          "' is not TERM=FACTOR with a valid term; valid terms: " + reward_term_list());
     double factor = 0.0;
     std::size_t used = 0;
     try {
@@ -42,7 +43,8 @@ RewardScale parse_reward_scale(std::string_view text) {
                                   "' is not a finite number");
     for (const auto& [t, f] : scale)
       if (t == term)
-        throw std::invalid_argument("--reward-scale '" + std::string(text) + "': term '" + term + "' is given twice");
+        throw std::invalid_argument("--reward-scale '" + std::string(text) + "': term '" + term +
+                                    "' is given twice");
     scale.emplace_back(term, factor);
     start = comma + 1;
   }
@@ -52,7 +54,9 @@ RewardScale parse_reward_scale(std::string_view text) {
 RewardWeights scale_reward_weights(RewardWeights weights, const RewardScale& scale) {
   for (const auto& [term, factor] : scale) {
     const RewardTerm* t = find_reward_term(term);
-    if (t == nullptr) throw std::invalid_argument("scale_reward_weights: unknown term '" + term + "'; valid: " + reward_term_list());
+    if (t == nullptr)
+      throw std::invalid_argument("scale_reward_weights: unknown term '" + term +
+                                  "'; valid: " + reward_term_list());
     weights.*t->weight *= factor;
   }
   return weights;

@@ -186,8 +186,9 @@ SearchSpace::SearchSpace(const Policy& policy, const PolicyVector& theta0, const
     for (const auto& [offset, length] : segments_) dimension_ += static_cast<int>(length);
   } else {
     if (options.subspace_dim > n)
-      throw std::invalid_argument("--space subspace:" + std::to_string(options.subspace_dim) + ": d is above the " +
-                                  std::to_string(n) + " parameters of " + policy.shape() + "; use --space full");
+      throw std::invalid_argument("--space subspace:" + std::to_string(options.subspace_dim) +
+                                  ": d is above the " + std::to_string(n) + " parameters of " +
+                                  policy.shape() + "; use --space full");
     dimension_ = options.subspace_dim;
     if (projection_bytes(n, dimension_) <= options.max_dense_mb * 1e6)
       dense_ = projection_columns(0, dimension_);
@@ -214,10 +215,12 @@ Eigen::VectorXd SearchSpace::initial_point() const {
   return z;
 }
 
-void SearchSpace::to_params(const Eigen::Ref<const Eigen::MatrixXd>& z, Eigen::Ref<Eigen::MatrixXf> theta) const {
+void SearchSpace::to_params(const Eigen::Ref<const Eigen::MatrixXd>& z,
+                            Eigen::Ref<Eigen::MatrixXf> theta) const {
   if (z.rows() != dimension_ || theta.rows() != theta0_.size() || theta.cols() != z.cols())
     throw std::invalid_argument("SearchSpace::to_params: z is " + std::to_string(z.rows()) + " x " +
-                                std::to_string(z.cols()) + " for a space of dimension " + std::to_string(dimension_));
+                                std::to_string(z.cols()) + " for a space of dimension " +
+                                std::to_string(dimension_));
   if (options_.kind == SearchSpaceKind::full) {
     theta = z.cast<float>();
     return;
@@ -259,7 +262,8 @@ std::string SearchSpace::describe() const {
                   std::to_string(theta0_.size()) + " parameters";
   if (options_.kind == SearchSpaceKind::subspace) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "; P %s, %.0f MB dense", dense_projection() ? "stored" : "regenerated on the fly",
+    std::snprintf(buf, sizeof buf, "; P %s, %.0f MB dense",
+                  dense_projection() ? "stored" : "regenerated on the fly",
                   projection_bytes(theta0_.size(), dimension_) / 1e6);
     s += buf;
   }

@@ -122,8 +122,11 @@ SearchTrainerOptions resolved_options(const TrainerConfig& c, const SearchStrate
 }  // namespace
 
 SearchTrainer::SearchTrainer(const TrainerConfig& config, SearchStrategyPlugin plugin)
-    : config_(config), plugin_(std::move(plugin)), options_(resolved_options(config_, plugin_)),
-      policy_(options_.policy), theta0_(init_params<float>(policy_, options_.init_seed)),
+    : config_(config),
+      plugin_(std::move(plugin)),
+      options_(resolved_options(config_, plugin_)),
+      policy_(options_.policy),
+      theta0_(init_params<float>(policy_, options_.init_seed)),
       space_(policy_, theta0_, options_.space) {
   const int d = space_.dimension();
   const std::string why = search_feasibility(config_, plugin_, d);
@@ -150,7 +153,7 @@ long SearchTrainer::next_step_episodes(const TrainState&, long) const {
 std::string SearchTrainer::stop_reason(TrainTermination& t) const {
   if (!strategy_->stop()) return "";
   t = strategy_->termination() == SearchTermination::solver_failure ? TrainTermination::trainer_failed
-                                                                     : TrainTermination::trainer_stopped;
+                                                                    : TrainTermination::trainer_stopped;
   return strategy_->name() + " stopped: " + strategy_->stop_reason();
 }
 
@@ -204,8 +207,8 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
   Eigen::MatrixXf theta(policy_.num_params(), z.cols());
   space_.to_params(z, theta);
   out.overhead_wall_s += seconds_since(s0);
-  const RolloutBatch batch = run_rollouts(policy_, theta, env, generation_specs(options_, config_.seed, state.episodes),
-                                          rollout, on_episode);
+  const RolloutBatch batch = run_rollouts(
+      policy_, theta, env, generation_specs(options_, config_.seed, state.episodes), rollout, on_episode);
   out.rollout_wall_s = batch.run.wall_s;
   out.threads_used = batch.run.threads_used;
   const auto s1 = std::chrono::steady_clock::now();
@@ -224,12 +227,16 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
 void SearchTrainer::describe(nlohmann::json& config) const {
   const SearchTrainerOptions& o = options_;
   const int d = space_.dimension();
-  nlohmann::json j = {{"space", to_string(o.space)}, {"dimension", d},
-                      {"eval_episodes", o.eval_episodes}, {"population", strategy_->population()},
-                      {"sigma", start_.sigma}, {"init_seed", o.init_seed},
+  nlohmann::json j = {{"space", to_string(o.space)},
+                      {"dimension", d},
+                      {"eval_episodes", o.eval_episodes},
+                      {"population", strategy_->population()},
+                      {"sigma", start_.sigma},
+                      {"init_seed", o.init_seed},
                       {"max_memory_mb", o.max_memory_mb},
-                      {"curriculum", {{"none_episodes", o.curriculum.none_episodes},
-                                      {"stationary_episodes", o.curriculum.stationary_episodes}}}};
+                      {"curriculum",
+                       {{"none_episodes", o.curriculum.none_episodes},
+                        {"stationary_episodes", o.curriculum.stationary_episodes}}}};
   if (o.space.kind == SearchSpaceKind::subspace) j["projection_seed"] = o.space.projection_seed;
   if (plugin_.describe) plugin_.describe(config_, start_, j);
   config["run"]["search"] = j;
@@ -250,9 +257,10 @@ void SearchTrainer::read_state(std::istream& in, const std::string& source, cons
   const auto d = get<std::uint64_t>(in, "dimension"), n = get<std::uint64_t>(in, "parameters");
   if (space != to_string(options_.space) || d != static_cast<std::uint64_t>(space_.dimension()) ||
       n != static_cast<std::uint64_t>(policy_.num_params()))
-    throw std::runtime_error("'" + source + "' holds " + name() + " in " + space + " (d = " + std::to_string(d) +
-                             ", " + std::to_string(n) + " parameters), not " + name() + " in " +
-                             to_string(options_.space) + " (d = " + std::to_string(space_.dimension()) + ", " +
+    throw std::runtime_error("'" + source + "' holds " + name() + " in " + space +
+                             " (d = " + std::to_string(d) + ", " + std::to_string(n) + " parameters), not " +
+                             name() + " in " + to_string(options_.space) +
+                             " (d = " + std::to_string(space_.dimension()) + ", " +
                              std::to_string(policy_.num_params()) + " parameters)");
   const std::string bytes = get_string(in, "strategy state");
   if (in.peek() != std::char_traits<char>::eof())
@@ -267,8 +275,9 @@ void SearchTrainer::read_state(std::istream& in, const std::string& source, cons
 
 // ---- 5. The registry entry ---------------------------------------------------------------
 
-TrainerEntry search_trainer_entry(std::string name, std::string description, std::vector<TrainerOption> own_options,
-                                  SearchStrategyPlugin plugin, std::vector<std::string> variants) {
+TrainerEntry search_trainer_entry(std::string name, std::string description,
+                                  std::vector<TrainerOption> own_options, SearchStrategyPlugin plugin,
+                                  std::vector<std::string> variants) {
   TrainerEntry e;
   e.name = std::move(name);
   e.variants = std::move(variants);
@@ -281,8 +290,10 @@ TrainerEntry search_trainer_entry(std::string name, std::string description, std
        "subspace:D (theta = theta0 + P z, P random n x D)"},
       {"eval-episodes", K::integer, std::to_string(SearchTrainerOptions{}.eval_episodes),
        "episodes per candidate, mean-action policy, the same for every candidate of a generation"},
-      {"population", K::integer, "0", "candidates per generation (0: the strategy's default; nlopt: its GN_* population)"},
-      {"sigma", K::real, "0", "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)"},
+      {"population", K::integer, "0",
+       "candidates per generation (0: the strategy's default; nlopt: its GN_* population)"},
+      {"sigma", K::real, "0",
+       "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)"},
       {"max-memory-mb", K::real, "4096", "refuse a strategy whose working memory exceeds this"},
       {"max-dense-mb", K::real, "1024",
        "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)"}};

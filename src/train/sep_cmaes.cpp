@@ -110,8 +110,7 @@ void SepCmaEs::tell(const Eigen::VectorXd& fitness) {
   if (!pending_) throw std::logic_error("SepCmaEs::tell: no pending ask(); call ask() first");
   search_detail::check_fitness("SepCmaEs", fitness, noise_.cols());
   const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, sigma_);
-  if (k_best >= 0)
-    progress_.best_x = mean_ + sigma_ * sample_scale_.cwiseProduct(noise_.col(k_best));
+  if (k_best >= 0) progress_.best_x = mean_ + sigma_ * sample_scale_.cwiseProduct(noise_.col(k_best));
 
   const std::vector<int> order = argsort(fitness);
   update_distribution(order);
@@ -130,8 +129,8 @@ void SepCmaEs::tell(const Eigen::VectorXd& fitness) {
   }
   termination_ = check_budget();
   if (termination_ != SearchTermination::running) {
-    stop_reason_ = std::string(to_string(termination_)) + " after " +
-                   std::to_string(progress_.evaluations) + " evaluations";
+    stop_reason_ = std::string(to_string(termination_)) + " after " + std::to_string(progress_.evaluations) +
+                   " evaluations";
     return;
   }
   const SearchTermination converged = check_convergence(fitness);
@@ -182,7 +181,8 @@ SearchTermination SepCmaEs::check_budget() const {
     return SearchTermination::max_evaluations;
   if (options_.max_generations > 0 && progress_.generations >= options_.max_generations)
     return SearchTermination::max_generations;
-  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) return SearchTermination::target_fitness;
+  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness))
+    return SearchTermination::target_fitness;
   return SearchTermination::running;
 }
 
@@ -312,7 +312,8 @@ TrainerEntry sep_cmaes_trainer_entry() {
     x.seed = s.seed;
     return std::make_unique<SepCmaEs>(s.z0, x);
   };
-  return search_trainer_entry("sep-cmaes", "sep-CMA-ES (Ros & Hansen 2008): diagonal covariance, O(d) per sample",
+  return search_trainer_entry("sep-cmaes",
+                              "sep-CMA-ES (Ros & Hansen 2008): diagonal covariance, O(d) per sample",
                               {cma_ipop_option()}, p);
 }
 

@@ -58,8 +58,7 @@ template <typename Derived>
 void put_matrix(std::ostream& out, const Eigen::PlainObjectBase<Derived>& m) {
   put<std::int64_t>(out, m.rows());
   put<std::int64_t>(out, m.cols());
-  out.write(reinterpret_cast<const char*>(m.data()),
-            static_cast<std::streamsize>(sizeof(double) * m.size()));
+  out.write(reinterpret_cast<const char*>(m.data()), static_cast<std::streamsize>(sizeof(double) * m.size()));
 }
 // Reads a dense matrix or vector written by put_matrix.
 template <typename M>

@@ -34,12 +34,13 @@ std::string_view to_string(TrainTermination t) {
 
 std::string TrainSummary::brief_report() const {
   char buf[640];
-  std::snprintf(buf, sizeof buf,
-                "%s: %s after %ld %s (%ld episodes, %ld env steps this session; %ld episodes in all) in %.1f s "
-                "on %d threads (rollouts %.1f s, %s %.2f s); last %s: mean return %.3f, success %.0f%%",
-                label.c_str(), termination_name.c_str(), steps, layout.steps_noun.c_str(), episodes, env_steps,
-                total_episodes, wall_s, threads_used, rollout_wall_s, layout.overhead_noun.c_str(),
-                overhead_wall_s, layout.last_step_noun.c_str(), last_mean_return, 100.0 * last_success_rate);
+  std::snprintf(
+      buf, sizeof buf,
+      "%s: %s after %ld %s (%ld episodes, %ld env steps this session; %ld episodes in all) in %.1f s "
+      "on %d threads (rollouts %.1f s, %s %.2f s); last %s: mean return %.3f, success %.0f%%",
+      label.c_str(), termination_name.c_str(), steps, layout.steps_noun.c_str(), episodes, env_steps,
+      total_episodes, wall_s, threads_used, rollout_wall_s, layout.overhead_noun.c_str(), overhead_wall_s,
+      layout.last_step_noun.c_str(), last_mean_return, 100.0 * last_success_rate);
   std::string out = buf;
   if (!layout.best_label.empty()) {
     std::snprintf(buf, sizeof buf, "; %s %.3f", layout.best_label.c_str(), best_return);
@@ -211,7 +212,8 @@ void write_row(BinaryWriter& w, CurveRow row) {
 // Reads one opponent code of the log.
 Opponent read_opponent(BinaryReader& r) {
   const std::uint32_t v = r.read_u32("log");
-  if (v > static_cast<std::uint32_t>(Opponent::cei)) r.fail_corrupt("unknown stage code " + std::to_string(v));
+  if (v > static_cast<std::uint32_t>(Opponent::cei))
+    r.fail_corrupt("unknown stage code " + std::to_string(v));
   return static_cast<Opponent>(v);
 }
 
@@ -226,7 +228,8 @@ CurveRow read_row(BinaryReader& r, std::uint64_t extras) {
   for (double* v : row_doubles(row)) *v = r.read_f64("log");
   const std::uint64_t n = r.read_u64("log");
   if (n > kMaxExtraColumns || n != extras)
-    r.fail_corrupt("a log row has " + std::to_string(n) + " trainer columns, the trainer " + std::to_string(extras));
+    r.fail_corrupt("a log row has " + std::to_string(n) + " trainer columns, the trainer " +
+                   std::to_string(extras));
   row.extra.resize(n);
   for (double& v : row.extra) v = r.read_f64("log");
   return row;
@@ -236,7 +239,8 @@ CurveRow read_row(BinaryReader& r, std::uint64_t extras) {
 void read_version(BinaryReader& r) {
   char magic[8];
   r.read_bytes(magic, sizeof magic, "header");
-  const bool v1 = std::equal(magic, magic + 8, kReinforceMagicV1) || std::equal(magic, magic + 8, kSearchMagicV1);
+  const bool v1 =
+      std::equal(magic, magic + 8, kReinforceMagicV1) || std::equal(magic, magic + 8, kSearchMagicV1);
   if (!v1 && !std::equal(magic, magic + 8, kStateMagic))
     throw std::runtime_error("'" + r.source() + "' is not a salsa training state (wrong magic)");
   const std::uint32_t version = r.read_u32("header");

@@ -55,7 +55,8 @@ std::string TrainerConfig::variant() const {
 
 bool TrainerEntry::matches(std::string_view trainer) const {
   if (variants.empty()) return trainer == name;
-  if (trainer.size() <= name.size() + 1 || trainer.substr(0, name.size()) != name || trainer[name.size()] != ':')
+  if (trainer.size() <= name.size() + 1 || trainer.substr(0, name.size()) != name ||
+      trainer[name.size()] != ':')
     return false;
   const std::string_view v = trainer.substr(name.size() + 1);
   for (const std::string& known : variants)
@@ -82,10 +83,12 @@ bool TrainerEntry::reads(std::string_view option) const {
 
 void TrainerRegistry::add(TrainerEntry entry) {
   if (entry.name.empty() || !entry.make)
-    throw std::invalid_argument("TrainerRegistry::add: an entry needs a name and a factory ('" + entry.name + "')");
+    throw std::invalid_argument("TrainerRegistry::add: an entry needs a name and a factory ('" + entry.name +
+                                "')");
   for (const TrainerEntry& e : entries_)
     if (e.name == entry.name)
-      throw std::invalid_argument("TrainerRegistry::add: a trainer named '" + entry.name + "' is registered already");
+      throw std::invalid_argument("TrainerRegistry::add: a trainer named '" + entry.name +
+                                  "' is registered already");
   entries_.push_back(std::move(entry));
 }
 
@@ -127,7 +130,9 @@ std::string TrainerRegistry::where_option_applies(std::string_view option) const
   for (const TrainerEntry* e : readers) one_family = one_family && e->family == family;
   std::string names;
   for (std::size_t i = 0; i < readers.size(); ++i)
-    names += (i == 0 ? "" : i + 1 == readers.size() ? (readers.size() > 2 ? ", and " : " and ") : ", ") +
+    names += (i == 0                    ? ""
+              : i + 1 == readers.size() ? (readers.size() > 2 ? ", and " : " and ")
+                                        : ", ") +
              readers[i]->display_name();
   if (one_family && family_size > 1 && readers.size() == family_size) {
     std::string list;

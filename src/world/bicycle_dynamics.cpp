@@ -37,8 +37,8 @@ double slip_angle_rad(const BicycleParams& params, const BicycleInput& input) {
   return std::atan(0.5 * std::tan(delta));
 }
 
-BicycleState step_bicycle(const BicycleParams& params, const BicycleState& s,
-                          const BicycleInput& input, double dt) {
+BicycleState step_bicycle(const BicycleParams& params, const BicycleState& s, const BicycleInput& input,
+                          double dt) {
   const double a = params.max_acc_mps2 * clip_unit(input.u_a);
   const double beta = slip_angle_rad(params, input);
   const double c = std::cos(s.psi + beta);

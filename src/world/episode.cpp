@@ -25,8 +25,8 @@ bool has_crossed_finish(const SidewalkParams& world, FinishLine line, double y) 
 }
 
 StepCheck check_step(const SidewalkParams& world, const std::array<Body, 2>& bodies,
-                     std::array<AgentStatus, 2>& status,
-                     const std::array<bool, 2>& stop_when_finished, double time_s) {
+                     std::array<AgentStatus, 2>& status, const std::array<bool, 2>& stop_when_finished,
+                     double time_s) {
   // Active agents take part in every check; a finished one keeps its last state.
   auto active = [&](int i) { return status[i].present && !status[i].finished; };
 

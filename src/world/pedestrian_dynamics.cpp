@@ -13,8 +13,8 @@ bool PedestrianLimits::is_valid(std::string* error) const {
   return true;
 }
 
-PedestrianState step_pedestrian_physical(const PedestrianState& s, double a_lon, double a_lat,
-                                         double alpha, double h) {
+PedestrianState step_pedestrian_physical(const PedestrianState& s, double a_lon, double a_lat, double alpha,
+                                         double h) {
   const double c = std::cos(s.psi);
   const double sn = std::sin(s.psi);
   const double xd = s.v_lon * c - s.v_lat * sn;
@@ -34,13 +34,10 @@ PedestrianState step_pedestrian_physical(const PedestrianState& s, double a_lon,
 
 PedestrianState step_pedestrian(const PedestrianState& s, const PedestrianInput& u,
                                 const PedestrianLimits& limits, double h) {
-  return step_pedestrian_physical(s, limits.max_lon_acc_mps2 * u.u_lon,
-                                  limits.max_lat_acc_mps2 * u.u_lat,
+  return step_pedestrian_physical(s, limits.max_lon_acc_mps2 * u.u_lon, limits.max_lat_acc_mps2 * u.u_lat,
                                   limits.max_angular_acc_radps2 * u.u_omega, h);
 }
 
-Body body_of(const PedestrianState& s) {
-  return Body{s.x, s.y, s.psi, s.v_lon, s.v_lat, s.omega};
-}
+Body body_of(const PedestrianState& s) { return Body{s.x, s.y, s.psi, s.v_lon, s.v_lat, s.omega}; }
 
 }  // namespace salsa

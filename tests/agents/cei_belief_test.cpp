@@ -138,7 +138,7 @@ TEST_CASE("update_perception: noise N(0, (0.03 sqrt(dt))^2) drawn lon, lat, head
   CHECK(o.heading == doctest::Approx(clean.heading + n_heading).epsilon(1e-14));
   CHECK(o.x == clean.x);  // positions carry no noise
   CHECK(o.y == clean.y);
-  CHECK(rng == replay);   // exactly the three draws
+  CHECK(rng == replay);  // exactly the three draws
 }
 
 TEST_CASE("update_perception: the noise sd scales with sqrt(dt)") {
@@ -286,8 +286,8 @@ TEST_CASE("collision_probability: w_y uses (2c)^2 and the erf mixture, by hand (
   CHECK_GOLDEN(collision_probability_grad(b, 0.2, 3.3, 0.3, &dx, &dy), expected, 1e-13, 0.0,
                "P (gradient variant)");
   // Same y: w_y = 1.
-  CHECK_GOLDEN(collision_probability(b, 0.2, 3.0, 0.3), 0.320146941681837108757245093766, 1e-13,
-               0.0, "P at dy = 0");
+  CHECK_GOLDEN(collision_probability(b, 0.2, 3.0, 0.3), 0.320146941681837108757245093766, 1e-13, 0.0,
+               "P at dy = 0");
 }
 
 TEST_CASE("collision_probability: a negative sd gives the negative of the mass (MODEL 3.2)") {
@@ -331,8 +331,10 @@ TEST_CASE("collision_probability_grad: derivatives match central differences") {
       double dx = 0.0, dy = 0.0;
       const double p = collision_probability_grad(b, px, py, 0.3, &dx, &dy);
       CHECK(p == collision_probability(b, px, py, 0.3));
-      const double fx = (collision_probability(b, px + h, py, 0.3) - collision_probability(b, px - h, py, 0.3)) / (2 * h);
-      const double fy = (collision_probability(b, px, py + h, 0.3) - collision_probability(b, px, py - h, 0.3)) / (2 * h);
+      const double fx =
+          (collision_probability(b, px + h, py, 0.3) - collision_probability(b, px - h, py, 0.3)) / (2 * h);
+      const double fy =
+          (collision_probability(b, px, py + h, 0.3) - collision_probability(b, px, py - h, 0.3)) / (2 * h);
       INFO("px " << px << " py " << py);
       CHECK(dx == doctest::Approx(fx).epsilon(1e-6).scale(1.0));
       CHECK(dy == doctest::Approx(fy).epsilon(1e-6).scale(1.0));
@@ -350,7 +352,9 @@ TEST_CASE("collision_probability: one golden case by its own reading of the form
   double sum = 0.0;
   for (int j = 0; j < 3; ++j) {
     const double mu = v[3 * j], sd = v[3 * j + 1], w = v[3 * j + 2];
-    sum += w * 0.5 * (std::erf((px + r - mu) / (sd * std::sqrt(2.0))) - std::erf((px - r - mu) / (sd * std::sqrt(2.0))));
+    sum +=
+        w * 0.5 *
+        (std::erf((px + r - mu) / (sd * std::sqrt(2.0))) - std::erf((px - r - mu) / (sd * std::sqrt(2.0))));
   }
   const double y = v[9];
   const double by_hand = std::exp(-(y - py) * (y - py) / ((2 * r) * (2 * r))) * sum;

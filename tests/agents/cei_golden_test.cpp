@@ -52,8 +52,8 @@ PedestrianLimits limits_from(const json& in) {
   return l;
 }
 
-void check_rollout(const PlanRollout& r, const json& ex, double rel, double abs,
-                   const std::string& name, bool with_velocity) {
+void check_rollout(const PlanRollout& r, const json& ex, double rel, double abs, const std::string& name,
+                   bool with_velocity) {
   const auto& pos = ex.at("position_plan");
   REQUIRE(r.position.rows() == static_cast<Eigen::Index>(pos.size()));
   for (size_t i = 0; i < pos.size(); ++i) {
@@ -130,8 +130,8 @@ TEST_CASE("belief_update matches every golden case") {
         CHECK_GOLDEN(belief[k].weight[j], e.weight[j], 1e-12, 1e-14, name << " k " << k << " w " << j);
       }
       CHECK_GOLDEN(belief[k].y, e.y, 1e-12, 1e-14, name << " k " << k << " y");
-      CHECK_GOLDEN((k + 1) / p.planning_frequency_hz,
-                   c.at("expected").at("belief_time_stamps_s")[k], 1e-12, 1e-14, name << " t_k");
+      CHECK_GOLDEN((k + 1) / p.planning_frequency_hz, c.at("expected").at("belief_time_stamps_s")[k], 1e-12,
+                   1e-14, name << " t_k");
     }
   }
 }
@@ -141,8 +141,7 @@ TEST_CASE("plan_rollout matches every golden case") {
     const auto& in = c.at("inputs");
     PlanRollout r;
     const double dt = in.at("dt_ms").get<double>() / 1000.0;
-    roll_out_plan(state_from(in.at("ego_state")), plan_from(in.at("action_plan")), limits_from(in),
-                  dt, r);
+    roll_out_plan(state_from(in.at("ego_state")), plan_from(in.at("action_plan")), limits_from(in), dt, r);
     check_rollout(r, c.at("expected"), 1e-10, 1e-12, c.at("name"), true);
   }
 }
@@ -171,13 +170,13 @@ TEST_CASE("risk_evaluation matches every golden case, arg max exactly") {
     CHECK_GOLDEN(e.side_part, ex.at("side_risk_at_argmax"), 1e-9, 1e-12, name);
     for (size_t k = 0; k < belief.size(); ++k) {
       const int row = 5 * (k + 1) - 1;
-      CHECK_GOLDEN(collision_probability(belief[k], r.position(row, 0), r.position(row, 1),
-                                         p.comfortable_range_m),
-                   ex.at("collision_risks")[k], 1e-9, 1e-12, name << " collision k " << k);
+      CHECK_GOLDEN(
+          collision_probability(belief[k], r.position(row, 0), r.position(row, 1), p.comfortable_range_m),
+          ex.at("collision_risks")[k], 1e-9, 1e-12, name << " collision k " << k);
     }
     for (size_t i = 0; i < pos.size(); ++i)
-      CHECK_GOLDEN(side_risk(p, w, r.position(i, 0), (i + 1) * dt),
-                   ex.at("side_risks_all_plan_points")[i], 1e-9, 1e-12, name << " side row " << i);
+      CHECK_GOLDEN(side_risk(p, w, r.position(i, 0), (i + 1) * dt), ex.at("side_risks_all_plan_points")[i],
+                   1e-9, 1e-12, name << " side row " << i);
   }
 }
 

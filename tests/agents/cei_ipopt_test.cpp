@@ -51,8 +51,10 @@ TEST_CASE("IPOPT: the gradient, the Jacobian and the Lagrangian Hessian match fi
   };
   // Head-on, near the edge (side-risk curvature), nearly standing (the tanh
   // gate), turning, and close (large collision curvature).
-  const Case cases[] = {{0.2, 6.0, 0.0, 1.3, 0.0, 0.0, 0.0},   {0.0, 3.0, 0.9, 1.0, 0.1, 0.2, 0.1},
-                        {-0.1, 2.0, -0.3, 0.02, -0.05, 0.0, 0.0}, {0.3, 4.0, 0.2, 0.8, 0.2, -0.4, -0.3},
+  const Case cases[] = {{0.2, 6.0, 0.0, 1.3, 0.0, 0.0, 0.0},
+                        {0.0, 3.0, 0.9, 1.0, 0.1, 0.2, 0.1},
+                        {-0.1, 2.0, -0.3, 0.02, -0.05, 0.0, 0.0},
+                        {0.3, 4.0, 0.2, 0.8, 0.2, -0.4, -0.3},
                         {0.05, 1.2, 0.0, 1.3, 0.0, 0.0, 0.0}};
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), mult(0.0, 3.0);
@@ -176,8 +178,8 @@ TEST_CASE("IPOPT and the SQP reach the same optimum on easy head-on problems") {
         ActionPlan ipopt_plan, sqp_plan;
         const ReplanSummary ipopt = replan_with(p, pb, PlannerAlgorithm::ipopt, ipopt_plan);
         const ReplanSummary sqp = replan_with(p, pb, PlannerAlgorithm::sqp, sqp_plan);
-        INFO("bound " << bound << " distance " << distance << " offset " << offset << ": "
-                      << ipopt.message << "; " << sqp.message);
+        INFO("bound " << bound << " distance " << distance << " offset " << offset << ": " << ipopt.message
+                      << "; " << sqp.message);
         REQUIRE(ipopt.success());
         REQUIRE(sqp.success());
         CHECK(ipopt.cost == doctest::Approx(sqp.cost).epsilon(0.01).scale(1.0));

@@ -33,16 +33,18 @@ void check_rule(const T& base, Set set, const std::string& message) {
 
 // One doctest case per rule: Struct::field set to `ok` passes, to `bad` fails
 // with "Struct::field = BAD_TEXT: must be RULE".
-#define SALSA_RULE_CASE(Struct, field, ok, bad, bad_text, rule)                                      \
-  TEST_CASE(#Struct "::" #field " must be " rule) {                                                  \
-    check_rule(Struct{}, [](Struct& o, bool good) { o.field = good ? (ok) : (bad); },              \
-               #Struct "::" #field " = " bad_text ": must be " rule);                              \
+#define SALSA_RULE_CASE(Struct, field, ok, bad, bad_text, rule)                \
+  TEST_CASE(#Struct "::" #field " must be " rule) {                            \
+    check_rule(                                                                \
+        Struct{}, [](Struct& o, bool good) { o.field = good ? (ok) : (bad); }, \
+        #Struct "::" #field " = " bad_text ": must be " rule);                 \
   }
 // The same rule reached through CeiParams::is_valid (PlannerOptions and SqpOptions are parts of it).
-#define SALSA_NESTED_RULE_CASE(Struct, path, field, ok, bad, bad_text, rule)                        \
-  TEST_CASE("CeiParams::is_valid checks " #Struct "::" #field " (" rule ")") {                      \
-    check_rule(CeiParams{}, [](CeiParams& o, bool good) { o.path.field = good ? (ok) : (bad); },   \
-               #Struct "::" #field " = " bad_text ": must be " rule);                              \
+#define SALSA_NESTED_RULE_CASE(Struct, path, field, ok, bad, bad_text, rule)              \
+  TEST_CASE("CeiParams::is_valid checks " #Struct "::" #field " (" rule ")") {            \
+    check_rule(                                                                           \
+        CeiParams{}, [](CeiParams& o, bool good) { o.path.field = good ? (ok) : (bad); }, \
+        #Struct "::" #field " = " bad_text ": must be " rule);                            \
   }
 
 TEST_CASE("the defaults of MODEL 3 are valid and give N = 28, R = 5, P = 140") {
@@ -102,11 +104,13 @@ SALSA_RULE_CASE(CeiParams, cost_input_lon_weight, 0.5, 0.0, "0", "finite and > 0
 SALSA_RULE_CASE(CeiParams, cost_input_lat_weight, 0.5, 0.0, "0", "finite and > 0.0")
 SALSA_RULE_CASE(CeiParams, cost_input_omega_weight, 0.5, -1.0, "-1", "finite and > 0.0")
 SALSA_RULE_CASE(CeiParams, cost_gate_steepness, 10.0, 0.0, "0", "finite and > 0.0")
-SALSA_RULE_CASE(CeiParams, time_horizon_s, 7.25, 7.1, "7.1", "a whole number of planning steps (T * f integral)")
+SALSA_RULE_CASE(CeiParams, time_horizon_s, 7.25, 7.1, "7.1",
+                "a whole number of planning steps (T * f integral)")
 SALSA_NESTED_RULE_CASE(PedestrianLimits, limits, max_lon_acc_mps2, 1.0, 0.0, "0", "finite and > 0.0")
 SALSA_NESTED_RULE_CASE(PedestrianLimits, limits, max_lat_acc_mps2, 1.0, -1.0, "-1", "finite and > 0.0")
 SALSA_NESTED_RULE_CASE(PedestrianLimits, limits, max_angular_acc_radps2, 1.0, kNaN, "nan", "finite and > 0.0")
-SALSA_NESTED_RULE_CASE(PlannerOptions, planner, constraint_tolerance, 0.0, -0.01, "-0.01", "finite and >= 0.0")
+SALSA_NESTED_RULE_CASE(PlannerOptions, planner, constraint_tolerance, 0.0, -0.01, "-0.01",
+                       "finite and >= 0.0")
 SALSA_NESTED_RULE_CASE(SqpOptions, planner.sqp, max_iterations, 1, 0, "0", "finite and >= 1")
 
 // ---- PlannerOptions::is_valid ----

@@ -45,8 +45,8 @@ struct Replay {
   ActionPlan plan;
   bool success = false;
 };
-Replay replay_replan(const CeiParams& p, const SidewalkParams& w, const CeiState& st,
-                     const ActionPlan& warm, double bound) {
+Replay replay_replan(const CeiParams& p, const SidewalkParams& w, const CeiState& st, const ActionPlan& warm,
+                     double bound) {
   PlannerProblem pb;
   pb.params = &p;
   pb.width_m = w.width_m;

@@ -136,8 +136,7 @@ TEST_CASE("NLP gradients match central finite differences") {
         worst_jac = std::max(worst_jac, std::abs(fdi - jac[static_cast<size_t>(i) * n + j]));
       }
     }
-    INFO("other_x " << other_x << " worst cost error " << worst_cost << " worst jac error "
-                    << worst_jac);
+    INFO("other_x " << other_x << " worst cost error " << worst_cost << " worst jac error " << worst_jac);
     CHECK(worst_cost < 1e-6);
     CHECK(worst_jac < 1e-6);
   }
@@ -163,8 +162,8 @@ TEST_CASE("a replan of a head-on encounter meets its bound and changes the strai
   ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
   ActionPlan plan = warm;
   const ReplanSummary s = replan(pb, world.dt_s, warm, plan);
-  INFO("termination " << to_string(s.termination) << " nlopt " << s.nlopt_result << " evals "
-                      << s.evaluations << " " << s.message);
+  INFO("termination " << to_string(s.termination) << " nlopt " << s.nlopt_result << " evals " << s.evaluations
+                      << " " << s.message);
   REQUIRE(s.success());
   CHECK(s.max_violation <= p.planner.constraint_tolerance);
   CHECK(plan.cwiseAbs().maxCoeff() <= 1.0);

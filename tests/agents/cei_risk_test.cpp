@@ -45,7 +45,7 @@ void place_encounter(int k, std::vector<BeliefPoint>& belief, PlanRollout& rollo
   rollout.position(5 * (k + 1) - 1, 1) = 7.0;
 }
 
-constexpr double kEncounterP = 0.621358543826563789516434758711;   // mpmath, 30 digits
+constexpr double kEncounterP = 0.621358543826563789516434758711;    // mpmath, 30 digits
 constexpr double kEncounterS = 4.29891024286817242638948671587e-6;  // S(0.5, 2.5 s)
 
 }  // namespace

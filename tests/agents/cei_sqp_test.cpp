@@ -72,9 +72,8 @@ TEST_CASE("SQP: head-on encounters are feasible and cost no more than SLSQP's") 
         ActionPlan sqp_plan, slsqp_plan;
         const ReplanSummary sqp = replan_with(p, pb, PlannerAlgorithm::sqp, sqp_plan);
         const ReplanSummary slsqp = replan_with(p, pb, PlannerAlgorithm::slsqp, slsqp_plan);
-        INFO("bound " << bound << " distance " << distance << " offset " << offset << ": "
-                      << sqp.message << "; SLSQP " << to_string(slsqp.termination) << " cost "
-                      << slsqp.cost);
+        INFO("bound " << bound << " distance " << distance << " offset " << offset << ": " << sqp.message
+                      << "; SLSQP " << to_string(slsqp.termination) << " cost " << slsqp.cost);
         REQUIRE(sqp.success());
         CHECK(sqp.termination == ReplanTermination::converged);
         CHECK(sqp.max_violation <= p.planner.constraint_tolerance);

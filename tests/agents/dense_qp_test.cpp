@@ -28,10 +28,10 @@ DenseQpProblem make_problem(const Eigen::MatrixXd& h, const Eigen::VectorXd& g) 
 // Largest violation of the KKT conditions (stationarity, primal and dual
 // feasibility, complementarity) at the solution.
 double kkt_error(const DenseQpProblem& pb, const DenseQpSolution& s) {
-  double e = (pb.hessian * s.x + pb.gradient + pb.constraints.transpose() * s.row_multipliers +
-              s.bound_multipliers)
-                 .cwiseAbs()
-                 .maxCoeff();
+  double e =
+      (pb.hessian * s.x + pb.gradient + pb.constraints.transpose() * s.row_multipliers + s.bound_multipliers)
+          .cwiseAbs()
+          .maxCoeff();
   for (Eigen::Index i = 0; i < pb.constraints.rows(); ++i) {
     const double slack = pb.upper_rhs[i] - pb.constraints.row(i).dot(s.x);
     e = std::max({e, -slack, -s.row_multipliers[i], std::abs(slack * s.row_multipliers[i])});
@@ -123,8 +123,7 @@ TEST_CASE("dense QP: degenerate (duplicate and redundant) constraints") {
   REQUIRE(solve_dense_qp(pb, {}, s).optimal());
   CHECK(s.x[0] == doctest::Approx(0.5));
   CHECK(s.x[1] == doctest::Approx(0.5));
-  CHECK(s.row_multipliers[0] + s.row_multipliers[1] + 2 * s.row_multipliers[2] ==
-        doctest::Approx(0.5));
+  CHECK(s.row_multipliers[0] + s.row_multipliers[1] + 2 * s.row_multipliers[2] == doctest::Approx(0.5));
   CHECK(kkt_error(pb, s) < 1e-12);
 
   pb.gradient = Eigen::Vector2d(-3.0, -3.0);

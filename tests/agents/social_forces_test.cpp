@@ -22,8 +22,8 @@ Body walker(double x, double y, double heading, double v_lon, double v_lat = 0.0
 }
 
 // Central finite-difference gradient of the pedestrian potential in r.
-Eigen::Vector2d fd_gradient(const SocialForcesParams& p, const Eigen::Vector2d& r,
-                            const PedestrianWalk& walk, double h) {
+Eigen::Vector2d fd_gradient(const SocialForcesParams& p, const Eigen::Vector2d& r, const PedestrianWalk& walk,
+                            double h) {
   const Eigen::Vector2d ex(h, 0.0), ey(0.0, h);
   return Eigen::Vector2d(
       (pedestrian_potential(p, r + ex, walk) - pedestrian_potential(p, r - ex, walk)) / (2 * h),
@@ -41,9 +41,8 @@ TEST_CASE("social forces: analytic repulsion equals -grad V by central differenc
       walker(0.0, 0.0, M_PI / 2, 0.0),        // at rest
       walker(0.0, 0.0, -M_PI / 2, 1.3, -0.4)  // towards -y, sliding
   };
-  const std::vector<Eigen::Vector2d> rs = {
-      {0.5, 1.0}, {-0.7, 0.3}, {1.2, -0.8}, {0.0, 3.5}, {0.3, 1.3},
-      {-0.2, -0.5}, {0.05, 2.62}, {0.9, 0.05}, {-1.5, 4.0}};
+  const std::vector<Eigen::Vector2d> rs = {{0.5, 1.0},   {-0.7, 0.3},  {1.2, -0.8}, {0.0, 3.5}, {0.3, 1.3},
+                                           {-0.2, -0.5}, {0.05, 2.62}, {0.9, 0.05}, {-1.5, 4.0}};
   int checked = 0;
   for (const Body& ped : peds) {
     const PedestrianWalk walk = walking_of(ped, p);
@@ -55,9 +54,9 @@ TEST_CASE("social forces: analytic repulsion equals -grad V by central differenc
       CHECK(ellipse_semi_minor_m(p, r, walk) == doctest::Approx(literal).epsilon(1e-12));
       const Eigen::Vector2d f = pedestrian_repulsion(p, r, walk);
       const Eigen::Vector2d g = fd_gradient(p, r, walk, 1e-6);
-      INFO("r = (" << r.x() << ", " << r.y() << "), heading " << ped.heading << ", v_lon "
-                   << ped.v_lon << ": analytic (" << f.x() << ", " << f.y() << "), fd ("
-                   << -g.x() << ", " << -g.y() << ")");
+      INFO("r = (" << r.x() << ", " << r.y() << "), heading " << ped.heading << ", v_lon " << ped.v_lon
+                   << ": analytic (" << f.x() << ", " << f.y() << "), fd (" << -g.x() << ", " << -g.y()
+                   << ")");
       CHECK((f + g).norm() <= 1e-6 * (1.0 + g.norm()));
       ++checked;
     }
@@ -103,8 +102,8 @@ TEST_CASE("social forces: guards where the gradient of b does not exist") {
   const SocialForcesParams p;
   const PedestrianWalk walk = walking_of(walker(0.0, 0.0, M_PI / 2, 1.3), p);  // s = (0, 2.6)
   // r = 0 (at the pedestrian), r = s (at its look-ahead point), r inside the segment.
-  for (const Eigen::Vector2d& r : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.0, 2.6),
-                                   Eigen::Vector2d(0.0, 1.3)}) {
+  for (const Eigen::Vector2d& r :
+       {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.0, 2.6), Eigen::Vector2d(0.0, 1.3)}) {
     const Eigen::Vector2d f = pedestrian_repulsion(p, r, walk);
     CHECK(f.allFinite());
     CHECK(f.norm() == 0.0);
@@ -125,7 +124,7 @@ TEST_CASE("social forces: guards where the gradient of b does not exist") {
 TEST_CASE("social forces: wall force direction and magnitude follow U0 exp(-|r_B|/R)") {
   const SocialForcesParams p;
   const double hw = 1.25;
-  const double k = 10.0 / 0.2;  // U0/R
+  const double k = 10.0 / 0.2;                           // U0/R
   const Eigen::Vector2d f = wall_repulsion(p, 0.5, hw);  // 0.75 m from the right edge, 1.75 from the left
   CHECK(f.x() == doctest::Approx(k * (-std::exp(-0.75 / 0.2) + std::exp(-1.75 / 0.2))).epsilon(1e-14));
   CHECK(f.x() < 0.0);  // pushed towards the middle
@@ -150,15 +149,15 @@ TEST_CASE("social forces: one step by hand (semi-implicit Euler)") {
   const SocialForcesParams p;
   const SocialForcesState s{0.2, 7.0, 0.1, -1.0};
   const SocialForces f = social_forces(p, s, std::nullopt, 100.0);  // walls far away
-  CHECK(f.driving.x() == doctest::Approx(-0.2).epsilon(1e-14));  // (0 - 0.1)/0.5
-  CHECK(f.driving.y() == doctest::Approx(-0.6).epsilon(1e-14));  // (-1.3 + 1.0)/0.5
+  CHECK(f.driving.x() == doctest::Approx(-0.2).epsilon(1e-14));     // (0 - 0.1)/0.5
+  CHECK(f.driving.y() == doctest::Approx(-0.6).epsilon(1e-14));     // (-1.3 + 1.0)/0.5
   CHECK(f.pedestrian.norm() == 0.0);
   CHECK(f.walls.norm() == 0.0);
   CHECK((f.total - f.driving).norm() == 0.0);
   const SocialForcesState q = step_social_forces(p, s, std::nullopt, 100.0, 0.05);
   CHECK(q.wx == doctest::Approx(0.09).epsilon(1e-14));
   CHECK(q.wy == doctest::Approx(-1.03).epsilon(1e-14));
-  CHECK(q.x == doctest::Approx(0.2 + 0.05 * 0.09).epsilon(1e-14));   // new velocity
+  CHECK(q.x == doctest::Approx(0.2 + 0.05 * 0.09).epsilon(1e-14));  // new velocity
   CHECK(q.y == doctest::Approx(7.0 - 0.05 * 1.03).epsilon(1e-14));
 }
 
@@ -230,8 +229,7 @@ TEST_CASE("social forces: body_of shows heading of w and body velocity (|w|, 0)"
   SocialForcesParams p;
   p.desired_dir_x = 3.0;
   p.desired_dir_y = 4.0;  // normalised before use
-  CHECK(body_of(SocialForcesState{0.0, 0.0, 0.0, 0.0}, p).heading ==
-        doctest::Approx(std::atan2(4.0, 3.0)));
+  CHECK(body_of(SocialForcesState{0.0, 0.0, 0.0, 0.0}, p).heading == doctest::Approx(std::atan2(4.0, 3.0)));
   const SocialForcesState start = start_social_forces(p, SidewalkParams{});
   CHECK(start.wx == doctest::Approx(1.3 * 0.6));
   CHECK(start.wy == doctest::Approx(1.3 * 0.8));
@@ -247,17 +245,43 @@ TEST_CASE("social forces: is_valid names the broken field") {
     CHECK(err.find(name) != std::string::npos);
   };
   SocialForcesParams p;
-  p = {}; p.desired_speed_mps = 0.0;      fails(p, "SocialForcesParams::desired_speed_mps");
-  p = {}; p.relaxation_time_s = -1.0;     fails(p, "SocialForcesParams::relaxation_time_s");
-  p = {}; p.speed_cap_factor = 0.9;       fails(p, "SocialForcesParams::speed_cap_factor");
-  p = {}; p.ped_strength_m2ps2 = -0.1;    fails(p, "SocialForcesParams::ped_strength_m2ps2");
-  p = {}; p.ped_range_m = 0.0;            fails(p, "SocialForcesParams::ped_range_m");
-  p = {}; p.ped_step_s = -2.0;            fails(p, "SocialForcesParams::ped_step_s");
-  p = {}; p.wall_strength_m2ps2 = NAN;    fails(p, "SocialForcesParams::wall_strength_m2ps2");
-  p = {}; p.wall_range_m = 0.0;           fails(p, "SocialForcesParams::wall_range_m");
-  p = {}; p.desired_dir_x = INFINITY;     fails(p, "SocialForcesParams::desired_dir_x");
-  p = {}; p.desired_dir_y = NAN;          fails(p, "SocialForcesParams::desired_dir_y");
-  p = {}; p.desired_dir_y = 0.0;          fails(p, "SocialForcesParams::desired_dir_x/desired_dir_y");
-  p = {}; p.guard_m = 0.0;                fails(p, "SocialForcesParams::guard_m");
-  p = {}; p.standing_speed_mps = -1.0;    fails(p, "SocialForcesParams::standing_speed_mps");
+  p = {};
+  p.desired_speed_mps = 0.0;
+  fails(p, "SocialForcesParams::desired_speed_mps");
+  p = {};
+  p.relaxation_time_s = -1.0;
+  fails(p, "SocialForcesParams::relaxation_time_s");
+  p = {};
+  p.speed_cap_factor = 0.9;
+  fails(p, "SocialForcesParams::speed_cap_factor");
+  p = {};
+  p.ped_strength_m2ps2 = -0.1;
+  fails(p, "SocialForcesParams::ped_strength_m2ps2");
+  p = {};
+  p.ped_range_m = 0.0;
+  fails(p, "SocialForcesParams::ped_range_m");
+  p = {};
+  p.ped_step_s = -2.0;
+  fails(p, "SocialForcesParams::ped_step_s");
+  p = {};
+  p.wall_strength_m2ps2 = NAN;
+  fails(p, "SocialForcesParams::wall_strength_m2ps2");
+  p = {};
+  p.wall_range_m = 0.0;
+  fails(p, "SocialForcesParams::wall_range_m");
+  p = {};
+  p.desired_dir_x = INFINITY;
+  fails(p, "SocialForcesParams::desired_dir_x");
+  p = {};
+  p.desired_dir_y = NAN;
+  fails(p, "SocialForcesParams::desired_dir_y");
+  p = {};
+  p.desired_dir_y = 0.0;
+  fails(p, "SocialForcesParams::desired_dir_x/desired_dir_y");
+  p = {};
+  p.guard_m = 0.0;
+  fails(p, "SocialForcesParams::guard_m");
+  p = {};
+  p.standing_speed_mps = -1.0;
+  fails(p, "SocialForcesParams::standing_speed_mps");
 }

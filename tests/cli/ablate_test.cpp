@@ -18,8 +18,8 @@ const std::string kTinyConfig = std::string(SALSA_SOURCE_DIR) + "/benchmarks/con
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 test::CommandResult ablate(const fs::path& config, const fs::path& dir, const std::string& extra = "") {
-  return test::run_salsa("ablate --config " + quoted(config) + " --threads 1 --out " + quoted(dir / "out") + " " + extra,
-                         dir);
+  return test::run_salsa(
+      "ablate --config " + quoted(config) + " --threads 1 --out " + quoted(dir / "out") + " " + extra, dir);
 }
 
 }  // namespace
@@ -32,10 +32,12 @@ TEST_CASE("ablate: baseline first, each listed term off, a rescaled variant, del
   CHECK(r.out.find("| variant | reward scale |") != std::string::npos);
   const CsvTable t = CsvTable::read(dir / "out" / "ablation.csv");
   REQUIRE(t.row_count() == 4);
-  CHECK(t.column("variant") == std::vector<std::string>{"baseline", "no-perceived_risk", "no-progress", "risk-x2"});
-  CHECK(t.column("reward_scale") == std::vector<std::string>{"", "perceived_risk=0", "progress=0", "perceived_risk=2"});
-  for (const char* c : {"success_rate", "delta_success_rate", "max_norm_risk", "delta_max_norm_risk", "cei_effort",
-                        "delta_cei_effort", "eval_return", "final_train_return"})
+  CHECK(t.column("variant") ==
+        std::vector<std::string>{"baseline", "no-perceived_risk", "no-progress", "risk-x2"});
+  CHECK(t.column("reward_scale") ==
+        std::vector<std::string>{"", "perceived_risk=0", "progress=0", "perceived_risk=2"});
+  for (const char* c : {"success_rate", "delta_success_rate", "max_norm_risk", "delta_max_norm_risk",
+                        "cei_effort", "delta_cei_effort", "eval_return", "final_train_return"})
     CHECK(t.has_column(c));
   CHECK(t.column("delta_success_rate")[0] == "0");
   const auto risk = t.numeric_column("max_norm_risk"), delta = t.numeric_column("delta_max_norm_risk");
@@ -43,7 +45,8 @@ TEST_CASE("ablate: baseline first, each listed term off, a rescaled variant, del
     if (risk[i] && risk[0]) CHECK(*delta[i] == doctest::Approx(*risk[i] - *risk[0]));
   CHECK(CsvTable::read(dir / "out" / "runs.csv").row_count() == 4);
   // The variant's training really ran with the scaled reward.
-  const std::string config = test::read_file(dir / "out" / "variants" / "no-progress" / "seed-1" / "train" / "config.json");
+  const std::string config =
+      test::read_file(dir / "out" / "variants" / "no-progress" / "seed-1" / "train" / "config.json");
   CHECK(config.find("\"progress_per_m\": 0.0") != std::string::npos);
   const std::string summary = test::read_file(dir / "out" / "summary.md");
   CHECK(summary.find("change = variant median minus baseline median") != std::string::npos);

@@ -15,8 +15,8 @@ namespace {
 // Runs `salsa-bench ARGS` with stdout and stderr captured.
 test::CommandResult run_bench(const std::string& args, const fs::path& dir) {
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + SALSA_BENCH_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "' </dev/null";
+  const std::string cmd = std::string("'") + SALSA_BENCH_BINARY + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   test::CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -27,23 +27,28 @@ test::CommandResult run_bench(const std::string& args, const fs::path& dir) {
 
 const std::string kTiny =
     "--budget-episodes 40 --seeds 2 --hidden 8 --eval-episodes 2 --threads 1 --no-plot "
-    "--train-arg 'all=--curriculum-none 20 --curriculum-stationary 10' --train-arg 'search=--eval-episodes 2' ";
+    "--train-arg 'all=--curriculum-none 20 --curriculum-stationary 10' --train-arg 'search=--eval-episodes "
+    "2' ";
 
 }  // namespace
 
 TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, final.csv, summary.md") {
   const fs::path dir = test::scratch_dir("bench_tiny");
-  const auto r = run_bench(kTiny + "--trainers reinforce,openai-es@layers:head --train-arg 'openai-es=--population 4' "
-                                   "--out '" + (dir / "out").string() + "'",
-                           dir);
+  const auto r =
+      run_bench(kTiny +
+                    "--trainers reinforce,openai-es@layers:head --train-arg 'openai-es=--population 4' "
+                    "--out '" +
+                    (dir / "out").string() + "'",
+                dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("| reinforce | 2 |") != std::string::npos);
   CHECK(r.out.find("| openai-es@layers:head | 2 |") != std::string::npos);
   const CsvTable final_csv = CsvTable::read(dir / "out" / "final.csv");
   REQUIRE(final_csv.row_count() == 4);
-  for (const char* c : {"trainer", "algorithm", "space", "seed", "success_rate", "max_norm_risk", "cei_effort",
-                        "train_wall_s", "episodes_per_s", "episodes_to_95", "eval_episodes", "train_episodes"})
+  for (const char* c :
+       {"trainer", "algorithm", "space", "seed", "success_rate", "max_norm_risk", "cei_effort",
+        "train_wall_s", "episodes_per_s", "episodes_to_95", "eval_episodes", "train_episodes"})
     CHECK(final_csv.has_column(c));
   // seed-major order: every trainer's seed 1, then seed 2
   CHECK(final_csv.column("trainer") ==
@@ -57,8 +62,9 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
   CHECK(curves.row_count() >= 4);
   const std::string summary = test::read_file(dir / "out" / "summary.md");
   CHECK(summary.find("salsa-bench --budget-episodes 40") != std::string::npos);
-  CHECK(summary.find("salsa train --trainer openai-es --reward risk-averse --episodes 40 --hidden 8 --space "
-                     "layers:head --curriculum-none 20 --curriculum-stationary 10 --eval-episodes 2 --population 4") !=
+  CHECK(summary.find(
+            "salsa train --trainer openai-es --reward risk-averse --episodes 40 --hidden 8 --space "
+            "layers:head --curriculum-none 20 --curriculum-stationary 10 --eval-episodes 2 --population 4") !=
         std::string::npos);
   CHECK(fs::exists(dir / "out" / "runs" / "openai-es@layers_head" / "seed-2" / "eval" / "episodes.csv"));
   // "paper's result": the seeds with success >= 95 % and the CEI at its threshold in <= 10 %, from final.csv.

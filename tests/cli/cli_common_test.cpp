@@ -40,7 +40,9 @@ cxxopts::ParseResult parse(cxxopts::Options& options, std::vector<std::string> w
 cxxopts::Options test_options() {
   cxxopts::Options options("salsa-test", "test");
   add_common_options(options, "out/default");
+  // clang-format off
   options.add_options()("episodes", "episodes", cxxopts::value<int>()->default_value("5"));
+  // clang-format on
   return options;
 }
 
@@ -88,8 +90,8 @@ TEST_CASE("common options: defaults, and values read back") {
   CHECK(d.threads == 0);
   CHECK(d.out == fs::path("out/default"));
   cxxopts::Options again = test_options();
-  const CommonArgs c = read_common(parse(again, {"salsa-test", "--seed", "18446744073709551615", "--threads", "3",
-                                                 "--out", "x/y"}));
+  const CommonArgs c = read_common(
+      parse(again, {"salsa-test", "--seed", "18446744073709551615", "--threads", "3", "--out", "x/y"}));
   CHECK(c.seed == 18446744073709551615ULL);  // the whole uint64 range
   CHECK(c.threads == 3);
   CHECK(c.out == fs::path("x/y"));
@@ -97,28 +99,34 @@ TEST_CASE("common options: defaults, and values read back") {
 
 TEST_CASE("common options: bad values are usage errors naming the option") {
   cxxopts::Options a = test_options();
-  CHECK(test::message_of<UsageError>([&] { read_common(parse(a, {"salsa-test", "--threads", "-1"})); }) ==
-        "--threads -1: must be >= 0 (0: all cores)");
+  CHECK(test::message_of<UsageError>([&] {
+          read_common(parse(a, {"salsa-test", "--threads", "-1"}));
+        }) == "--threads -1: must be >= 0 (0: all cores)");
   cxxopts::Options b = test_options();
-  CHECK(test::message_of<UsageError>([&] { read_common(parse(b, {"salsa-test", "--out", ""})); }) == "--out: must name a folder");
+  CHECK(test::message_of<UsageError>([&] {
+          read_common(parse(b, {"salsa-test", "--out", ""}));
+        }) == "--out: must name a folder");
   cxxopts::Options c = test_options();
   const std::string unknown = test::message_of<UsageError>([&] { parse(c, {"salsa-test", "--sede", "3"}); });
   CHECK(unknown.find("sede") != std::string::npos);
   CHECK(unknown.find("(see 'salsa-test --help')") != std::string::npos);
   cxxopts::Options d = test_options();
-  CHECK(test::message_of<UsageError>([&] { read_common(parse(d, {"salsa-test", "--seed", "many"})); }).find("many") !=
-        std::string::npos);
+  CHECK(test::message_of<UsageError>([&] {
+          read_common(parse(d, {"salsa-test", "--seed", "many"}));
+        }).find("many") != std::string::npos);
 }
 
 TEST_CASE("read_positive: > 0 passes, 0 and negatives name the option") {
   cxxopts::Options a = test_options();
   CHECK(read_positive(parse(a, {"salsa-test", "--episodes", "7"}), "episodes") == 7);
   cxxopts::Options b = test_options();
-  CHECK(test::message_of<UsageError>([&] { read_positive(parse(b, {"salsa-test", "--episodes", "0"}), "episodes"); }) ==
-        "--episodes 0: must be a positive number");
+  CHECK(test::message_of<UsageError>([&] {
+          read_positive(parse(b, {"salsa-test", "--episodes", "0"}), "episodes");
+        }) == "--episodes 0: must be a positive number");
   cxxopts::Options c = test_options();
-  CHECK(test::message_of<UsageError>([&] { read_positive(parse(c, {"salsa-test", "--episodes", "-4"}), "episodes"); }) ==
-        "--episodes -4: must be a positive number");
+  CHECK(test::message_of<UsageError>([&] {
+          read_positive(parse(c, {"salsa-test", "--episodes", "-4"}), "episodes");
+        }) == "--episodes -4: must be a positive number");
 }
 
 TEST_CASE("episode output options: --planner defaults to sqp, the flags are off unless given") {
@@ -153,14 +161,18 @@ TEST_CASE("prepare_out_dir: creates the folder and its parents, leaves no probe 
   CHECK(fs::is_empty(out));
   prepare_out_dir(out);  // an existing folder is fine
   std::ofstream(root / "file") << "x";
-  CHECK(test::message_of<UsageError>([&] { prepare_out_dir(root / "file"); }).find("--out " + (root / "file").string() + ":") == 0);
-  CHECK(test::message_of<UsageError>([&] { prepare_out_dir(root / "file" / "sub"); }).find("cannot create the folder") !=
-        std::string::npos);
+  CHECK(test::message_of<UsageError>([&] {
+          prepare_out_dir(root / "file");
+        }).find("--out " + (root / "file").string() + ":") == 0);
+  CHECK(test::message_of<UsageError>([&] {
+          prepare_out_dir(root / "file" / "sub");
+        }).find("cannot create the folder") != std::string::npos);
   if (geteuid() != 0) {  // root writes anywhere
     const fs::path locked = root / "locked";
     fs::create_directories(locked);
     fs::permissions(locked, fs::perms::owner_read | fs::perms::owner_exec);
-    CHECK(test::message_of<UsageError>([&] { prepare_out_dir(locked); }) == "--out " + locked.string() + ": folder is not writable");
+    CHECK(test::message_of<UsageError>([&] { prepare_out_dir(locked); }) ==
+          "--out " + locked.string() + ": folder is not writable");
     fs::permissions(locked, fs::perms::owner_all);
   }
 }

@@ -37,8 +37,8 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
 // Runs `salsa ARGS` with stdout and stderr captured to files in `dir`.
 inline CommandResult run_salsa(const std::string& args, const std::filesystem::path& dir) {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string("'") + SALSA_BINARY + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "' </dev/null";
+  const std::string cmd = std::string("'") + SALSA_BINARY + "' " + args + " >'" + out.string() + "' 2>'" +
+                          err.string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -57,7 +57,8 @@ inline int line_count(const std::string& s) {
 
 // Runs `salsa ARGS` expecting a refusal of bad input: exit code 2 and one
 // line on stderr that contains `expected`.
-inline void check_refused(const std::string& args, const std::string& expected, const std::filesystem::path& dir) {
+inline void check_refused(const std::string& args, const std::string& expected,
+                          const std::filesystem::path& dir) {
   const CommandResult r = run_salsa(args, dir);
   INFO(args << " -> " << r.err);
   CHECK(r.exit_code == 2);

@@ -14,7 +14,8 @@ TEST_CASE("evaluate social-forces writes the contract's files, thread count chan
   const fs::path dir = test::scratch_dir("evaluate_sf");
   const std::string common = "evaluate --robot social-forces --episodes 4 --seed 2 --no-wall-time ";
   const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);
-  const auto b = test::run_salsa(common + "--threads 2 --no-traces --out '" + (dir / "t2").string() + "'", dir);
+  const auto b =
+      test::run_salsa(common + "--threads 2 --no-traces --out '" + (dir / "t2").string() + "'", dir);
   INFO(a.err);
   REQUIRE(a.exit_code == 0);
   REQUIRE(b.exit_code == 0);

@@ -16,7 +16,8 @@ namespace {
 
 // True when scripts/find_python.sh finds an interpreter with matplotlib.
 bool have_matplotlib() {
-  const std::string cmd = std::string("bash '") + SALSA_SOURCE_DIR + "/scripts/find_python.sh' >/dev/null 2>&1";
+  const std::string cmd =
+      std::string("bash '") + SALSA_SOURCE_DIR + "/scripts/find_python.sh' >/dev/null 2>&1";
   return std::system(cmd.c_str()) == 0;
 }
 
@@ -31,9 +32,10 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   const auto first = test::run_salsa(tiny, dir);
   INFO(first.err);
   REQUIRE(first.exit_code == 0);
-  for (const char* f : {"train-basic/policy.bin", "train-basic/curve.csv", "train-risk-averse/policy.bin",
-                        "eval-social-forces/episodes.csv", "eval-basic/episodes.csv", "eval-risk-averse/traces.csv",
-                        "stats.json", "stats.md", "report.md", "stages.json", "logs/train-basic.log"})
+  for (const char* f :
+       {"train-basic/policy.bin", "train-basic/curve.csv", "train-risk-averse/policy.bin",
+        "eval-social-forces/episodes.csv", "eval-basic/episodes.csv", "eval-risk-averse/traces.csv",
+        "stats.json", "stats.md", "report.md", "stages.json", "logs/train-basic.log"})
     CHECK_MESSAGE(fs::exists(out / f), f);
   if (figures)
     for (const char* f : {"traces", "risk", "effort"}) {
@@ -48,7 +50,8 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   CHECK(report.find("| social-forces | 3/3 |") != std::string::npos);  // social forces always finishes here
   CHECK(report.find("## Beside the paper") != std::string::npos);
   CHECK(report.find("H(2) = 427.55") != std::string::npos);
-  CHECK(report.find("| train-basic | `salsa train --trainer reinforce --reward basic --episodes 40") != std::string::npos);
+  CHECK(report.find("| train-basic | `salsa train --trainer reinforce --reward basic --episodes 40") !=
+        std::string::npos);
   CHECK(report.find("The dominant stage is") != std::string::npos);
   std::ifstream in(out / "stats.json");
   const nlohmann::json stats = nlohmann::json::parse(in);

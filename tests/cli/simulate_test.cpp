@@ -13,9 +13,9 @@ namespace fs = std::filesystem;
 
 TEST_CASE("simulate writes episodes.csv, traces.csv and config.json with the contract's columns") {
   const fs::path dir = test::scratch_dir("simulate_tiny");
-  const auto r = test::run_salsa("simulate --scenario different_sides --episodes 2 --threads 2 --out '" +
-                                     (dir / "out").string() + "'",
-                                 dir);
+  const auto r = test::run_salsa(
+      "simulate --scenario different_sides --episodes 2 --threads 2 --out '" + (dir / "out").string() + "'",
+      dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("| different_sides | 2 |") != std::string::npos);
@@ -26,8 +26,8 @@ TEST_CASE("simulate writes episodes.csv, traces.csv and config.json with the con
     CHECK((e == "finished" || e == "collision" || e == "out_of_bounds" || e == "timeout"));
   for (const auto& v : episodes.numeric_column("max_norm_risk_0")) CHECK(v.has_value());
   const CsvTable traces = CsvTable::read(dir / "out" / "traces.csv");
-  for (const char* c : {"t", "agent", "x", "y", "heading", "v_lon", "v_lat", "u0", "u1", "u2",
-                        "risk_before", "risk_after", "replanned", "plan_mean_x"})
+  for (const char* c : {"t", "agent", "x", "y", "heading", "v_lon", "v_lat", "u0", "u1", "u2", "risk_before",
+                        "risk_after", "replanned", "plan_mean_x"})
     CHECK(traces.has_column(c));
   CHECK(traces.row_count() > 400);
   CHECK(fs::exists(dir / "out" / "config.json"));
@@ -35,7 +35,8 @@ TEST_CASE("simulate writes episodes.csv, traces.csv and config.json with the con
 
 TEST_CASE("simulate with 1 and 2 threads gives byte-identical episodes.csv") {
   const fs::path dir = test::scratch_dir("simulate_threads");
-  const std::string common = "simulate --scenario different_sides --episodes 6 --seed 5 --no-traces --no-wall-time ";
+  const std::string common =
+      "simulate --scenario different_sides --episodes 6 --seed 5 --no-traces --no-wall-time ";
   const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);
   const auto b = test::run_salsa(common + "--threads 2 --out '" + (dir / "t2").string() + "'", dir);
   REQUIRE(a.exit_code == 0);
@@ -55,9 +56,11 @@ TEST_CASE("simulate with 1 and 2 threads gives byte-identical episodes.csv") {
 #ifdef SALSA_HAVE_IPOPT
 TEST_CASE("simulate --planner ipopt runs every scenario, silently, the same on 1 and 2 threads") {
   const fs::path dir = test::scratch_dir("simulate_ipopt");
-  const auto r = test::run_salsa("simulate --scenario all --episodes 1 --planner ipopt --threads 2 "
-                                 "--no-traces --no-wall-time --out '" + (dir / "all").string() + "'",
-                                 dir);
+  const auto r = test::run_salsa(
+      "simulate --scenario all --episodes 1 --planner ipopt --threads 2 "
+      "--no-traces --no-wall-time --out '" +
+          (dir / "all").string() + "'",
+      dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("Ipopt") == std::string::npos);  // no banner, no iteration log
@@ -69,8 +72,9 @@ TEST_CASE("simulate --planner ipopt runs every scenario, silently, the same on 1
     CHECK(r.out.find(std::string("| ") + s + " | 1 |") != std::string::npos);
   for (const auto& v : episodes.numeric_column("replans_0")) CHECK(v.has_value());
   CHECK(test::read_file(dir / "all" / "config.json").find("ipopt") != std::string::npos);
-  const std::string common = "simulate --scenario different_belief_bias --episodes 2 --seed 3 --planner ipopt "
-                             "--no-traces --no-wall-time ";
+  const std::string common =
+      "simulate --scenario different_belief_bias --episodes 2 --seed 3 --planner ipopt "
+      "--no-traces --no-wall-time ";
   const auto a = test::run_salsa(common + "--threads 1 --out '" + (dir / "t1").string() + "'", dir);
   const auto b = test::run_salsa(common + "--threads 2 --out '" + (dir / "t2").string() + "'", dir);
   REQUIRE(a.exit_code == 0);
@@ -110,8 +114,8 @@ TEST_CASE("simulate refuses bad input with one line naming the problem and write
     CHECK_FALSE(fs::exists(out / "config.json"));
   }
   // An --out below a regular file cannot be created.
-  const auto r = test::run_salsa(
-      "simulate --episodes 1 --out '" + (dir / "a_file" / "sub").string() + "'", dir);
+  const auto r =
+      test::run_salsa("simulate --episodes 1 --out '" + (dir / "a_file" / "sub").string() + "'", dir);
   INFO(r.err);
   CHECK(r.exit_code == 2);
   CHECK(test::line_count(r.err) == 1);

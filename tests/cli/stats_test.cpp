@@ -15,11 +15,13 @@ using namespace salsa;
 
 namespace {
 
-const char* const kHeader = "episode,end_state,max_norm_risk_0,steer_input_0,sidestep_input_0,robot_finish_s,min_distance\n";
+const char* const kHeader =
+    "episode,end_state,max_norm_risk_0,steer_input_0,sidestep_input_0,robot_finish_s,min_distance\n";
 
 // An evaluation folder with one episode per risk value; every other metric is
 // the same in every episode (so its Kruskal-Wallis test is undefined).
-fs::path write_evaluation(const fs::path& dir, const std::vector<double>& risks, const std::string& end_state = "finished") {
+fs::path write_evaluation(const fs::path& dir, const std::vector<double>& risks,
+                          const std::string& end_state = "finished") {
   fs::create_directories(dir);
   std::ofstream out(dir / "episodes.csv");
   out << kHeader;
@@ -43,9 +45,10 @@ TEST_CASE("stats: Kruskal-Wallis and Dunn of three evaluations match the values 
   write_evaluation(dir / "a", {1, 2, 3});
   write_evaluation(dir / "b", {4, 5, 6});
   write_evaluation(dir / "c", {7, 8, 9}, "collision");
-  const auto r = test::run_salsa("stats '" + (dir / "a").string() + "' '" + (dir / "b").string() + "' '" +
-                                     (dir / "c" / "episodes.csv").string() + "' --out '" + (dir / "out").string() + "'",
-                                 dir);
+  const auto r =
+      test::run_salsa("stats '" + (dir / "a").string() + "' '" + (dir / "b").string() + "' '" +
+                          (dir / "c" / "episodes.csv").string() + "' --out '" + (dir / "out").string() + "'",
+                      dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("max_norm_risk_0          Kruskal-Wallis H(2) = 7.20") != std::string::npos);
@@ -70,7 +73,8 @@ TEST_CASE("stats: Kruskal-Wallis and Dunn of three evaluations match the values 
   CHECK(pairs[0]["b"] == "b");
   CHECK(pairs[0]["z"].get<double>() == doctest::Approx(-3.0 / std::sqrt(5.0)).epsilon(1e-12));
   CHECK(pairs[0]["p"].get<double>() == doctest::Approx(std::erfc(3.0 / std::sqrt(10.0))).epsilon(1e-10));
-  CHECK(pairs[0]["p_bonferroni"].get<double>() == doctest::Approx(3.0 * std::erfc(3.0 / std::sqrt(10.0))).epsilon(1e-10));
+  CHECK(pairs[0]["p_bonferroni"].get<double>() ==
+        doctest::Approx(3.0 * std::erfc(3.0 / std::sqrt(10.0))).epsilon(1e-10));
   CHECK(pairs[1]["z"].get<double>() == doctest::Approx(-6.0 / std::sqrt(5.0)).epsilon(1e-12));
   CHECK(pairs[1]["median_difference"].get<double>() == -6.0);
   // Every steering input is 0.5: undefined, null rather than NaN, with the reason.
@@ -92,13 +96,16 @@ TEST_CASE("stats: --labels names the robots and must match the folders") {
   write_evaluation(dir / "x", {1, 2});
   write_evaluation(dir / "y", {3, 4});
   const std::string dirs = "'" + (dir / "x").string() + "' '" + (dir / "y").string() + "' ";
-  const auto ok = test::run_salsa("stats " + dirs + "--labels sf,rl --out '" + (dir / "o").string() + "'", dir);
+  const auto ok =
+      test::run_salsa("stats " + dirs + "--labels sf,rl --out '" + (dir / "o").string() + "'", dir);
   REQUIRE(ok.exit_code == 0);
   CHECK(test::read_file(dir / "o" / "stats.md").find("| sf vs rl |") != std::string::npos);
-  const auto bad = test::run_salsa("stats " + dirs + "--labels sf --out '" + (dir / "o2").string() + "'", dir);
+  const auto bad =
+      test::run_salsa("stats " + dirs + "--labels sf --out '" + (dir / "o2").string() + "'", dir);
   CHECK(bad.exit_code == 2);
   CHECK(bad.err.find("--labels has 1 names for 2 evaluations") != std::string::npos);
-  const auto twice = test::run_salsa("stats " + dirs + "--labels sf,sf --out '" + (dir / "o3").string() + "'", dir);
+  const auto twice =
+      test::run_salsa("stats " + dirs + "--labels sf,sf --out '" + (dir / "o3").string() + "'", dir);
   CHECK(twice.exit_code == 2);
   CHECK(twice.err.find("the label 'sf' is given twice") != std::string::npos);
   const auto none = test::run_salsa("stats --out '" + (dir / "o4").string() + "'", dir);
@@ -109,11 +116,13 @@ TEST_CASE("stats: --labels names the robots and must match the folders") {
 TEST_CASE("stats: a missing or malformed episodes.csv names the file, the line and the column") {
   const fs::path dir = test::scratch_dir("stats_bad");
   write_evaluation(dir / "good", {1, 2, 3});
-  write_text(dir / "no_column" / "episodes.csv",
-             "episode,end_state,max_norm_risk_0,steer_input_0,robot_finish_s,min_distance\n0,finished,1,0,8,0.5\n");
+  write_text(
+      dir / "no_column" / "episodes.csv",
+      "episode,end_state,max_norm_risk_0,steer_input_0,robot_finish_s,min_distance\n0,finished,1,0,8,0.5\n");
   write_text(dir / "not_a_number" / "episodes.csv",
              std::string(kHeader) + "0,finished,0.5,0,0,8,0.5\n1,finished,0.5,0,abc,8,0.5\n");
-  write_text(dir / "bad_state" / "episodes.csv", std::string(kHeader) + "0,finished,0.5,0,0,8,0.5\n1,crashed,0.5,0,0,8,0.5\n");
+  write_text(dir / "bad_state" / "episodes.csv",
+             std::string(kHeader) + "0,finished,0.5,0,0,8,0.5\n1,crashed,0.5,0,0,8,0.5\n");
   write_text(dir / "header_only" / "episodes.csv", kHeader);
   fs::create_directories(dir / "empty_folder");
   const std::pair<std::string, std::vector<std::string>> cases[] = {

@@ -25,13 +25,14 @@ fs::path write_config(const fs::path& dir, const std::string& name, const std::s
 
 // Runs `salsa sweep --config FILE` into dir/out.
 test::CommandResult sweep(const fs::path& config, const fs::path& dir, const std::string& extra = "") {
-  return test::run_salsa("sweep --config " + quoted(config) + " --threads 1 --out " + quoted(dir / "out") + " " + extra,
-                         dir);
+  return test::run_salsa(
+      "sweep --config " + quoted(config) + " --threads 1 --out " + quoted(dir / "out") + " " + extra, dir);
 }
 
 }  // namespace
 
-TEST_CASE("sweep: a 2 x 2 grid writes runs.csv, ranking.csv (ranked) and summary.md, a rerun reuses the points") {
+TEST_CASE(
+    "sweep: a 2 x 2 grid writes runs.csv, ranking.csv (ranked) and summary.md, a rerun reuses the points") {
   const fs::path dir = test::scratch_dir("sweep_grid");
   const auto r = sweep(kTinyConfig, dir);
   INFO(r.err);
@@ -115,7 +116,8 @@ TEST_CASE("sweep: bad configs name the file and the key, and nothing is written"
       {"{\"grid\": {}}", "grid: is empty"},
       {"{\"grid\": {\"lr\": []}}", "grid.lr: must be a non-empty list"},
       {"{\"gird\": {\"lr\": [1]}}", "key 'gird' is unknown; valid keys: description, base, grid"},
-      {"{\"grid\": {\"learning-rate\": [1]}}", "grid: 'learning-rate' is not a salsa train option; valid: trainer"},
+      {"{\"grid\": {\"learning-rate\": [1]}}",
+       "grid: 'learning-rate' is not a salsa train option; valid: trainer"},
       {"{\"base\": {\"seed\": 3}, \"grid\": {\"lr\": [1]}}", "base: 'seed' is set by the experiment itself"},
       {"{\"base\": {\"episodes\": null}, \"grid\": {\"lr\": [1]}}", "base.episodes: null is not a value"},
       {"{\"grid\": {\"lr\": [1]}, \"random\": {\"samples\": 1}}", "give exactly one of 'grid'"},

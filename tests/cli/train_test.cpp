@@ -41,11 +41,12 @@ TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin, 
     CHECK(t.has_column(c));
   CHECK(t.column("episodes")[1] == "40");
   CHECK(t.column("stage")[0] == "none");
-  CHECK(t.column("wall_s")[0].empty());       // --no-wall-time
+  CHECK(t.column("wall_s")[0].empty());         // --no-wall-time
   CHECK(t.column("mean_cei_risk")[0].empty());  // no CEI episode on the none stage
   const std::string config = test::read_file(dir / "o" / "config.json");
-  for (const char* key : {"\"lr\": 0.0003", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
-                          "\"none_episodes\": 1000", "\"risk_averse\": false", "\"init_seed\"", "\"threads_used\": 2"})
+  for (const char* key :
+       {"\"lr\": 0.0003", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
+        "\"none_episodes\": 1000", "\"risk_averse\": false", "\"init_seed\"", "\"threads_used\": 2"})
     CHECK(config.find(key) != std::string::npos);
   const PolicyCheckpoint<float> ckpt = load_policy<float>((dir / "o" / "policy.bin").string());
   CHECK(ckpt.options.hidden_sizes == std::vector<int>{16, 16});
@@ -62,7 +63,8 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and
   REQUIRE(straight.exit_code == 0);
   const auto first = test::run_salsa(kTiny + "--episodes 20 --threads 2" + out_arg(dir / "split"), dir);
   REQUIRE(first.exit_code == 0);
-  const auto second = test::run_salsa(kTiny + "--episodes 40 --threads 2 --resume" + out_arg(dir / "split"), dir);
+  const auto second =
+      test::run_salsa(kTiny + "--episodes 40 --threads 2 --resume" + out_arg(dir / "split"), dir);
   INFO(second.err);
   REQUIRE(second.exit_code == 0);
   CHECK(second.err.find("resumed at 20") != std::string::npos);
@@ -72,7 +74,8 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and
   const PolicyCheckpoint<float> b = load_policy<float>((dir / "straight" / "policy.bin").string());
   CHECK(a.params == b.params);
   // Other options than the run's are refused, naming the option.
-  const auto other = test::run_salsa(kTiny + "--episodes 60 --lr 0.01 --resume" + out_arg(dir / "split"), dir);
+  const auto other =
+      test::run_salsa(kTiny + "--episodes 60 --lr 0.01 --resume" + out_arg(dir / "split"), dir);
   CHECK(other.exit_code == 2);
   CHECK(other.err.find("--resume: option reinforce.adamw.lr is 0.0003 in the saved run but 0.01 now") !=
         std::string::npos);
@@ -85,7 +88,8 @@ TEST_CASE("SIGINT writes a checkpoint between updates, it equals a straight run 
   // waits for the checkpoint of update 2 (8 episodes), then sends SIGINT.
   const std::string run = "'" + std::string(SALSA_BINARY) + "' " + kTiny +
                           "--curriculum-none 0 --curriculum-stationary 0 --batch 4 --checkpoint-every 2 "
-                          "--episodes 100000 --threads 2" + out_arg(out);
+                          "--episodes 100000 --threads 2" +
+                          out_arg(out);
   const fs::path script = dir / "interrupt.sh";
   std::ofstream(script) << run << " >'" << (dir / "stdout.txt").string() << "' 2>'"
                         << (dir / "stderr.txt").string() << "' &\n"
@@ -100,19 +104,21 @@ TEST_CASE("SIGINT writes a checkpoint between updates, it equals a straight run 
   const CsvTable t = CsvTable::read(out / "curve.csv");
   REQUIRE(t.row_count() >= 2);
   const std::string episodes = t.column("episodes").back();
-  const auto straight = test::run_salsa(kTiny + "--curriculum-none 0 --curriculum-stationary 0 --batch 4 "
-                                                "--checkpoint-every 2 --threads 1 --episodes " + episodes + out_arg(dir / "straight"),
+  const auto straight = test::run_salsa(kTiny +
+                                            "--curriculum-none 0 --curriculum-stationary 0 --batch 4 "
+                                            "--checkpoint-every 2 --threads 1 --episodes " +
+                                            episodes + out_arg(dir / "straight"),
                                         dir);
   REQUIRE(straight.exit_code == 0);
   CHECK(test::read_file(out / "policy.bin") == test::read_file(dir / "straight" / "policy.bin"));
   CHECK(test::read_file(out / "curve.csv") == test::read_file(dir / "straight" / "curve.csv"));
 }
 
-TEST_CASE("a NaN stops training with a message naming the update, policy.bin keeps the last good checkpoint") {
+TEST_CASE(
+    "a NaN stops training with a message naming the update, policy.bin keeps the last good checkpoint") {
   const fs::path dir = test::scratch_dir("train_nan");
-  const auto r = test::run_salsa(kTiny + "--episodes 200 --lr 1e37 --weight-decay 0 --checkpoint-every 1" +
-                                     out_arg(dir / "o"),
-                                 dir);
+  const auto r = test::run_salsa(
+      kTiny + "--episodes 200 --lr 1e37 --weight-decay 0 --checkpoint-every 1" + out_arg(dir / "o"), dir);
   INFO(r.err);
   CHECK(r.exit_code == 1);
   CHECK(r.err.find("salsa train: failed: update 2: the return of episode 20 is") != std::string::npos);
@@ -179,30 +185,32 @@ TEST_CASE("every search family trains, writes the common curve.csv columns and a
     std::string name = trainer;
     std::replace(name.begin(), name.end(), ':', '_');
     const fs::path out = dir / name;
-    const auto r = test::run_salsa(kSearch + "--trainer " + trainer + " " + extra + " --episodes 40" + out_arg(out), dir);
+    const auto r = test::run_salsa(
+        kSearch + "--trainer " + trainer + " " + extra + " --episodes 40" + out_arg(out), dir);
     INFO(trainer << ": " << r.err);
     REQUIRE(r.exit_code == 0);
     CHECK(r.out.find(trainer + ": budget_") != std::string::npos);
     CHECK(r.err.find("[train " + trainer + "]") != std::string::npos);
     const CsvTable t = CsvTable::read(out / "curve.csv");
     REQUIRE(t.row_count() >= 1);
-    const std::vector<std::string> first = {"episodes", "env_steps", "wall_s", "mean_return", "success_rate",
-                                            "generation", "stage"};
+    const std::vector<std::string> first = {"episodes",     "env_steps",  "wall_s", "mean_return",
+                                            "success_rate", "generation", "stage"};
     for (std::size_t i = 0; i < first.size(); ++i) CHECK(t.columns()[i] == first[i]);
     for (const char* c : {"mean_steps", "reward_progress", "reward_perceived_risk", "mean_max_norm_risk",
                           "mean_cei_risk", "best_return", "best_ever_return", "sigma", "grad_norm"})
       CHECK(t.has_column(c));
     CHECK(std::stol(t.column("episodes").back()) <= 40);
     const std::string config = test::read_file(out / "config.json");
-    for (const char* key : {"\"search\"", "\"dimension\"", "\"population\"", "\"sigma\"", "\"eval_episodes\": 2",
-                            "\"search_space\"", "\"budget_env_steps\": 0"})
+    for (const char* key : {"\"search\"", "\"dimension\"", "\"population\"", "\"sigma\"",
+                            "\"eval_episodes\": 2", "\"search_space\"", "\"budget_env_steps\": 0"})
       CHECK(config.find(key) != std::string::npos);
   }
   CHECK(CsvTable::read(dir / "sep-cmaes" / "curve.csv").row_count() == 5);  // 40 / (4 x 2)
   CHECK(CsvTable::read(dir / "nlopt_LN_SBPLX" / "curve.csv").column("sigma")[0].empty());
-  const auto e = test::run_salsa("evaluate --robot policy --policy '" + (dir / "cmaes" / "policy.bin").string() +
-                                     "' --episodes 2 --no-traces" + out_arg(dir / "e"),
-                                 dir);
+  const auto e =
+      test::run_salsa("evaluate --robot policy --policy '" + (dir / "cmaes" / "policy.bin").string() +
+                          "' --episodes 2 --no-traces" + out_arg(dir / "e"),
+                      dir);
   INFO(e.err);
   CHECK(e.exit_code == 0);
 }
@@ -211,16 +219,19 @@ TEST_CASE("search --resume after 16 episodes gives the same files as 32 straight
   const fs::path dir = test::scratch_dir("train_search_resume");
   for (const std::string trainer : {"sep-cmaes --population 4", "nlopt:LN_SBPLX --space subspace:3"}) {
     const std::string run = kSearch + "--trainer " + trainer + " --checkpoint-every 1";
-    const auto straight = test::run_salsa(run + " --episodes 32 --threads 1" + out_arg(dir / "straight"), dir);
+    const auto straight =
+        test::run_salsa(run + " --episodes 32 --threads 1" + out_arg(dir / "straight"), dir);
     REQUIRE(straight.exit_code == 0);
     REQUIRE(test::run_salsa(run + " --episodes 16 --threads 2" + out_arg(dir / "split"), dir).exit_code == 0);
-    const auto second = test::run_salsa(run + " --episodes 32 --threads 2 --resume" + out_arg(dir / "split"), dir);
+    const auto second =
+        test::run_salsa(run + " --episodes 32 --threads 2 --resume" + out_arg(dir / "split"), dir);
     INFO(trainer << ": " << second.err);
     REQUIRE(second.exit_code == 0);
     CHECK(second.err.find("resumed at 16") != std::string::npos);
     CHECK(test::read_file(dir / "split" / "policy.bin") == test::read_file(dir / "straight" / "policy.bin"));
     CHECK(test::read_file(dir / "split" / "curve.csv") == test::read_file(dir / "straight" / "curve.csv"));
-    const auto other = test::run_salsa(run + " --episodes 48 --sigma 0.5 --resume" + out_arg(dir / "split"), dir);
+    const auto other =
+        test::run_salsa(run + " --episodes 48 --sigma 0.5 --resume" + out_arg(dir / "split"), dir);
     CHECK(other.exit_code == 2);
     CHECK(other.err.find("--resume: option search.") != std::string::npos);
     CHECK(other.err.find("in the saved run but") != std::string::npos);
@@ -229,10 +240,15 @@ TEST_CASE("search --resume after 16 episodes gives the same files as 32 straight
   }
 }
 
-TEST_CASE("--budget-env-steps stops REINFORCE and search trainers, --reward-scale reaches the reward and config.json") {
+TEST_CASE(
+    "--budget-env-steps stops REINFORCE and search trainers, --reward-scale reaches the reward and "
+    "config.json") {
   const fs::path dir = test::scratch_dir("train_budget");
-  const auto r = test::run_salsa(kTiny + "--episodes 100 --batch 10 --budget-env-steps 1 --reward-scale "
-                                         "collision=2,finish=0.5" + out_arg(dir / "r"), dir);
+  const auto r = test::run_salsa(kTiny +
+                                     "--episodes 100 --batch 10 --budget-env-steps 1 --reward-scale "
+                                     "collision=2,finish=0.5" +
+                                     out_arg(dir / "r"),
+                                 dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(CsvTable::read(dir / "r" / "curve.csv").row_count() == 1);
@@ -240,9 +256,11 @@ TEST_CASE("--budget-env-steps stops REINFORCE and search trainers, --reward-scal
   CHECK(config.find("\"budget_env_steps\": 1") != std::string::npos);
   CHECK(config.find("\"collision\": -100.0") != std::string::npos);
   CHECK(config.find("\"finish\": 10.0") != std::string::npos);
-  CHECK(config.find("\"reward_scale\": {\n    \"collision\": 2.0,\n    \"finish\": 0.5\n  }") != std::string::npos);
-  const auto s = test::run_salsa(kSearch + "--trainer openai-es --population 4 --episodes 100 --budget-env-steps 1" +
-                                     out_arg(dir / "s"), dir);
+  CHECK(config.find("\"reward_scale\": {\n    \"collision\": 2.0,\n    \"finish\": 0.5\n  }") !=
+        std::string::npos);
+  const auto s = test::run_salsa(
+      kSearch + "--trainer openai-es --population 4 --episodes 100 --budget-env-steps 1" + out_arg(dir / "s"),
+      dir);
   REQUIRE(s.exit_code == 0);
   CHECK(s.out.find("openai-es: budget_env_steps after 1 generations (8 episodes") != std::string::npos);
 }
@@ -250,15 +268,19 @@ TEST_CASE("--budget-env-steps stops REINFORCE and search trainers, --reward-scal
 TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files") {
   const fs::path dir = test::scratch_dir("train_search_bad");
   const std::pair<std::string, std::string> cases[] = {
-      {"--trainer ppo", "--trainer 'ppo': unknown; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH"},
+      {"--trainer ppo",
+       "--trainer 'ppo': unknown; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH"},
       {"--trainer nlopt:LD_MMA", "--trainer 'nlopt:LD_MMA': unknown"},
       {"--trainer cmaes --space bogus", "--space 'bogus': unknown; valid: full, layers:LIST"},
       {"--trainer cmaes --space layers:3", "layer 3 does not exist; the network 13-[16,16]-2"},
       {"--trainer cmaes --space subspace:0", "D must be an integer >= 1"},
       {"--trainer cmaes --hidden 256,256,256",
-       "cmaes needs 304 GB for d = 137732 (C and B: 16 d^2 bytes; an O(d^3) eigendecomposition; at most d = 4000) "
+       "cmaes needs 304 GB for d = 137732 (C and B: 16 d^2 bytes; an O(d^3) eigendecomposition; at most d = "
+       "4000) "
        "in --space full; use --space subspace:500 or --trainer sep-cmaes"},
-      {"--trainer nlopt:LN_NELDERMEAD --episodes 100", "before its first step at d = 628, more than the budget of 100 episodes in --space full; use --space subspace:9"},
+      {"--trainer nlopt:LN_NELDERMEAD --episodes 100",
+       "before its first step at d = 628, more than the budget of 100 episodes in --space full; use --space "
+       "subspace:9"},
       {"--trainer sep-cmaes --episodes 10", "needs 230 episodes per generation"},
       {"--trainer cmaes --batch 5", "--batch applies to --trainer reinforce only"},
       {"--trainer cmaes --lr 0.1", "--lr applies to --trainer reinforce and openai-es only"},
@@ -274,7 +296,8 @@ TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files")
   }
 }
 
-TEST_CASE("--resume refuses a train_state.bin of the old format, naming the version found and the one expected") {
+TEST_CASE(
+    "--resume refuses a train_state.bin of the old format, naming the version found and the one expected") {
   const fs::path dir = test::scratch_dir("train_old_state");
   REQUIRE(test::run_salsa(kTiny + "--episodes 10 --batch 10" + out_arg(dir / "o"), dir).exit_code == 0);
   {
@@ -287,5 +310,6 @@ TEST_CASE("--resume refuses a train_state.bin of the old format, naming the vers
   const auto r = test::run_salsa(kTiny + "--episodes 20 --batch 10 --resume" + out_arg(dir / "o"), dir);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("--resume: '") != std::string::npos);
-  CHECK(r.err.find("is a training state of format version 1; this build reads version 2") != std::string::npos);
+  CHECK(r.err.find("is a training state of format version 1; this build reads version 2") !=
+        std::string::npos);
 }

@@ -54,10 +54,10 @@ TEST_CASE("a throwing writer leaves the old file and no temporary") {
 TEST_CASE("a missing folder gives an error naming the path and leaves nothing") {
   const fs::path dir = fresh_dir("missing");
   const fs::path path = dir / "no" / "such" / "a.txt";
-  const std::string message = "cannot write '" + path.string() +
-                              ".tmp': No such file or directory (does the folder exist?)";
-  CHECK_THROWS_WITH_AS(write_file_atomically(path, [](std::ostream& out) { out << "x"; }),
-                       message.c_str(), std::runtime_error);
+  const std::string message =
+      "cannot write '" + path.string() + ".tmp': No such file or directory (does the folder exist?)";
+  CHECK_THROWS_WITH_AS(write_file_atomically(path, [](std::ostream& out) { out << "x"; }), message.c_str(),
+                       std::runtime_error);
   CHECK_THROWS_WITH_AS(AtomicFile{path}, message.c_str(), std::runtime_error);
   CHECK(fs::is_empty(dir));
 }
@@ -73,7 +73,7 @@ TEST_CASE("AtomicFile renames only on commit and removes the temporary otherwise
     f.stream() << "after";
     CHECK(fs::exists(f.tmp_path()));
     CHECK(read_text(path) == "before");  // untouched while writing
-  }  // leaves scope without commit(), as a failing run would
+  }                                      // leaves scope without commit(), as a failing run would
   CHECK_FALSE(fs::exists(dir / "f.bin.tmp"));
   CHECK(read_text(path) == "before");
   AtomicFile f(path);
@@ -92,22 +92,20 @@ TEST_CASE("a failed rename names both paths and removes the temporary") {
   fs::create_directories(path / "occupied");  // a non-empty folder cannot be replaced by a file
   AtomicFile f(path);
   f.stream() << "x";
-  CHECK_THROWS_WITH_AS(f.commit(),
-                       doctest::Contains(("cannot rename '" + path.string() + ".tmp' to '" +
-                                          path.string() + "'")
-                                             .c_str()),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(
+      f.commit(),
+      doctest::Contains(("cannot rename '" + path.string() + ".tmp' to '" + path.string() + "'").c_str()),
+      std::runtime_error);
   CHECK_FALSE(fs::exists(dir / "target.tmp"));
   CHECK(fs::is_directory(path));
 }
 
 TEST_CASE("open_for_reading names a missing file") {
   const fs::path dir = fresh_dir("read");
-  CHECK_THROWS_WITH_AS(open_for_reading(dir / "none.bin"),
-                       ("cannot open '" + (dir / "none.bin").string() +
-                        "': No such file or directory")
-                           .c_str(),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(
+      open_for_reading(dir / "none.bin"),
+      ("cannot open '" + (dir / "none.bin").string() + "': No such file or directory").c_str(),
+      std::runtime_error);
   write_file_atomically(dir / "x.bin", [](std::ostream& out) { out << "abc"; });
   std::ifstream in = open_for_reading(dir / "x.bin");
   std::string s;

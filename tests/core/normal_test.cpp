@@ -67,7 +67,7 @@ TEST_CASE("the draws have the moments of N(0, 1)") {
   }
   const double n = static_cast<double>(x.size());
   const double mean = sum / n;
-  CHECK(std::abs(mean) < 0.01);                     // sd of the mean: 0.0022
+  CHECK(std::abs(mean) < 0.01);                        // sd of the mean: 0.0022
   CHECK(std::abs(sq / n - mean * mean - 1.0) < 0.02);  // sd of the variance: 0.0032
   CHECK(std::abs(static_cast<double>(within_one) / n - 0.682689) < 0.005);
 }

@@ -135,8 +135,7 @@ TEST_CASE("CsvTable: a missing column lists the columns that exist") {
 }
 
 TEST_CASE("CsvTable: non-numeric values name the file, line, column and value") {
-  const CsvTable t = CsvTable::parse(
-      "a,b\n1,2\n3,abc\n4,nan\n5,inf\n6,1e999\n7, 8\n8,1.5x\n", "m.csv");
+  const CsvTable t = CsvTable::parse("a,b\n1,2\n3,abc\n4,nan\n5,inf\n6,1e999\n7, 8\n8,1.5x\n", "m.csv");
   CHECK(error_of([&] { (void)t.numeric_column("b"); }) ==
         "m.csv line 3, column 'b': 'abc' is not a number; expected a finite decimal number, "
         "or an empty field for not applicable");
@@ -145,11 +144,9 @@ TEST_CASE("CsvTable: non-numeric values name the file, line, column and value") 
     const CsvTable one = CsvTable::parse("b\n" + field + "\n", "m.csv");
     return error_of([&] { (void)one.numeric_column("b"); });
   };
-  CHECK(message_for("nan").find("line 2, column 'b': 'nan' is not a finite number") !=
-        std::string::npos);
+  CHECK(message_for("nan").find("line 2, column 'b': 'nan' is not a finite number") != std::string::npos);
   CHECK(message_for("-inf").find("'-inf' is not a finite number") != std::string::npos);
-  CHECK(message_for("1e999").find("'1e999' is out of the range of a double") !=
-        std::string::npos);
+  CHECK(message_for("1e999").find("'1e999' is out of the range of a double") != std::string::npos);
   CHECK(message_for(" 8").find("' 8' is not a number") != std::string::npos);
   CHECK(message_for("1.5x").find("'1.5x' is not a number") != std::string::npos);
   CHECK(message_for("+").find("'+' is not a number") != std::string::npos);
@@ -210,8 +207,7 @@ TEST_CASE("CsvWriter round trip: every double comes back bit for bit") {
   {
     CsvWriter w(path, {"episode", "robot", "value", "maybe"});
     for (std::size_t i = 0; i < values.size(); ++i) {
-      const std::optional<double> maybe =
-          i % 2 == 0 ? std::optional<double>{values[i] * 0.5} : std::nullopt;
+      const std::optional<double> maybe = i % 2 == 0 ? std::optional<double>{values[i] * 0.5} : std::nullopt;
       w.write_row({i, i == 3 ? "a,\"quoted\" name" : "social-forces", values[i], maybe});
     }
     CHECK(w.rows_written() == values.size());
@@ -276,10 +272,8 @@ TEST_CASE("CsvWriter writes to path.tmp and renames only on commit") {
     CsvWriter w(path, {"a"});
     w.write_row({7});
     w.commit();
-    CHECK_THROWS_WITH_AS(w.write_row({8}), doctest::Contains("write_row after commit()"),
-                         std::logic_error);
-    CHECK_THROWS_WITH_AS(w.commit(), doctest::Contains("commit() called twice"),
-                         std::logic_error);
+    CHECK_THROWS_WITH_AS(w.write_row({8}), doctest::Contains("write_row after commit()"), std::logic_error);
+    CHECK_THROWS_WITH_AS(w.commit(), doctest::Contains("commit() called twice"), std::logic_error);
   }
   CHECK(read_text(path) == "a\n7\n");
   CHECK_FALSE(fs::exists(tmp));
@@ -291,17 +285,16 @@ TEST_CASE("CsvWriter errors name the file, the row and the column") {
   CsvWriter w(path, {"episode", "min_distance"});
   w.write_row({0, 1.5});
   CHECK_THROWS_WITH_AS(w.write_row({1}),
-                       (path.string() +
-                        " row 2 (line 3): 1 field(s), but the header has 2 column(s) "
-                        "('episode', 'min_distance')")
+                       (path.string() + " row 2 (line 3): 1 field(s), but the header has 2 column(s) "
+                                        "('episode', 'min_distance')")
                            .c_str(),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(w.write_row({1, std::nan("")}),
-                       (path.string() +
-                        " row 2 (line 3), column 'min_distance': value nan is not finite; pass "
-                        "std::nullopt for not applicable")
-                           .c_str(),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      w.write_row({1, std::nan("")}),
+      (path.string() + " row 2 (line 3), column 'min_distance': value nan is not finite; pass "
+                       "std::nullopt for not applicable")
+          .c_str(),
+      std::invalid_argument);
   CHECK_THROWS_WITH_AS(w.write_row({"two\nlines", 1.0}),
                        doctest::Contains("column 'episode': text contains a line break"),
                        std::invalid_argument);
@@ -309,16 +302,14 @@ TEST_CASE("CsvWriter errors name the file, the row and the column") {
   w.commit();
   CHECK(read_text(path) == "episode,min_distance\n0,1.5\n");
 
-  CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {"a", "a"}),
-                       doctest::Contains("column 'a' appears twice"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {"a", "x,y"}),
-                       doctest::Contains("column 2 name 'x,y' must be non-empty"),
+  CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {"a", "a"}), doctest::Contains("column 'a' appears twice"),
                        std::invalid_argument);
+  CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {"a", "x,y"}),
+                       doctest::Contains("column 2 name 'x,y' must be non-empty"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(CsvWriter(dir / "b.csv", {}), doctest::Contains("no columns given"),
                        std::invalid_argument);
   const fs::path nowhere = dir / "no_such_dir" / "c.csv";
   const std::string cannot = "cannot write '" + nowhere.string() + ".tmp'";
-  CHECK_THROWS_WITH_AS(CsvWriter(nowhere, {"a"}), doctest::Contains(cannot.c_str()),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(CsvWriter(nowhere, {"a"}), doctest::Contains(cannot.c_str()), std::runtime_error);
   CHECK_FALSE(fs::exists(dir / "b.csv.tmp"));
 }

@@ -27,7 +27,8 @@ constexpr double kRel = 1e-13;
 fs::path write_episodes(const fs::path& dir, const std::vector<std::string>& rows) {
   fs::create_directories(dir);
   std::ofstream out(dir / "episodes.csv");
-  out << "episode,end_state,max_norm_risk_0,steer_input_0,sidestep_input_0,robot_finish_s,min_distance,robot\n";
+  out << "episode,end_state,max_norm_risk_0,steer_input_0,sidestep_input_0,robot_finish_s,min_distance,"
+         "robot\n";
   for (const std::string& r : rows) out << r << "\n";
   return dir;
 }
@@ -35,15 +36,15 @@ fs::path write_episodes(const fs::path& dir, const std::vector<std::string>& row
 // Robots A, B, C with max_norm_risk_0 {1, 1, 0.9}, {1, 0.5, 0.6}, {0.2, 0.3, 0.5}
 // (two tie groups across robots: three 1.0s and two 0.5s).
 std::vector<EvaluationSample> three_robots(const fs::path& root) {
-  const fs::path a = write_episodes(root / "a", {"0,finished,1.0,0.3,0.1,12.0,0.9,x",
-                                                 "1,finished,1.0,0.4,0.2,12.5,0.8,x",
-                                                 "2,collision,0.9,0.5,0.3,,0.1,x"});
-  const fs::path b = write_episodes(root / "b", {"0,finished,1.0,0.1,0.0,11.0,1.2,x",
-                                                 "1,finished,0.5,0.2,0.0,11.5,1.1,x",
-                                                 "2,finished,0.6,0.1,0.1,11.2,1.3,x"});
-  const fs::path c = write_episodes(root / "c", {"0,finished,0.2,0.0,0.0,10.5,1.5,x",
-                                                 "1,timeout,0.3,,,,1.4,x",
-                                                 "2,out_of_bounds,0.5,0.0,0.0,,1.6,x"});
+  const fs::path a =
+      write_episodes(root / "a", {"0,finished,1.0,0.3,0.1,12.0,0.9,x", "1,finished,1.0,0.4,0.2,12.5,0.8,x",
+                                  "2,collision,0.9,0.5,0.3,,0.1,x"});
+  const fs::path b =
+      write_episodes(root / "b", {"0,finished,1.0,0.1,0.0,11.0,1.2,x", "1,finished,0.5,0.2,0.0,11.5,1.1,x",
+                                  "2,finished,0.6,0.1,0.1,11.2,1.3,x"});
+  const fs::path c = write_episodes(
+      root / "c",
+      {"0,finished,0.2,0.0,0.0,10.5,1.5,x", "1,timeout,0.3,,,,1.4,x", "2,out_of_bounds,0.5,0.0,0.0,,1.6,x"});
   return {read_evaluation(a, "A"), read_evaluation(b / "episodes.csv", "B"), read_evaluation(c, "C")};
 }
 
@@ -81,29 +82,34 @@ TEST_CASE("read_evaluation: end states, threshold count and applicable values in
 
 TEST_CASE("read_evaluation: errors name the file, and the line and column of a bad value") {
   const fs::path dir = test::fresh_dir("evaluation_comparison/errors");
-  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "nothing", "x"); })
-            .find((dir / "nothing").string() + ": no such folder or file") == 0);
+  CHECK(test::message_of<std::runtime_error>([&] {
+          read_evaluation(dir / "nothing", "x");
+        }).find((dir / "nothing").string() + ": no such folder or file") == 0);
   write_episodes(dir / "header_only", {});
-  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "header_only", "x"); })
-            .find("no episodes (only a header)") != std::string::npos);
+  CHECK(test::message_of<std::runtime_error>([&] {
+          read_evaluation(dir / "header_only", "x");
+        }).find("no episodes (only a header)") != std::string::npos);
   write_episodes(dir / "bad_end", {"0,finished,1,0,0,1,1,x", "1,crashed,1,0,0,1,1,x"});
   CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "bad_end", "x"); }) ==
         (dir / "bad_end" / "episodes.csv").string() +
             " line 3, column 'end_state': 'crashed' is not an end state; valid: finished, collision, "
             "out_of_bounds, timeout");
   write_episodes(dir / "bad_value", {"0,finished,high,0,0,1,1,x"});
-  const std::string bad_value = test::message_of<std::runtime_error>([&] { read_evaluation(dir / "bad_value", "x"); });
+  const std::string bad_value =
+      test::message_of<std::runtime_error>([&] { read_evaluation(dir / "bad_value", "x"); });
   CHECK(bad_value.find("line 2") != std::string::npos);
   CHECK(bad_value.find("max_norm_risk_0") != std::string::npos);
   CHECK(bad_value.find("high") != std::string::npos);
   fs::create_directories(dir / "no_column");
   std::ofstream(dir / "no_column" / "episodes.csv") << "end_state,max_norm_risk_0\nfinished,1\n";
-  CHECK(test::message_of<std::runtime_error>([&] { read_evaluation(dir / "no_column", "x"); }).find("steer_input_0") !=
-        std::string::npos);
+  CHECK(test::message_of<std::runtime_error>([&] {
+          read_evaluation(dir / "no_column", "x");
+        }).find("steer_input_0") != std::string::npos);
 }
 
 TEST_CASE("compare_evaluations: per-robot medians and IQR of each column, NaN for no value") {
-  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/medians")));
+  const EvaluationComparison c =
+      compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/medians")));
   REQUIRE(c.metrics.size() == 5);
   const MetricComparison& risk = c.metric("max_norm_risk_0");
   CHECK(risk.count == std::vector<int>{3, 3, 3});
@@ -119,7 +125,8 @@ TEST_CASE("compare_evaluations: per-robot medians and IQR of each column, NaN fo
 }
 
 TEST_CASE("compare_evaluations: Kruskal-Wallis H with ties and Dunn with Bonferroni, by hand") {
-  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/kw")));
+  const EvaluationComparison c =
+      compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/kw")));
   // Pooled ranks of max_norm_risk_0: 0.2 -> 1, 0.3 -> 2, 0.5 -> 3.5 (x2), 0.6 -> 5,
   // 0.9 -> 6, 1.0 -> 8 (x3). Rank sums A 22, B 16.5, C 6.5; N = 9.
   // H0 = 12/(9 * 10) (22^2 + 16.5^2 + 6.5^2)/3 - 30 = 5.48889; ties (2^3 - 2) + (3^3 - 3)
@@ -158,8 +165,8 @@ TEST_CASE("compare_evaluations: refuses no sample, a repeated label and unread s
                        std::invalid_argument);
   EvaluationSample hand_made;
   hand_made.label = "hand";
-  CHECK_THROWS_WITH_AS(compare_evaluations({hand_made}), doctest::Contains("'hand' was not read by read_evaluation"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(compare_evaluations({hand_made}),
+                       doctest::Contains("'hand' was not read by read_evaluation"), std::invalid_argument);
 }
 
 TEST_CASE("format_p_value: underflow, small and ordinary p-values") {
@@ -172,7 +179,8 @@ TEST_CASE("format_p_value: underflow, small and ordinary p-values") {
 }
 
 TEST_CASE("EvaluationComparison::to_json: labels, numbers, Bonferroni pairs and nulls") {
-  const EvaluationComparison c = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/json")));
+  const EvaluationComparison c =
+      compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/json")));
   const nlohmann::json j = c.to_json();
   REQUIRE(j.at("robots").size() == 3);
   CHECK(j["robots"][2]["label"] == "C");
@@ -212,7 +220,8 @@ TEST_CASE("EvaluationComparison: a robot without any value of a metric has null 
 }
 
 TEST_CASE("EvaluationComparison::markdown: end states, medians, the H line and the Dunn table") {
-  const std::string md = compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/markdown"))).markdown();
+  const std::string md =
+      compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/markdown"))).markdown();
   CHECK(md.find("| A | 3 | 2 | 1 | 0 | 0 | 2 |\n") != std::string::npos);
   CHECK(md.find("### normalised max risk (`max_norm_risk_0`)") != std::string::npos);
   CHECK(md.find("### robot time to finish [s] (`robot_finish_s`)") != std::string::npos);

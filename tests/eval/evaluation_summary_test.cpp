@@ -70,11 +70,10 @@ TEST_CASE("summarise_evaluation: the metrics of MODEL 7, in episodes.csv's order
   const EvaluationSummary s = summarise_evaluation(five_episodes());
   std::vector<std::string> names;
   for (const MetricSummary& m : s.metrics) names.push_back(m.name);
-  CHECK(names == std::vector<std::string>{"max_norm_risk_0", "steer_input_0", "sidestep_input_0",
-                                          "replans_0", "solver_failures_0", "switches_0",
-                                          "min_distance", "lateral_distance_at_pass",
-                                          "lateral_difference_at_pass", "robot_finish_s",
-                                          "duration_s", "return", "wall_s"});
+  CHECK(names == std::vector<std::string>{"max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
+                                          "solver_failures_0", "switches_0", "min_distance",
+                                          "lateral_distance_at_pass", "lateral_difference_at_pass",
+                                          "robot_finish_s", "duration_s", "return", "wall_s"});
 }
 
 TEST_CASE("summarise_evaluation: median and quartiles over the episodes where a metric applies") {

@@ -135,14 +135,17 @@ TEST_CASE("a missing robot is an error naming its label and role") {
 
 TEST_CASE("the report section: header, one row per claim, the verdict and its note, the reading notes") {
   PaperClaim a{"episodes finished", "600/600", "5/6", {5, 6}, false, ""};
-  PaperClaim b{"Kruskal-Wallis on the risk", "H(2) = 427.55, p < .001", "H(2) = 4.00, p = 0.135", {4, 0.135},
-               false, " (H differs by -423.6)"};
+  PaperClaim b{
+      "Kruskal-Wallis on the risk", "H(2) = 427.55, p < .001", "H(2) = 4.00, p = 0.135", {4, 0.135}, false,
+      " (H differs by -423.6)"};
   PaperClaim c{"collisions, out of bounds", "0, 0", "0, 0", {0, 0}, true, ""};
   CHECK(paper_claims_markdown({a, b, c}) ==
         "## Beside the paper\n\n| claim | paper | here | agrees |\n|---|---|---|---|\n"
         "| episodes finished | 600/600 | 5/6 | **no** |\n"
-        "| Kruskal-Wallis on the risk | H(2) = 427.55, p < .001 | H(2) = 4.00, p = 0.135 | **no** (H differs by -423.6) |\n"
+        "| Kruskal-Wallis on the risk | H(2) = 427.55, p < .001 | H(2) = 4.00, p = 0.135 | **no** (H differs "
+        "by -423.6) |\n"
         "| collisions, out of bounds | 0, 0 | 0, 0 | yes |\n"
-        "\nMedians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper quartile "
+        "\nMedians are in the order social forces, basic, risk-averse. \"Near zero\" is read as an upper "
+        "quartile "
         "below 0.01 s, \"almost all\" as at least 90 % of the episodes.\n\n");
 }

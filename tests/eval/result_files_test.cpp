@@ -49,30 +49,65 @@ EpisodeRecord robot_record() {
 
 // The JSON config.json held under env.reward before the term table, written out by hand.
 nlohmann::json hand_written_reward_json(const RewardWeights& w) {
-  return {{"progress_per_m", w.progress_per_m}, {"speed_deviation", w.speed_deviation},
-          {"heading_deviation", w.heading_deviation}, {"input_magnitude", w.input_magnitude},
-          {"input_change", w.input_change}, {"collision", w.collision},
-          {"out_of_bounds", w.out_of_bounds}, {"finish", w.finish}, {"timeout", w.timeout},
-          {"perceived_risk", w.perceived_risk}, {"risk_averse", w.risk_averse},
+  return {{"progress_per_m", w.progress_per_m},
+          {"speed_deviation", w.speed_deviation},
+          {"heading_deviation", w.heading_deviation},
+          {"input_magnitude", w.input_magnitude},
+          {"input_change", w.input_change},
+          {"collision", w.collision},
+          {"out_of_bounds", w.out_of_bounds},
+          {"finish", w.finish},
+          {"timeout", w.timeout},
+          {"perceived_risk", w.perceived_risk},
+          {"risk_averse", w.risk_averse},
           {"target_speed_mps", w.target_speed_mps}};
 }
 
 }  // namespace
 
 TEST_CASE("result files: episodes.csv has DESIGN's columns, then return and one reward_ column per term") {
-  const std::vector<std::string> expected = {
-      "episode", "seed", "robot", "scenario", "end_state", "failed_agent", "duration_s",
-      "threshold_0", "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
-      "solver_failures_0", "threshold_1", "max_norm_risk_1", "steer_input_1", "sidestep_input_1",
-      "replans_1", "solver_failures_1", "switches_0", "switches_1", "min_distance",
-      "lateral_distance_at_pass", "lateral_difference_at_pass", "robot_finish_s", "wall_s",
-      "return", "reward_progress", "reward_speed", "reward_heading", "reward_input",
-      "reward_input_change", "reward_collision", "reward_out_of_bounds", "reward_finish",
-      "reward_timeout", "reward_perceived_risk"};
+  const std::vector<std::string> expected = {"episode",
+                                             "seed",
+                                             "robot",
+                                             "scenario",
+                                             "end_state",
+                                             "failed_agent",
+                                             "duration_s",
+                                             "threshold_0",
+                                             "max_norm_risk_0",
+                                             "steer_input_0",
+                                             "sidestep_input_0",
+                                             "replans_0",
+                                             "solver_failures_0",
+                                             "threshold_1",
+                                             "max_norm_risk_1",
+                                             "steer_input_1",
+                                             "sidestep_input_1",
+                                             "replans_1",
+                                             "solver_failures_1",
+                                             "switches_0",
+                                             "switches_1",
+                                             "min_distance",
+                                             "lateral_distance_at_pass",
+                                             "lateral_difference_at_pass",
+                                             "robot_finish_s",
+                                             "wall_s",
+                                             "return",
+                                             "reward_progress",
+                                             "reward_speed",
+                                             "reward_heading",
+                                             "reward_input",
+                                             "reward_input_change",
+                                             "reward_collision",
+                                             "reward_out_of_bounds",
+                                             "reward_finish",
+                                             "reward_timeout",
+                                             "reward_perceived_risk"};
   CHECK(episode_columns() == expected);
   const std::vector<std::string> rewards = reward_columns();
   REQUIRE(rewards.size() == reward_terms().size());
-  for (std::size_t k = 0; k < rewards.size(); ++k) CHECK(rewards[k] == "reward_" + std::string(reward_terms()[k].name));
+  for (std::size_t k = 0; k < rewards.size(); ++k)
+    CHECK(rewards[k] == "reward_" + std::string(reward_terms()[k].name));
   CHECK(std::equal(rewards.begin(), rewards.end(), episode_columns().end() - kRewardTermCount));
 }
 
@@ -178,7 +213,8 @@ TEST_CASE("result files: reading reward weights names a missing, unknown or mist
   extra["progress"] = 1.0;
   CHECK(message(extra) ==
         "reward weights: unknown key 'progress'; valid: progress_per_m, speed_deviation, heading_deviation, "
-        "input_magnitude, input_change, collision, out_of_bounds, finish, timeout, perceived_risk, risk_averse, "
+        "input_magnitude, input_change, collision, out_of_bounds, finish, timeout, perceived_risk, "
+        "risk_averse, "
         "target_speed_mps");
   nlohmann::json flag = j;
   flag["risk_averse"] = 1;
@@ -200,8 +236,10 @@ TEST_CASE("result files: write_json and write_text replace the file atomically")
   CHECK(read_text(dir / "report.md") == "second\n");
   CHECK_FALSE(fs::exists(dir / "config.json.tmp"));
   CHECK_FALSE(fs::exists(dir / "report.md.tmp"));
-  CHECK_THROWS_WITH_AS(write_json(dir / "missing" / "c.json", {}), doctest::Contains("cannot write"), std::runtime_error);
-  CHECK_THROWS_WITH_AS(write_text(dir / "missing" / "r.md", "x"), doctest::Contains("cannot write"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(write_json(dir / "missing" / "c.json", {}), doctest::Contains("cannot write"),
+                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(write_text(dir / "missing" / "r.md", "x"), doctest::Contains("cannot write"),
+                       std::runtime_error);
   CHECK_FALSE(fs::exists(dir / "missing"));
 }
 

@@ -47,17 +47,20 @@ TEST_CASE("read_training_metrics: the last row and the first row at the success 
 
 TEST_CASE("read_training_metrics: an empty wall_s is NaN, a missing column or no row names the file") {
   RunMetrics m;
-  read_training_metrics(CsvTable::parse("episodes,env_steps,wall_s,mean_return,success_rate\n20,10,,1,0\n", "c"),
-                        0.95, m);
+  read_training_metrics(
+      CsvTable::parse("episodes,env_steps,wall_s,mean_return,success_rate\n20,10,,1,0\n", "c"), 0.95, m);
   CHECK(std::isnan(m.train_wall_s));
-  CHECK_THROWS_WITH(read_training_metrics(CsvTable::parse("episodes,env_steps\n1,2\n", "x/curve.csv"), 0.95, m),
-                    doctest::Contains("x/curve.csv: no column 'wall_s'"));
-  CHECK_THROWS_WITH(read_training_metrics(CsvTable::parse("episodes,env_steps,wall_s,mean_return,success_rate\n",
-                                                          "y/curve.csv"), 0.95, m),
-                    doctest::Contains("y/curve.csv: has no rows"));
+  CHECK_THROWS_WITH(
+      read_training_metrics(CsvTable::parse("episodes,env_steps\n1,2\n", "x/curve.csv"), 0.95, m),
+      doctest::Contains("x/curve.csv: no column 'wall_s'"));
+  CHECK_THROWS_WITH(
+      read_training_metrics(
+          CsvTable::parse("episodes,env_steps,wall_s,mean_return,success_rate\n", "y/curve.csv"), 0.95, m),
+      doctest::Contains("y/curve.csv: has no rows"));
 }
 
-TEST_CASE("read_evaluation_metrics: end-state rates, medians over the CEI episodes, effort = steer + sidestep") {
+TEST_CASE(
+    "read_evaluation_metrics: end-state rates, medians over the CEI episodes, effort = steer + sidestep") {
   RunMetrics m;
   read_evaluation_metrics(CsvTable::parse(kEpisodes, "episodes.csv"), m);
   CHECK(m.eval_episodes == 4);
@@ -66,8 +69,8 @@ TEST_CASE("read_evaluation_metrics: end-state rates, medians over the CEI episod
   CHECK(m.out_of_bounds_rate == 0.25);
   CHECK(m.timeout_rate == 0);
   CHECK(m.threshold_reached_rate == doctest::Approx(1.0 / 3));
-  CHECK(m.max_norm_risk == doctest::Approx(0.9));                     // median of 0.5, 1.2, 0.9
-  CHECK(m.cei_effort == doctest::Approx(0.3));                        // median of 0.3, 0.7, 0.3
+  CHECK(m.max_norm_risk == doctest::Approx(0.9));  // median of 0.5, 1.2, 0.9
+  CHECK(m.cei_effort == doctest::Approx(0.3));     // median of 0.3, 0.7, 0.3
   CHECK(m.steer_input == doctest::Approx(0.2));
   CHECK(m.sidestep_input == doctest::Approx(0.2));
   CHECK(m.robot_finish_s == doctest::Approx(11.5));
@@ -97,8 +100,8 @@ TEST_CASE("spread_of: median and quartiles of the finite values") {
 
 TEST_CASE("rank_rows: lexicographic in each key's direction, NaN last, ties keep the input order") {
   // keys: success (higher better), risk (lower better)
-  const std::vector<std::vector<double>> rows = {
-      {0.5, 0.1}, {1.0, 0.9}, {1.0, 0.2}, {kNaN, 0.0}, {0.5, 0.1}, {1.0, kNaN}};
+  const std::vector<std::vector<double>> rows = {{0.5, 0.1},  {1.0, 0.9}, {1.0, 0.2},
+                                                 {kNaN, 0.0}, {0.5, 0.1}, {1.0, kNaN}};
   const std::vector<std::size_t> order = rank_rows(rows, {true, false});
   CHECK(order == std::vector<std::size_t>{2, 1, 5, 0, 4, 3});
   CHECK_THROWS_AS(rank_rows({{1.0}}, {true, false}), std::invalid_argument);

@@ -68,16 +68,14 @@ TEST_CASE("median, quantile and IQR use numpy's linear interpolation") {
 TEST_CASE("descriptive helpers reject empty samples, NaN and q outside [0, 1]") {
   const std::vector<double> empty;
   CHECK_THROWS_WITH_AS(median(empty), doctest::Contains("empty sample"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(interquartile_range(empty), doctest::Contains("empty sample"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(interquartile_range(empty), doctest::Contains("empty sample"), std::invalid_argument);
   const std::vector<double> x = {1.0, 2.0};
   CHECK_THROWS_WITH_AS(quantile(x, 1.5), doctest::Contains("q = 1.5: must be in [0, 1]"),
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(quantile(x, std::nan("")), doctest::Contains("must be in [0, 1]"),
                        std::invalid_argument);
   const std::vector<double> bad = {1.0, std::nan("")};
-  CHECK_THROWS_WITH_AS(median(bad), doctest::Contains("index 1 is not finite"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(median(bad), doctest::Contains("index 1 is not finite"), std::invalid_argument);
 }
 
 TEST_CASE("average_ranks gives tied values the mean of their ranks") {
@@ -142,8 +140,7 @@ TEST_CASE("Kruskal-Wallis and Dunn with ties, k = 2 (by hand and scipy)") {
   REQUIRE(d.defined);
   REQUIRE(d.pairs.size() == 1);
   // One pair: Bonferroni changes nothing; median diff 2 - 2.5.
-  check_pair(d.pairs[0], 0, 1, -std::sqrt(5.0 / 3.0), 0.1967056024589434, 0.1967056024589434,
-             -0.5);
+  check_pair(d.pairs[0], 0, 1, -std::sqrt(5.0 / 3.0), 0.1967056024589434, 0.1967056024589434, -0.5);
   CHECK_GOLDEN(d.pairs[0].z * d.pairs[0].z, kw.h, kRel, 0.0, "z^2 = H for k = 2");
 }
 
@@ -151,10 +148,9 @@ TEST_CASE("Kruskal-Wallis and Dunn, k = 3 like the paper: risk capped at 1.0 (sc
   // Social forces mostly at 1.0, basic RL in between, risk-averse low.
   // scipy: H = 14.81125007162913, p = 0.000607824094682786, N = 24,
   // sum(t^3 - t) = 504 (eight 1.0s), C = 0.9634782608695652.
-  const std::vector<std::vector<double>> g = {
-      {1.0, 1.0, 1.0, 1.0, 0.97, 1.0, 1.0, 0.99},
-      {0.82, 1.0, 0.91, 0.77, 0.88, 0.95, 0.80},
-      {0.41, 0.55, 0.38, 0.62, 0.47, 0.50, 1.0, 0.44, 0.52}};
+  const std::vector<std::vector<double>> g = {{1.0, 1.0, 1.0, 1.0, 0.97, 1.0, 1.0, 0.99},
+                                              {0.82, 1.0, 0.91, 0.77, 0.88, 0.95, 0.80},
+                                              {0.41, 0.55, 0.38, 0.62, 0.47, 0.50, 1.0, 0.44, 0.52}};
   const KruskalWallisResult kw = kruskal_wallis(g);
   REQUIRE(kw.defined);
   CHECK(kw.total == 24);
@@ -172,15 +168,11 @@ TEST_CASE("Kruskal-Wallis and Dunn, k = 3 like the paper: risk capped at 1.0 (sc
   const DunnResult d = dunn_test(g);
   REQUIRE(d.defined);
   REQUIRE(d.pairs.size() == 3);
-  check_pair(d.pairs[0], 0, 1, 1.7995460528194274, 0.07193234591928728, 0.21579703775786185,
-             0.12);
-  check_pair(d.pairs[1], 0, 2, 3.846362440414214, 0.0001198843866894896, 0.0003596531600684688,
-             0.5);
-  check_pair(d.pairs[2], 1, 2, 1.8605769163140853, 0.06280394716940614, 0.18841184150821844,
-             0.38);
+  check_pair(d.pairs[0], 0, 1, 1.7995460528194274, 0.07193234591928728, 0.21579703775786185, 0.12);
+  check_pair(d.pairs[1], 0, 2, 3.846362440414214, 0.0001198843866894896, 0.0003596531600684688, 0.5);
+  check_pair(d.pairs[2], 1, 2, 1.8605769163140853, 0.06280394716940614, 0.18841184150821844, 0.38);
   const std::string report = d.brief_report({"social-forces", "basic", "risk-averse"});
-  CHECK(report.find("social-forces vs risk-averse: z = 3.846, p_bonf = 0.00036") !=
-        std::string::npos);
+  CHECK(report.find("social-forces vs risk-averse: z = 3.846, p_bonf = 0.00036") != std::string::npos);
   CHECK(d.brief_report().find("group 1 vs group 2") != std::string::npos);
 }
 
@@ -218,10 +210,8 @@ TEST_CASE("a group of size 1 is a valid group (scipy)") {
   REQUIRE(d.defined);
   REQUIRE(d.pairs.size() == 3);
   check_pair(d.pairs[0], 0, 1, -0.5477225575051661, 0.5838824207703652, 1.0, -1.0);
-  check_pair(d.pairs[1], 0, 2, -1.6499158227686108, 0.09896015401940578, 0.29688046205821733,
-             -4.5);
-  check_pair(d.pairs[2], 1, 2, -1.6926545321120212, 0.09052124460534798, 0.27156373381604393,
-             -3.5);
+  check_pair(d.pairs[1], 0, 2, -1.6499158227686108, 0.09896015401940578, 0.29688046205821733, -4.5);
+  check_pair(d.pairs[2], 1, 2, -1.6926545321120212, 0.09052124460534798, 0.27156373381604393, -3.5);
 }
 
 TEST_CASE("k = 4 with ties across groups gives 6 pairs in order (scipy)") {
@@ -238,8 +228,7 @@ TEST_CASE("k = 4 with ties across groups gives 6 pairs in order (scipy)") {
   CHECK(d.number_of_pairs == 6);
   REQUIRE(d.pairs.size() == 6);
   check_pair(d.pairs[0], 0, 1, -0.6, 0.5485062355001472, 1.0, -0.5);
-  check_pair(d.pairs[1], 0, 2, -2.268259244442751, 0.02331341040265506, 0.13988046241593036,
-             -2.5);
+  check_pair(d.pairs[1], 0, 2, -2.268259244442751, 0.02331341040265506, 0.13988046241593036, -2.5);
   check_pair(d.pairs[2], 0, 3, -0.9071147352221454, 0.3643461266335529, 1.0, -1.5);
   check_pair(d.pairs[3], 1, 2, -1.5, 0.13361440253771614, 0.8016864152262968, -2.0);
   check_pair(d.pairs[4], 1, 3, -0.3585685828003181, 0.7199178531944465, 1.0, -1.0);
@@ -263,12 +252,9 @@ TEST_CASE("paper-sized k = 3, 200 each: tiny p values stay finite and positive (
   CHECK_GOLDEN(kw.epsilon_squared, 0.9138620656039759, kRel, 0.0, "epsilon^2");
   const DunnResult d = dunn_test(g);
   REQUIRE(d.defined);
-  check_pair(d.pairs[0], 0, 1, 11.6177711278554, 3.3475581623320126e-31, 1.0042674486996038e-30,
-             0.25125);
-  check_pair(d.pairs[1], 0, 2, 23.39646864086478, 4.64238760450044e-121, 1.392716281350132e-120,
-             0.701);
-  check_pair(d.pairs[2], 1, 2, 11.778697513009378, 5.026375307153844e-32, 1.5079125921461532e-31,
-             0.44975);
+  check_pair(d.pairs[0], 0, 1, 11.6177711278554, 3.3475581623320126e-31, 1.0042674486996038e-30, 0.25125);
+  check_pair(d.pairs[1], 0, 2, 23.39646864086478, 4.64238760450044e-121, 1.392716281350132e-120, 0.701);
+  check_pair(d.pairs[2], 1, 2, 11.778697513009378, 5.026375307153844e-32, 1.5079125921461532e-31, 0.44975);
 }
 
 TEST_CASE("all values equal: undefined with a reason, never NaN") {
@@ -282,8 +268,7 @@ TEST_CASE("all values equal: undefined with a reason, never NaN") {
   CHECK(kw.mean_ranks.empty());
   for (double v : {kw.h, kw.h_uncorrected, kw.p_value, kw.epsilon_squared, kw.tie_correction})
     CHECK_FALSE(std::isnan(v));
-  CHECK(kw.brief_report().rfind("Kruskal-Wallis undefined: all 6 pooled values are equal", 0) ==
-        0);
+  CHECK(kw.brief_report().rfind("Kruskal-Wallis undefined: all 6 pooled values are equal", 0) == 0);
 
   const DunnResult d = dunn_test(g);
   CHECK_FALSE(d.defined);

@@ -134,8 +134,7 @@ TEST_CASE("a non-finite gradient or a size mismatch stops the step before any ch
   AdamW<float> adam(AdamWOptions{}, 4);
   Eigen::VectorXf p = Eigen::VectorXf::Ones(4), g = Eigen::VectorXf::Zero(4);
   g(2) = NAN;
-  CHECK_THROWS_WITH_AS(adam.step(p, g), doctest::Contains("gradient entry 2 is nan"),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(adam.step(p, g), doctest::Contains("gradient entry 2 is nan"), std::runtime_error);
   CHECK(p == Eigen::VectorXf::Ones(4));
   CHECK(adam.state().steps == 0);
   Eigen::VectorXf short_grad = Eigen::VectorXf::Zero(3);
@@ -182,8 +181,7 @@ TEST_CASE("AdamW state files: wrong kind, scalar type, truncation and damage fai
   };
   CHECK(read(bytes).state().m == adam.state().m);
   CHECK_THROWS_WITH_AS(read("SALSAPOL" + bytes.substr(8)),
-                       "'state.bin' is not a salsa AdamW state file (no SALSAADW magic)",
-                       std::runtime_error);
+                       "'state.bin' is not a salsa AdamW state file (no SALSAADW magic)", std::runtime_error);
   std::string v2 = bytes;
   v2[8] = 2;
   CHECK_THROWS_WITH_AS(read(v2), "'state.bin' has AdamW format version 2; this build reads version 1",
@@ -203,5 +201,6 @@ TEST_CASE("AdamW state files: wrong kind, scalar type, truncation and damage fai
   CHECK_THROWS_WITH_AS(load_adamw<double>(dir + "/extra.bin"),
                        doctest::Contains("3 unexpected bytes after the checksum"), std::runtime_error);
   CHECK_THROWS_WITH_AS(load_adamw<double>(dir + "/missing.bin"),
-                       doctest::Contains(("cannot open '" + dir + "/missing.bin'").c_str()), std::runtime_error);
+                       doctest::Contains(("cannot open '" + dir + "/missing.bin'").c_str()),
+                       std::runtime_error);
 }

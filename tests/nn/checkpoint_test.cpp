@@ -135,8 +135,7 @@ TEST_CASE("truncated, damaged and foreign files fail with a clear message") {
   const std::string bytes = read_all(good);
   const auto expect_error = [&](const std::string& data, const std::string& message) {
     write_all(bad, data);
-    CHECK_THROWS_WITH_AS(load_policy<double>(bad), doctest::Contains(message.c_str()),
-                         std::runtime_error);
+    CHECK_THROWS_WITH_AS(load_policy<double>(bad), doctest::Contains(message.c_str()), std::runtime_error);
   };
   const std::string q = "'" + bad + "' ";
   expect_error("", q + "is truncated: it ends inside the header (read 0 of 8 bytes)");
@@ -176,16 +175,14 @@ TEST_CASE("saving refuses bad parameters before any file exists") {
   VectorXf p = init_params<float>(policy, 1);
   p(7) = NAN;
   CHECK_THROWS_WITH_AS(save_policy(dir + "/p.bin", policy, p),
-                       doctest::Contains("parameter 7 is nan: refusing to save"),
-                       std::invalid_argument);
+                       doctest::Contains("parameter 7 is nan: refusing to save"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(save_policy(dir + "/p.bin", policy, VectorXf(p.head(5))),
                        doctest::Contains("parameter vector has size 5"), std::invalid_argument);
   CHECK_FALSE(std::filesystem::exists(dir + "/p.bin"));
   CHECK_FALSE(std::filesystem::exists(dir + "/p.bin.tmp"));
-  CHECK_THROWS_WITH_AS(save_policy(dir + "/no/such/dir/p.bin", policy,
-                                   VectorXf(init_params<float>(policy, 1))),
-                       doctest::Contains(("cannot write '" + dir + "/no/such/dir/p.bin.tmp'").c_str()),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(
+      save_policy(dir + "/no/such/dir/p.bin", policy, VectorXf(init_params<float>(policy, 1))),
+      doctest::Contains(("cannot write '" + dir + "/no/such/dir/p.bin.tmp'").c_str()), std::runtime_error);
 }
 
 TEST_CASE("a failed overwrite leaves the previous file intact") {

@@ -18,8 +18,7 @@ namespace {
 constexpr double kStep = 1e-6;  // central-difference step
 
 // A matrix of uniform draws in [-scale, scale] from a seeded generator.
-MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, std::mt19937_64& rng,
-                       double scale = 1.0) {
+MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, std::mt19937_64& rng, double scale = 1.0) {
   std::uniform_real_distribution<double> u(-scale, scale);
   MatrixXd m(rows, cols);
   for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = u(rng);
@@ -45,9 +44,7 @@ MatrixXd numeric_gradient(MatrixXd& x, const std::function<double()>& f) {
 void check_gradient(const MatrixXd& analytic, const MatrixXd& numeric, const char* what) {
   REQUIRE(analytic.rows() == numeric.rows());
   REQUIRE(analytic.cols() == numeric.cols());
-  const double err = ((analytic - numeric).array().abs() /
-                      (1e-7 + 1e-6 * numeric.array().abs()))
-                         .maxCoeff();
+  const double err = ((analytic - numeric).array().abs() / (1e-7 + 1e-6 * numeric.array().abs())).maxCoeff();
   INFO(what << ": worst error / tolerance = " << err << "\nanalytic\n"
             << analytic << "\nnumeric\n"
             << numeric);
@@ -101,8 +98,7 @@ TEST_CASE("LayerNorm normalises each column and its backward matches finite diff
     CHECK(xhat.col(i).squaredNorm() / 6 == doctest::Approx(var / (var + eps)).epsilon(1e-12));
     CHECK(rstd(i) == doctest::Approx(1.0 / std::sqrt(var + eps)).epsilon(1e-12));
   }
-  CHECK((y - ((xhat.array().colwise() * gain.col(0).array()).colwise() + shift.col(0).array())
-                 .matrix())
+  CHECK((y - ((xhat.array().colwise() * gain.col(0).array()).colwise() + shift.col(0).array()).matrix())
             .norm() < 1e-13);
   MatrixXd dz(6, 4);
   VectorXd dgain(6), dshift(6);
@@ -176,9 +172,8 @@ TEST_CASE("std squashings (softplus + min_std, exp of clamped log std) match fin
     loss();
     for (Eigen::Index i = 0; i < pre.size(); ++i) {
       const double x = pre.data()[i];
-      const double expected = kind == StdSquash::softplus
-                                  ? std::log1p(std::exp(x)) + 0.02
-                                  : std::exp(std::clamp(x, -2.0, 1.0));
+      const double expected =
+          kind == StdSquash::softplus ? std::log1p(std::exp(x)) + 0.02 : std::exp(std::clamp(x, -2.0, 1.0));
       CHECK(std.data()[i] == doctest::Approx(expected).epsilon(1e-14));
     }
     MatrixXd dpre = r;
@@ -214,8 +209,7 @@ TEST_CASE("Gaussian log-probability and entropy have their closed forms") {
   }
   CHECK(logp(0) == doctest::Approx(expected).epsilon(1e-14));
   const double h = gaussian_entropy<double>(std.col(0));
-  CHECK(h == doctest::Approx(std::log(2 * std::numbers::pi * std::numbers::e) +
-                             std::log(0.5) + std::log(1.5))
+  CHECK(h == doctest::Approx(std::log(2 * std::numbers::pi * std::numbers::e) + std::log(0.5) + std::log(1.5))
                  .epsilon(1e-14));
 }
 

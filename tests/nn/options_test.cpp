@@ -112,13 +112,11 @@ TEST_CASE("softplus-only and exp_clamped-only rules apply only to their squashin
 }
 
 TEST_CASE("squashing names round-trip and unknown names list the valid ones") {
-  for (MeanSquash s : {MeanSquash::tanh, MeanSquash::linear})
-    CHECK(parse_mean_squash(to_string(s)) == s);
+  for (MeanSquash s : {MeanSquash::tanh, MeanSquash::linear}) CHECK(parse_mean_squash(to_string(s)) == s);
   for (StdSquash s : {StdSquash::softplus, StdSquash::exp_clamped})
     CHECK(parse_std_squash(to_string(s)) == s);
   CHECK_THROWS_WITH_AS(parse_mean_squash("sigmoid"),
-                       "unknown mean squashing 'sigmoid': use one of tanh, linear",
-                       std::invalid_argument);
+                       "unknown mean squashing 'sigmoid': use one of tanh, linear", std::invalid_argument);
   CHECK_THROWS_WITH_AS(parse_std_squash("exp"),
                        "unknown std squashing 'exp': use one of softplus, exp_clamped",
                        std::invalid_argument);

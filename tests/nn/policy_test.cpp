@@ -15,15 +15,7 @@ using namespace salsa;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// ---- allocation counter: every malloc of this test binary goes through here --
-extern "C" void* __libc_malloc(std::size_t size);
-namespace {
-std::atomic<long> g_malloc_calls{0};  // malloc calls since the program started
-}  // namespace
-extern "C" void* malloc(std::size_t size) {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
+#include "alloc_counter.hpp"
 
 namespace {
 
@@ -59,8 +51,8 @@ MatrixXd random_batch(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed, 
 }
 
 // Forward written out from the flat layout with plain Eigen, for one observation.
-void reference_forward(const Policy& policy, const VectorXd& p, const VectorXd& obs,
-                       VectorXd& mean, VectorXd& std) {
+void reference_forward(const Policy& policy, const VectorXd& p, const VectorXd& obs, VectorXd& mean,
+                       VectorXd& std) {
   const PolicyOptions& o = policy.options();
   VectorXd x = obs;
   for (const LayerSlices& s : policy.hidden()) {
@@ -288,8 +280,8 @@ TEST_CASE("float gradient agrees with the double gradient") {
   VectorXd gd(policy.num_params());
   Eigen::VectorXf gf(policy.num_params());
   const double jd = policy_gradient(policy, p, obs, actions, w, 0.01, wd, gd);
-  const float jf = policy_gradient(policy, p.cast<float>(), obs.cast<float>(),
-                                   actions.cast<float>(), w.cast<float>(), 0.01f, wf, gf);
+  const float jf = policy_gradient(policy, p.cast<float>(), obs.cast<float>(), actions.cast<float>(),
+                                   w.cast<float>(), 0.01f, wf, gf);
   CHECK(jf == doctest::Approx(jd).epsilon(1e-4));
   CHECK((gf.cast<double>() - gd).norm() / gd.norm() < 1e-4);
 }
@@ -308,13 +300,11 @@ TEST_CASE("entry points check sizes before any work and name the shapes") {
   const Policy other(PolicyOptions{});
   PolicyWorkspace<double> wrong(other);
   CHECK_THROWS_WITH_AS(forward_policy(policy, p, VectorXd::Zero(5), wrong),
-                       doctest::Contains("workspace was made for another network"),
-                       std::invalid_argument);
+                       doctest::Contains("workspace was made for another network"), std::invalid_argument);
   VectorXd grad(policy.num_params());
   CHECK_THROWS_WITH_AS(policy_gradient(policy, p, MatrixXd::Zero(5, 3), MatrixXd::Zero(2, 3),
                                        VectorXd::Zero(2), 0.0, ws, grad),
-                       doctest::Contains("weights (one per observation) has size 2"),
-                       std::invalid_argument);
+                       doctest::Contains("weights (one per observation) has size 2"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(policy_gradient(policy, p, MatrixXd::Zero(5, 3), MatrixXd::Zero(2, 4),
                                        VectorXd::Zero(3), 0.0, ws, grad),
                        doctest::Contains("actions (columns: one per observation) has size 4"),
@@ -347,6 +337,7 @@ TEST_CASE("threads share one Policy and one parameter vector, each with its own 
 }
 
 TEST_CASE("hot path: forward, sampling and gradient do not allocate once the workspace is big enough") {
+  SALSA_SKIP_WITHOUT_ALLOCATION_COUNTING();
   const Policy policy(PolicyOptions{});
   const Eigen::VectorXf p = init_params<float>(policy, 9);
   const Eigen::VectorXf obs = random_batch(13, 1, 15, 1.0).col(0).cast<float>();
@@ -356,7 +347,7 @@ TEST_CASE("hot path: forward, sampling and gradient do not allocate once the wor
   const Eigen::MatrixXf act_batch = Eigen::MatrixXf::Zero(2, 1);
   const Eigen::VectorXf weights = Eigen::VectorXf::Ones(1);
   PolicyWorkspace<float> ws(policy);
-  const long before = g_malloc_calls.load();
+  const long before = malloc_calls();
   for (int rep = 0; rep < 10; ++rep) {
     forward_policy(policy, p, obs, ws);
     sample_action(policy, p, obs, noise, ws, action);
@@ -364,12 +355,12 @@ TEST_CASE("hot path: forward, sampling and gradient do not allocate once the wor
     (void)log_prob(policy, p, obs, action, ws);
     (void)policy_gradient(policy, p, obs_batch, act_batch, weights, 0.0f, ws, grad);
   }
-  CHECK(g_malloc_calls.load() - before == 0);
+  CHECK(malloc_calls() - before == 0);
   // Sanity of the counter itself: a vector allocation is seen.
-  const long before_alloc = g_malloc_calls.load();
+  const long before_alloc = malloc_calls();
   Eigen::VectorXf probe(1000);
   probe.setZero();
-  CHECK(g_malloc_calls.load() - before_alloc >= 1);
+  CHECK(malloc_calls() - before_alloc >= 1);
 }
 
 TEST_CASE("the workspace grows for a wider batch and keeps working for narrow ones") {

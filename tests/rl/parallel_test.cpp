@@ -49,7 +49,8 @@ TEST_CASE("every item runs once, and 1 and 2 threads give identical results") {
 TEST_CASE("progress counts finished items 1 .. count, one call each, in order") {
   for (int threads : {1, 2}) {
     std::vector<int> done;
-    parallel_for(20, threads, [](int) {}, [&](int d) { done.push_back(d); });
+    parallel_for(
+        20, threads, [](int) {}, [&](int d) { done.push_back(d); });
     REQUIRE(done.size() == 20);
     for (int k = 0; k < 20; ++k) CHECK(done[k] == k + 1);
   }
@@ -79,16 +80,18 @@ TEST_CASE("after an error the remaining items are skipped and progress stops") {
 }
 
 TEST_CASE("an error in the progress callback is rethrown after the loop too") {
-  CHECK_THROWS_WITH(parallel_for(4, 2, [](int) {},
-                                 [](int d) {
-                                   if (d == 2) throw std::runtime_error("progress broke");
-                                 }),
+  CHECK_THROWS_WITH(parallel_for(
+                        4, 2, [](int) {},
+                        [](int d) {
+                          if (d == 2) throw std::runtime_error("progress broke");
+                        }),
                     "progress broke");
 }
 
 TEST_CASE("no items: no call, no error, and 0 threads resolves to OpenMP's maximum") {
   int calls = 0;
-  const ParallelSummary s = parallel_for(0, 2, [&](int) { ++calls; }, [&](int) { ++calls; });
+  const ParallelSummary s = parallel_for(
+      0, 2, [&](int) { ++calls; }, [&](int) { ++calls; });
   CHECK(calls == 0);
   CHECK(s.threads_given == 2);
   CHECK(resolve_threads(0) == omp_get_max_threads());

@@ -45,8 +45,8 @@ TEST_CASE("run_pedestrian_episodes: slot s * episodes + e, the same records on 1
   auto run = [&](int threads, std::vector<std::vector<TraceRow>>* traces) {
     ParallelSummary s;
     std::vector<int> progress;
-    const auto r = run_pedestrian_episodes(world, cei, scenarios, 2, 9, threads, traces,
-                                           [&](int done) { progress.push_back(done); }, &s);
+    const auto r = run_pedestrian_episodes(
+        world, cei, scenarios, 2, 9, threads, traces, [&](int done) { progress.push_back(done); }, &s);
     CHECK(s.threads_used == threads);
     CHECK(progress == std::vector<int>{1, 2, 3, 4});
     return r;
@@ -71,7 +71,8 @@ TEST_CASE("run_pedestrian_episodes: slot s * episodes + e, the same records on 1
 TEST_CASE("a scenario episode starts both agents as MODEL 4 says") {
   SidewalkParams world;
   CeiParams cei;
-  const EnvState s = reset_pedestrian_pair(world, cei, find_pedestrian_scenario("different_risk_thresholds"), 1, 0);
+  const EnvState s =
+      reset_pedestrian_pair(world, cei, find_pedestrian_scenario("different_risk_thresholds"), 1, 0);
   CHECK(s.cei_params.risk_threshold == 0.6);
   CHECK(s.robot_cei_params.risk_threshold == 0.7);
   CHECK(s.cei_metrics.threshold == 0.6);

@@ -20,12 +20,16 @@ struct ExpectedTerm {
   const char* weight_name;
   bool terminal;
 };
-const std::vector<ExpectedTerm> kExpected = {
-    {"progress", "progress_per_m", false},   {"speed", "speed_deviation", false},
-    {"heading", "heading_deviation", false}, {"input", "input_magnitude", false},
-    {"input_change", "input_change", false}, {"collision", "collision", true},
-    {"out_of_bounds", "out_of_bounds", true}, {"finish", "finish", true},
-    {"timeout", "timeout", true},            {"perceived_risk", "perceived_risk", false}};
+const std::vector<ExpectedTerm> kExpected = {{"progress", "progress_per_m", false},
+                                             {"speed", "speed_deviation", false},
+                                             {"heading", "heading_deviation", false},
+                                             {"input", "input_magnitude", false},
+                                             {"input_change", "input_change", false},
+                                             {"collision", "collision", true},
+                                             {"out_of_bounds", "out_of_bounds", true},
+                                             {"finish", "finish", true},
+                                             {"timeout", "timeout", true},
+                                             {"perceived_risk", "perceived_risk", false}};
 
 // The address of the RewardWeights field named `field`, spelled out by hand.
 const double* weight_field(const RewardWeights& w, const std::string& field) {
@@ -143,17 +147,16 @@ TEST_CASE("reward totals: total, += and /= act on every term, as hand sums") {
 }
 
 TEST_CASE("RewardWeights::is_valid: a finite rule per term, with the messages of the field names") {
-  const std::vector<std::string> expected = {
-      "RewardWeights::progress_per_m = inf: must be finite",
-      "RewardWeights::speed_deviation = inf: must be finite",
-      "RewardWeights::heading_deviation = inf: must be finite",
-      "RewardWeights::input_magnitude = inf: must be finite",
-      "RewardWeights::input_change = inf: must be finite",
-      "RewardWeights::collision = inf: must be finite",
-      "RewardWeights::out_of_bounds = inf: must be finite",
-      "RewardWeights::finish = inf: must be finite",
-      "RewardWeights::timeout = inf: must be finite",
-      "RewardWeights::perceived_risk = inf: must be finite"};
+  const std::vector<std::string> expected = {"RewardWeights::progress_per_m = inf: must be finite",
+                                             "RewardWeights::speed_deviation = inf: must be finite",
+                                             "RewardWeights::heading_deviation = inf: must be finite",
+                                             "RewardWeights::input_magnitude = inf: must be finite",
+                                             "RewardWeights::input_change = inf: must be finite",
+                                             "RewardWeights::collision = inf: must be finite",
+                                             "RewardWeights::out_of_bounds = inf: must be finite",
+                                             "RewardWeights::finish = inf: must be finite",
+                                             "RewardWeights::timeout = inf: must be finite",
+                                             "RewardWeights::perceived_risk = inf: must be finite"};
   std::string error;
   CHECK(RewardWeights{}.is_valid(&error));
   for (std::size_t k = 0; k < reward_terms().size(); ++k) {

@@ -71,8 +71,9 @@ TEST_CASE("run_robot_episodes: slot k is episode first_index + k, the same as a 
   std::vector<std::vector<TraceRow>> traces;
   std::vector<int> progress;
   ParallelSummary summary;
-  const auto recs = run_robot_episodes(p, sf, Opponent::stationary, 7, 10, 3, 2, "eval", &traces,
-                                       [&](int done) { progress.push_back(done); }, &summary);
+  const auto recs = run_robot_episodes(
+      p, sf, Opponent::stationary, 7, 10, 3, 2, "eval", &traces, [&](int done) { progress.push_back(done); },
+      &summary);
   REQUIRE(recs.size() == 3);
   REQUIRE(traces.size() == 3);
   CHECK(progress == std::vector<int>{1, 2, 3});
@@ -82,8 +83,8 @@ TEST_CASE("run_robot_episodes: slot k is episode first_index + k, the same as a 
     CHECK(recs[k].episode == 10 + k);
     CHECK(traces[k].front().episode == 10 + k);
     std::vector<TraceRow> single_trace;
-    const EpisodeRecord single = run_robot_episode(p, {7, 10 + k, Opponent::stationary, RobotKind::social_forces},
-                                                   sf, "eval", &single_trace);
+    const EpisodeRecord single = run_robot_episode(
+        p, {7, 10 + k, Opponent::stationary, RobotKind::social_forces}, sf, "eval", &single_trace);
     CHECK(single.duration_s == recs[k].duration_s);
     CHECK(single.rewards->total() == recs[k].rewards->total());
     CHECK(single_trace.size() == traces[k].size());

@@ -80,7 +80,8 @@ TEST_CASE("policy drives the bicycle with the saved policy's mean action") {
     CHECK(b.u_delta == a.u_delta);
   }
   // Another seed is another policy: the driver reads the file, not a default.
-  const RobotDriver other = make_robot_driver("policy", {save_small_policy(test::fresh_dir("robot_registry/mean2"), options, 8)});
+  const RobotDriver other =
+      make_robot_driver("policy", {save_small_policy(test::fresh_dir("robot_registry/mean2"), options, 8)});
   Eigen::VectorXf obs = Eigen::VectorXf::Constant(kObservationSize, 0.5f);
   CHECK(other.make_policy()(obs.data()).u_a != d.make_policy()(obs.data()).u_a);
 }
@@ -113,6 +114,7 @@ TEST_CASE("a policy of another shape is refused with both shapes") {
   PolicyOptions three = small_options();
   three.action_size = 3;
   const std::string wrong_actions = save_small_policy(dir, three, 2);
-  CHECK(test::error_of([&] { make_robot_driver("policy", {wrong_actions}); }).find("maps 13 observations to 3 actions") !=
-        std::string::npos);
+  CHECK(test::error_of([&] {
+          make_robot_driver("policy", {wrong_actions});
+        }).find("maps 13 observations to 3 actions") != std::string::npos);
 }

@@ -13,15 +13,7 @@
 
 using namespace salsa;
 
-// ---- allocation counter: every malloc of this test binary goes through here --
-extern "C" void* __libc_malloc(std::size_t size);
-namespace {
-std::atomic<long> g_rl_malloc_calls{0};  // malloc calls since the program started
-}  // namespace
-extern "C" void* malloc(std::size_t size) {
-  g_rl_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
+#include "alloc_counter.hpp"
 
 namespace {
 
@@ -92,7 +84,8 @@ TEST_CASE("results are candidate-major, the same episode index gives the same wo
   params.col(2) = params.col(0);
   RolloutOptions o;
   o.keep_trajectories = true;
-  const RolloutBatch b = run_rollouts(p, params, training_env_params(), specs_of(3, 10, 2, Opponent::none), o);
+  const RolloutBatch b =
+      run_rollouts(p, params, training_env_params(), specs_of(3, 10, 2, Opponent::none), o);
   REQUIRE(b.results.size() == 6);
   for (int c = 0; c < 3; ++c)
     for (int e = 0; e < 2; ++e) {
@@ -174,7 +167,8 @@ TEST_CASE("sampled and mean actions differ, sampling is reproducible from (seed,
   const RolloutBatch m = run_rollouts(p, params, training_env_params(), specs, o);
   CHECK(s1.trajectories[0].actions.col(0) == s2.trajectories[0].actions.col(0));
   CHECK(s1.trajectories[0].actions.col(0) != m.trajectories[0].actions.col(0));
-  const RolloutBatch other = run_rollouts(p, params, training_env_params(), specs_of(3, 0, 1, Opponent::none), o);
+  const RolloutBatch other =
+      run_rollouts(p, params, training_env_params(), specs_of(3, 0, 1, Opponent::none), o);
   CHECK(other.results[0].ret != m.results[0].ret);  // another run seed, another world
 }
 
@@ -188,8 +182,8 @@ TEST_CASE("rollouts refuse bad inputs before any episode") {
                        doctest::Contains("have 10 rows but the policy 13-[16,16]-2"), std::invalid_argument);
   auto sf = specs_of(1, 0, 1, Opponent::none);
   sf[0].robot = RobotKind::social_forces;
-  CHECK_THROWS_WITH_AS(run_rollouts(p, params, env, sf, o), doctest::Contains("spec 0 asks for a robot other"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(run_rollouts(p, params, env, sf, o),
+                       doctest::Contains("spec 0 asks for a robot other"), std::invalid_argument);
   EnvParams bad = env;
   bad.reward.finish = std::nan("");
   CHECK_THROWS_WITH_AS(run_rollouts(p, params, bad, specs_of(1, 0, 1, Opponent::none), o),
@@ -203,6 +197,7 @@ TEST_CASE("rollouts refuse bad inputs before any episode") {
 }
 
 TEST_CASE("no allocation per step: a long and a short episode allocate alike") {
+  SALSA_SKIP_WITHOUT_ALLOCATION_COUNTING();
   const Policy p = small_policy();
   const Eigen::VectorXf params = init_params<float>(p, 1);
   EnvParams env = training_env_params();
@@ -212,9 +207,9 @@ TEST_CASE("no allocation per step: a long and a short episode allocate alike") {
   const auto specs = specs_of(1, 0, 1, Opponent::none);
   const auto count = [&](double max_time_s) {
     env.world.max_time_s = max_time_s;
-    const long before = g_rl_malloc_calls.load();
+    const long before = malloc_calls();
     const RolloutBatch b = run_rollouts(p, params, env, specs, o);
-    const long calls = g_rl_malloc_calls.load() - before;
+    const long calls = malloc_calls() - before;
     return std::make_pair(calls, b.results[0].steps);
   };
   count(1.0);  // warm-up (OpenMP's thread pool)

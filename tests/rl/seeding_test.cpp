@@ -46,8 +46,7 @@ TEST_CASE("episode_seed: neighbouring indices differ in about half their bits") 
   // consecutive indices; SplitMix64 flips 32 on average.
   double flipped = 0.0;
   const int n = 2000;
-  for (std::uint64_t i = 0; i < n; ++i)
-    flipped += std::popcount(episode_seed(7, i) ^ episode_seed(7, i + 1));
+  for (std::uint64_t i = 0; i < n; ++i) flipped += std::popcount(episode_seed(7, i) ^ episode_seed(7, i + 1));
   CHECK(flipped / n == doctest::Approx(32.0).epsilon(0.03));
 }
 
@@ -88,8 +87,7 @@ TEST_CASE("make_rng: streams of one episode are independent, and each is reprodu
   }
   CHECK(firsts.size() == 4);
   // Stream k of one episode is not stream k' of a neighbouring episode.
-  CHECK(make_rng(episode_seed(5, 12), RngStream::randomisation)() !=
-        make_rng(seed, RngStream::agent0)());
+  CHECK(make_rng(episode_seed(5, 12), RngStream::randomisation)() != make_rng(seed, RngStream::agent0)());
   // Drawing from one stream does not move another.
   std::mt19937_64 agent0 = make_rng(seed, RngStream::agent0);
   std::mt19937_64 agent1 = make_rng(seed, RngStream::agent1);

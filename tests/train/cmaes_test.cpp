@@ -50,9 +50,8 @@ Objective rotated_ellipsoid(int n, unsigned seed) {
   const Eigen::MatrixXd rot = Eigen::HouseholderQR<Eigen::MatrixXd>(g).householderQ();
   Eigen::VectorXd scale(n);
   for (int i = 0; i < n; ++i) scale(i) = std::pow(10.0, 6.0 * i / (n - 1));
-  return [rot, scale](const Eigen::VectorXd& x) {
-    return (scale.array() * (rot * x).array().square()).sum();
-  };
+  return
+      [rot, scale](const Eigen::VectorXd& x) { return (scale.array() * (rot * x).array().square()).sum(); };
 }
 
 }  // namespace
@@ -152,8 +151,8 @@ TEST_CASE("CmaEs::tell checks its input") {
 }
 
 TEST_CASE("CmaEs refuses what it cannot do") {
-  CHECK_THROWS_WITH_AS(CmaEs(Eigen::VectorXd::Zero(CmaEs::kMaxDimension + 1)),
-                       doctest::Contains("SepCmaEs"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(CmaEs(Eigen::VectorXd::Zero(CmaEs::kMaxDimension + 1)), doctest::Contains("SepCmaEs"),
+                       std::invalid_argument);
   CHECK_THROWS_WITH_AS(CmaEs(Eigen::VectorXd{}), doctest::Contains("x0 is empty"), std::invalid_argument);
   Eigen::VectorXd bad = Eigen::VectorXd::Zero(2);
   bad(1) = std::nan("");
@@ -318,7 +317,8 @@ TEST_CASE("CmaEs::load_state rejects foreign or truncated states") {
   CmaesOptions o;
   o.seed = 9;
   CmaEs wrong_options(Eigen::VectorXd::Zero(4), o);
-  CHECK_THROWS_WITH_AS(wrong_options.load_state(bytes), doctest::Contains("same options"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(wrong_options.load_state(bytes), doctest::Contains("same options"),
+                       std::runtime_error);
   CmaEs b(Eigen::VectorXd::Zero(4));
   CHECK_THROWS_WITH_AS(b.load_state(bytes.substr(0, bytes.size() / 2)), doctest::Contains("truncated"),
                        std::runtime_error);

@@ -27,7 +27,7 @@ TEST_CASE("curriculum: episode numbers 1-1000 none, 1001-2000 stationary, then C
   CHECK(curriculum_opponent(c, 1000) == Opponent::stationary);
   CHECK(curriculum_opponent(c, 1999) == Opponent::stationary);
   CHECK(curriculum_opponent(c, 2000) == Opponent::cei);
-  CHECK(curriculum_opponent(c, 11999) == Opponent::cei);  // the last of 12,000
+  CHECK(curriculum_opponent(c, 11999) == Opponent::cei);        // the last of 12,000
   CHECK(curriculum_opponent(c, 5000000000L) == Opponent::cei);  // beyond int
 }
 
@@ -73,8 +73,11 @@ TEST_CASE("curriculum: a negative index is refused with a message naming it") {
 
 TEST_CASE("CurriculumOptions::is_valid: each stage length must be >= 0, naming the field") {
   CHECK(test::validation_error(CurriculumOptions{0, 0}).empty());
-  CHECK(test::validation_error(CurriculumOptions{-1, 0}) == "CurriculumOptions::none_episodes = -1: must be finite and >= 0");
-  CHECK(test::validation_error(CurriculumOptions{0, -3}) == "CurriculumOptions::stationary_episodes = -3: must be finite and >= 0");
-  CHECK(test::validation_error(CurriculumOptions{-1, -3}).find("CurriculumOptions::none_episodes") == 0);  // the first rule first
+  CHECK(test::validation_error(CurriculumOptions{-1, 0}) ==
+        "CurriculumOptions::none_episodes = -1: must be finite and >= 0");
+  CHECK(test::validation_error(CurriculumOptions{0, -3}) ==
+        "CurriculumOptions::stationary_episodes = -3: must be finite and >= 0");
+  CHECK(test::validation_error(CurriculumOptions{-1, -3}).find("CurriculumOptions::none_episodes") ==
+        0);  // the first rule first
   CHECK_FALSE(CurriculumOptions{-1, 0}.is_valid(nullptr));
 }

@@ -101,10 +101,11 @@ TEST_CASE("NloptSearchOptions: each rule names its field") {
 TEST_CASE("an unknown algorithm name is an error listing the valid ones") {
   NloptSearchOptions o;
   o.algorithm = "GN_DIRECT";
-  CHECK_THROWS_WITH_AS(NloptSearch(Eigen::VectorXd::Zero(2), o),
-                       doctest::Contains("must be one of GN_ESCH, GN_CRS2_LM, GN_ISRES, LN_SBPLX, LN_NELDERMEAD, "
-                                         "LN_BOBYQA, LN_COBYLA"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      NloptSearch(Eigen::VectorXd::Zero(2), o),
+      doctest::Contains("must be one of GN_ESCH, GN_CRS2_LM, GN_ISRES, LN_SBPLX, LN_NELDERMEAD, "
+                        "LN_BOBYQA, LN_COBYLA"),
+      std::invalid_argument);
   CHECK(nlopt_search_algorithms().size() == 7);
   CHECK_THROWS_AS(nlopt_footprint("nope", 3, 0), std::invalid_argument);
 }
@@ -112,14 +113,16 @@ TEST_CASE("an unknown algorithm name is an error listing the valid ones") {
 TEST_CASE("NloptSearch::ask is dimension x 1, tell checks its input") {
   NloptSearch s(Eigen::VectorXd::Zero(4), options_for("LN_BOBYQA"));
   CHECK(s.population() == 1);
-  CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(1)), doctest::Contains("no pending ask"), std::logic_error);
+  CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(1)), doctest::Contains("no pending ask"),
+                       std::logic_error);
   const Eigen::MatrixXd X = s.ask();
   CHECK(X.rows() == 4);
   CHECK(X.cols() == 1);
   CHECK((s.ask() - X).norm() == 0.0);  // repeated ask() before tell() returns the same point
-  CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(2)),
-                       doctest::Contains("NloptSearch::tell: fitness has 2 values but the last ask() returned 1"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      s.tell(Eigen::VectorXd::Zero(2)),
+      doctest::Contains("NloptSearch::tell: fitness has 2 values but the last ask() returned 1"),
+      std::invalid_argument);
   CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Constant(1, std::nan(""))), doctest::Contains("NaN"),
                        std::invalid_argument);
   s.tell(Eigen::VectorXd::Constant(1, 3.0));
@@ -135,29 +138,31 @@ TEST_CASE("each NLopt algorithm reaches known optima within a stated budget") {
   // Box [-2, 2]^n around x0 = 0, seed 1. Limits are the measured evaluations plus
   // >= 25% margin; targets are what each algorithm reaches (see docs/search.md).
   const Case cases[] = {
-      {"LN_BOBYQA", false, 2, 1e-8, 20},      {"LN_BOBYQA", false, 5, 1e-8, 30},
-      {"LN_BOBYQA", false, 10, 1e-8, 40},     {"LN_BOBYQA", true, 2, 1e-8, 150},
-      {"LN_BOBYQA", true, 5, 1e-8, 450},      {"LN_BOBYQA", true, 10, 1e-8, 1000},
-      {"LN_NELDERMEAD", false, 2, 1e-8, 80},  {"LN_NELDERMEAD", false, 5, 1e-8, 260},
+      {"LN_BOBYQA", false, 2, 1e-8, 20},        {"LN_BOBYQA", false, 5, 1e-8, 30},
+      {"LN_BOBYQA", false, 10, 1e-8, 40},       {"LN_BOBYQA", true, 2, 1e-8, 150},
+      {"LN_BOBYQA", true, 5, 1e-8, 450},        {"LN_BOBYQA", true, 10, 1e-8, 1000},
+      {"LN_NELDERMEAD", false, 2, 1e-8, 80},    {"LN_NELDERMEAD", false, 5, 1e-8, 260},
       {"LN_NELDERMEAD", false, 10, 1e-8, 1200}, {"LN_NELDERMEAD", true, 2, 1e-8, 180},
-      {"LN_NELDERMEAD", true, 5, 1e-8, 800},  {"LN_NELDERMEAD", true, 10, 1e-8, 3800},
-      {"LN_SBPLX", false, 2, 1e-8, 30},       {"LN_SBPLX", false, 5, 1e-8, 200},
-      {"LN_SBPLX", false, 10, 1e-8, 550},     {"LN_SBPLX", true, 2, 1e-8, 320},
-      {"LN_COBYLA", false, 2, 1e-8, 60},      {"LN_COBYLA", false, 5, 1e-8, 140},
-      {"LN_COBYLA", false, 10, 1e-8, 340},    {"LN_COBYLA", true, 2, 1e-6, 11000},
-      {"GN_CRS2_LM", false, 2, 1e-8, 720},    {"GN_CRS2_LM", false, 5, 1e-8, 2900},
-      {"GN_CRS2_LM", false, 10, 1e-8, 7100},  {"GN_CRS2_LM", true, 2, 1e-4, 700},
-      {"GN_CRS2_LM", true, 5, 1e-8, 6800},    {"GN_ISRES", false, 2, 1e-8, 5800},
-      {"GN_ISRES", true, 2, 1e-6, 9000},      {"GN_ESCH", false, 2, 1e-6, 10700},
-      {"GN_ESCH", false, 5, 1e-4, 10800},     {"GN_ESCH", true, 2, 1e-2, 150},
+      {"LN_NELDERMEAD", true, 5, 1e-8, 800},    {"LN_NELDERMEAD", true, 10, 1e-8, 3800},
+      {"LN_SBPLX", false, 2, 1e-8, 30},         {"LN_SBPLX", false, 5, 1e-8, 200},
+      {"LN_SBPLX", false, 10, 1e-8, 550},       {"LN_SBPLX", true, 2, 1e-8, 320},
+      {"LN_COBYLA", false, 2, 1e-8, 60},        {"LN_COBYLA", false, 5, 1e-8, 140},
+      {"LN_COBYLA", false, 10, 1e-8, 340},      {"LN_COBYLA", true, 2, 1e-6, 11000},
+      {"GN_CRS2_LM", false, 2, 1e-8, 720},      {"GN_CRS2_LM", false, 5, 1e-8, 2900},
+      {"GN_CRS2_LM", false, 10, 1e-8, 7100},    {"GN_CRS2_LM", true, 2, 1e-4, 700},
+      {"GN_CRS2_LM", true, 5, 1e-8, 6800},      {"GN_ISRES", false, 2, 1e-8, 5800},
+      {"GN_ISRES", true, 2, 1e-6, 9000},        {"GN_ESCH", false, 2, 1e-6, 10700},
+      {"GN_ESCH", false, 5, 1e-4, 10800},       {"GN_ESCH", true, 2, 1e-2, 150},
   };
   for (const Case& c : cases) {
     NloptSearch s(Eigen::VectorXd::Zero(c.n), options_for(c.algorithm));
     const long evals = run_until(s, c.rosen ? Objective(rosenbrock) : Objective(shifted_sphere), c.target);
     const Eigen::VectorXd optimum = Eigen::VectorXd::Constant(c.n, c.rosen ? 1.0 : 0.5);
-    MESSAGE(std::string(c.algorithm) << (c.rosen ? " rosenbrock" : " sphere") << " n=" << c.n << " to " << c.target << ": "
-                        << evals << " evaluations, |x - x*| = " << (s.best() - optimum).norm());
-    CHECK_MESSAGE(s.best_fitness() <= c.target, std::string(c.algorithm) << " n=" << c.n << ": " << s.stop_reason());
+    MESSAGE(std::string(c.algorithm) << (c.rosen ? " rosenbrock" : " sphere") << " n=" << c.n << " to "
+                                     << c.target << ": " << evals
+                                     << " evaluations, |x - x*| = " << (s.best() - optimum).norm());
+    CHECK_MESSAGE(s.best_fitness() <= c.target, std::string(c.algorithm)
+                                                    << " n=" << c.n << ": " << s.stop_reason());
     CHECK(evals <= c.limit);
   }
 }
@@ -197,7 +202,8 @@ TEST_CASE("NloptSearch refuses infeasible dimensions, saying why and what works"
                        std::invalid_argument);
   o = {};
   o.algorithm = "LN_BOBYQA";
-  CHECK_THROWS_WITH_AS(NloptSearch(Eigen::VectorXd::Zero(1), o), doctest::Contains("n >= 2"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(NloptSearch(Eigen::VectorXd::Zero(1), o), doctest::Contains("n >= 2"),
+                       std::invalid_argument);
   o.algorithm = "GN_CRS2_LM";
   o.population = 3;
   CHECK_THROWS_WITH_AS(NloptSearch(Eigen::VectorXd::Zero(5), o), doctest::Contains("below n + 1 = 6"),
@@ -295,7 +301,8 @@ TEST_CASE("NloptSearch resumes bit-identically by replaying its history") {
     NloptSearchOptions o = options_for(alg);
     o.max_evaluations = 300;
     NloptSearch a(Eigen::VectorXd::Zero(3), o);
-    for (int k = 0; k < 40 && !a.stop(); ++k) a.tell(Eigen::VectorXd::Constant(1, rosenbrock(a.ask().col(0))));
+    for (int k = 0; k < 40 && !a.stop(); ++k)
+      a.tell(Eigen::VectorXd::Constant(1, rosenbrock(a.ask().col(0))));
     const std::string between = a.save_state();
     a.ask();
     const std::string mid = a.save_state();

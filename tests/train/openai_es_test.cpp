@@ -121,9 +121,10 @@ TEST_CASE("OpenAiEs::tell checks its input") {
   OpenAiEs s(Eigen::VectorXd::Zero(3));
   CHECK_THROWS_AS(s.tell(Eigen::VectorXd::Zero(8)), std::logic_error);
   s.ask();
-  CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(3)),
-                       doctest::Contains("OpenAiEs::tell: fitness has 3 values but the last ask() returned 8"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      s.tell(Eigen::VectorXd::Zero(3)),
+      doctest::Contains("OpenAiEs::tell: fitness has 3 values but the last ask() returned 8"),
+      std::invalid_argument);
 }
 
 TEST_CASE("OpenAiEs reaches the sphere optimum (|theta| <= 0.01) in n = 2, 5, 10") {

@@ -136,7 +136,7 @@ TEST_CASE("REINFORCE learns to drive alone: the mean return rises clearly within
   double success = 0.0;
   for (std::size_t i = 27; i < 30; ++i) success += s.log[i].means.success_rate / 3;
   MESSAGE("mean return of the first 3 batches " << first << ", of the last 3 " << last
-          << ", their success rate " << success);
+                                                << ", their success rate " << success);
   CHECK(last > first + 40.0);
   CHECK(success >= 0.6);
   CHECK(mean_std(s.log.back()) < mean_std(s.log.front()));
@@ -155,12 +155,14 @@ TEST_CASE("training is bitwise identical on 1 and 2 threads") {
   CHECK(a.params() == b.params());
   CHECK(a.optimiser().m == b.optimiser().m);
   REQUIRE(sa.log.size() == 3);
-  for (std::size_t i = 0; i < sa.log.size(); ++i) CHECK(sa.log[i].means.mean_return == sb.log[i].means.mean_return);
+  for (std::size_t i = 0; i < sa.log.size(); ++i)
+    CHECK(sa.log[i].means.mean_return == sb.log[i].means.mean_return);
   CHECK(a.params() != ReinforceTrainer(o, 3).params());
 }
 
 TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted run") {
-  for (const VarianceReduction vr : {VarianceReduction::batch_normalisation, VarianceReduction::running_baseline}) {
+  for (const VarianceReduction vr :
+       {VarianceReduction::batch_normalisation, VarianceReduction::running_baseline}) {
     ReinforceOptions o = tiny_options(40);
     o.variance_reduction = vr;
     o.max_grad_norm = 0.5;
@@ -247,16 +249,18 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   load_train_state(path, same);
   CHECK(same.params() == t.params());
   ReinforceTrainer other_seed(o, 8);
-  CHECK_THROWS_WITH_AS(load_train_state(path, other_seed), doctest::Contains("seed 7, not 8"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, other_seed), doctest::Contains("seed 7, not 8"),
+                       std::runtime_error);
   ReinforceOptions wide = o;
   wide.policy.hidden_sizes = {32, 16};
   ReinforceTrainer wide_trainer(wide, 7);
-  CHECK_THROWS_WITH_AS(load_train_state(path, wide_trainer), doctest::Contains("13-[16,16]-2"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, wide_trainer), doctest::Contains("13-[16,16]-2"),
+                       std::runtime_error);
   ReinforceOptions lr = o;
   lr.adamw.lr = 2e-3;
   ReinforceTrainer lr_trainer(lr, 7);
-  CHECK_THROWS_WITH_AS(load_train_state(path, lr_trainer), doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, lr_trainer),
+                       doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"), std::runtime_error);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
@@ -267,7 +271,8 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   ReinforceTrainer fresh(o, 7);
   CHECK_THROWS_WITH_AS(load_train_state(cut, fresh), doctest::Contains("truncated"), std::runtime_error);
   std::string flipped = bytes;
-  flipped[63] = static_cast<char>(flipped[63] ^ 0x40);  // inside wall_s (after magic, version, name, seed, counters)
+  flipped[63] =
+      static_cast<char>(flipped[63] ^ 0x40);  // inside wall_s (after magic, version, name, seed, counters)
   const std::string bad = scratch_file("bad.bin");
   std::ofstream(bad, std::ios::binary) << flipped;
   CHECK_THROWS_WITH_AS(load_train_state(bad, fresh), doctest::Contains("checksum"), std::runtime_error);

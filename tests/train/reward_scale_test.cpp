@@ -15,8 +15,9 @@ TEST_CASE("reward scale: the valid names are the table's, in its order") {
   const std::vector<std::string>& names = reward_term_names();
   REQUIRE(names.size() == reward_terms().size());
   for (std::size_t k = 0; k < names.size(); ++k) CHECK(names[k] == reward_terms()[k].name);
-  CHECK(names == std::vector<std::string>{"progress", "speed", "heading", "input", "input_change", "collision",
-                                          "out_of_bounds", "finish", "timeout", "perceived_risk"});
+  CHECK(names == std::vector<std::string>{"progress", "speed", "heading", "input", "input_change",
+                                          "collision", "out_of_bounds", "finish", "timeout",
+                                          "perceived_risk"});
 }
 
 TEST_CASE("reward scale: items keep their order and every term scales its own weight only") {
@@ -43,16 +44,19 @@ TEST_CASE("reward scale: items keep their order and every term scales its own we
 
 TEST_CASE("reward scale: the error messages name the item and list the valid terms") {
   const auto message = [](const char* text) { return error_of([&] { parse_reward_scale(text); }); };
-  CHECK(message("speed=1,=2") ==
-        "--reward-scale 'speed=1,=2': '=2' is not TERM=FACTOR with a valid term; valid terms: progress, speed, "
-        "heading, input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk");
+  CHECK(
+      message("speed=1,=2") ==
+      "--reward-scale 'speed=1,=2': '=2' is not TERM=FACTOR with a valid term; valid terms: progress, speed, "
+      "heading, input, input_change, collision, out_of_bounds, finish, timeout, perceived_risk");
   CHECK(message("progress_per_m=2").find("'progress_per_m=2' is not TERM=FACTOR") != std::string::npos);
   CHECK(message("speed=1,").find("'' is not TERM=FACTOR") != std::string::npos);  // a trailing comma
   CHECK(message("speed=2x") == "--reward-scale 'speed=2x': the factor of 'speed=2x' is not a finite number");
   CHECK(message("speed=").find("the factor of 'speed=' is not a finite number") != std::string::npos);
   CHECK(message("speed=nan").find("not a finite number") != std::string::npos);
   CHECK(message("speed=1,speed=1") == "--reward-scale 'speed=1,speed=1': term 'speed' is given twice");
-  CHECK(error_of([] { scale_reward_weights(RewardWeights{}, {{"speeed", 2.0}}); }) ==
+  CHECK(error_of([] {
+          scale_reward_weights(RewardWeights{}, {{"speeed", 2.0}});
+        }) ==
         "scale_reward_weights: unknown term 'speeed'; valid: progress, speed, heading, input, input_change, "
         "collision, out_of_bounds, finish, timeout, perceived_risk");
 }

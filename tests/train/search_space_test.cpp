@@ -108,7 +108,8 @@ TEST_CASE("layer space: only the selected layers move, a missing layer is named"
   const Eigen::Index layer0_end = net.policy.hidden()[0].shift + net.policy.hidden()[0].out;
   CHECK(moved.head(layer0_end) == net.theta0.head(layer0_end));
   CHECK((moved.tail(net.policy.num_params() - layer0_end).array() == 0.5f).all());
-  const std::string e = error_of([&] { SearchSpace(net.policy, net.theta0, parse_search_space("layers:2")); });
+  const std::string e =
+      error_of([&] { SearchSpace(net.policy, net.theta0, parse_search_space("layers:2")); });
   CHECK(e.find("layer 2 does not exist; the network 13-[16,8]-2") != std::string::npos);
   CHECK(e.find("hidden layers 0-1 and 'head'") != std::string::npos);
 }
@@ -160,7 +161,8 @@ TEST_CASE("subspace: columns have norm ~1, are nearly orthogonal and depend on t
 TEST_CASE("subspace: d above the parameter count and a wrong theta0 are refused") {
   const Net net;
   SearchSpaceOptions o = parse_search_space("subspace:100000");
-  CHECK(error_of([&] { SearchSpace(net.policy, net.theta0, o); }).find("use --space full") != std::string::npos);
+  CHECK(error_of([&] { SearchSpace(net.policy, net.theta0, o); }).find("use --space full") !=
+        std::string::npos);
   CHECK(error_of([&] { SearchSpace(net.policy, PolicyVector::Zero(3), {}); }).find("theta0 has 3 entries") !=
         std::string::npos);
   CHECK(projection_bytes(137732, 500) == doctest::Approx(275.464e6));

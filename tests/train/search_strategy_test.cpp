@@ -47,7 +47,8 @@ TEST_CASE("every strategy: ask() is dimension x population, one candidate per co
     CHECK(X.cols() == s->population());
     // Each column is a point: scoring column k alone gives fitness k.
     const Eigen::VectorXd f = score(X);
-    for (Eigen::Index k = 0; k < X.cols(); ++k) CHECK(f(k) == doctest::Approx((X.col(k).array() - 0.3).square().sum()));
+    for (Eigen::Index k = 0; k < X.cols(); ++k)
+      CHECK(f(k) == doctest::Approx((X.col(k).array() - 0.3).square().sum()));
     s->tell(f);
     CHECK(s->evaluations() == X.cols());
     CHECK(s->generations() == 1);
@@ -84,7 +85,8 @@ TEST_CASE("every strategy: save_state/load_state continue identically through th
     // A state loads only into its own kind of strategy.
     const std::string bytes = a[i]->save_state();
     const std::size_t other = (i + 1) % a.size();
-    CHECK_THROWS_WITH_AS(b[other]->load_state(bytes), doctest::Contains("is of strategy"), std::runtime_error);
+    CHECK_THROWS_WITH_AS(b[other]->load_state(bytes), doctest::Contains("is of strategy"),
+                         std::runtime_error);
   }
 }
 

@@ -58,7 +58,6 @@ std::string scratch_file(const std::string& name) {
 
 // The search trainer's own curve columns.
 double best_return(const CurveRow& r) { return r.extra.at(0); }
-double sigma(const CurveRow& r) { return r.extra.at(2); }
 
 // Field-by-field equality of two logs without wall times (NaN equal to NaN).
 bool same_log(const std::vector<CurveRow>& a, const std::vector<CurveRow>& b) {
@@ -132,9 +131,10 @@ TEST_CASE("refusals say why and which space would work") {
         std::string::npos);
   CHECK(design.find("use --space subspace:1999 (or smaller)") != std::string::npos);  // 3 (2 d + 1) <= 12000
   o = tiny("sep-cmaes", 10);
-  CHECK(entry_of("sep-cmaes").feasibility(o).find("needs 12 episodes per generation (population 4 x "
-                                                  "--eval-episodes 3) but the budget is 10 episodes") !=
-        std::string::npos);
+  CHECK(entry_of("sep-cmaes")
+            .feasibility(o)
+            .find("needs 12 episodes per generation (population 4 x "
+                  "--eval-episodes 3) but the budget is 10 episodes") != std::string::npos);
   // The trainer refuses at construction with the same message.
   TrainerConfig big = tiny("cmaes", 1000);
   big.policy.hidden_sizes = {64, 64};
@@ -143,7 +143,8 @@ TEST_CASE("refusals say why and which space would work") {
   CHECK(error_of([&] { make(big, 1); }).empty());
 }
 
-TEST_CASE("the loop: P K episodes per generation, the episode budget stops exactly, or cuts the last generation") {
+TEST_CASE(
+    "the loop: P K episodes per generation, the episode budget stops exactly, or cuts the last generation") {
   auto run = make(tiny("sep-cmaes", 36), 3);  // 3 generations of 4 x 3
   TrainState state;
   long seen = 0;
@@ -159,7 +160,8 @@ TEST_CASE("the loop: P K episodes per generation, the episode budget stops exact
   CHECK(state.log[2].env_steps == state.env_steps);
   CHECK(run->strategy().evaluations() == 12);
   CHECK(state.log[0].means.stage_first == Opponent::none);
-  CHECK(s.brief_report().find("sep-cmaes: budget_episodes after 3 generations (36 episodes") != std::string::npos);
+  CHECK(s.brief_report().find("sep-cmaes: budget_episodes after 3 generations (36 episodes") !=
+        std::string::npos);
   // best_return is the best candidate's mean return, never below the generation's mean.
   for (const CurveRow& r : state.log) CHECK(best_return(r) >= r.means.mean_return - 1e-9);
   // 40 episodes: the fourth generation (12) does not fit in the 4 left.
@@ -168,7 +170,8 @@ TEST_CASE("the loop: P K episodes per generation, the episode budget stops exact
   const TrainSummary c = train(*cut, training_env_params(), 1, cs);
   CHECK(c.termination == TrainTermination::budget_cut);
   CHECK(cs.episodes == 36);
-  CHECK(c.message.find("the next generation needs 12 episodes but 4 of the budget of 40 remain") != std::string::npos);
+  CHECK(c.message.find("the next generation needs 12 episodes but 4 of the budget of 40 remain") !=
+        std::string::npos);
   CHECK(same_log(cs.log, state.log));
 }
 
@@ -183,7 +186,9 @@ TEST_CASE("the env-step budget stops after the generation that reaches it") {
   CHECK(state.episodes == 12);
 }
 
-TEST_CASE("common random numbers: every candidate meets the same episodes, the curriculum follows the episode count") {
+TEST_CASE(
+    "common random numbers: every candidate meets the same episodes, the curriculum follows the episode "
+    "count") {
   // With sigma tiny, every candidate is theta0 in float: same specs, so the same returns.
   TrainerConfig o = tiny("openai-es", 24);
   o.values["sigma"] = "1e-30";
@@ -214,8 +219,10 @@ TEST_CASE("1 and 2 threads give identical runs") {
 }
 
 TEST_CASE("resume through the state file continues bit for bit (every strategy family)") {
-  const std::pair<const char*, const char*> cases[] = {
-      {"sep-cmaes", "full"}, {"openai-es", "layers:head"}, {"cmaes", "subspace:5"}, {"nlopt:LN_SBPLX", "subspace:3"}};
+  const std::pair<const char*, const char*> cases[] = {{"sep-cmaes", "full"},
+                                                       {"openai-es", "layers:head"},
+                                                       {"cmaes", "subspace:5"},
+                                                       {"nlopt:LN_SBPLX", "subspace:3"}};
   for (const auto& [trainer, space] : cases) {
     CAPTURE(trainer);
     TrainerConfig o = tiny(trainer, 24);
@@ -249,8 +256,8 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
   const std::string path = scratch_file("state_9.bin");
   save_train_state(path, *sep, {});
   auto oes = make(tiny("openai-es", 24), 4);
-  CHECK_THROWS_WITH_AS(load_train_state(path, *oes), doctest::Contains("holds a sep-cmaes run, not openai-es"),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, *oes),
+                       doctest::Contains("holds a sep-cmaes run, not openai-es"), std::runtime_error);
   TrainerConfig layers = tiny("sep-cmaes", 24);
   layers.values["space"] = "layers:head";
   auto other_space = make(layers, 4);
@@ -290,7 +297,8 @@ TEST_CASE("reward scale: TERM=FACTOR items scale the MODEL 6 weights, errors lis
   CHECK(message("colision=2").find("valid terms: progress, speed, heading, input, input_change, collision") !=
         std::string::npos);
   CHECK(message("collision").find("is not TERM=FACTOR") != std::string::npos);
-  CHECK(message("collision=x").find("the factor of 'collision=x' is not a finite number") != std::string::npos);
+  CHECK(message("collision=x").find("the factor of 'collision=x' is not a finite number") !=
+        std::string::npos);
   CHECK(message("collision=inf").find("not a finite number") != std::string::npos);
   CHECK(message("finish=1,finish=2").find("term 'finish' is given twice") != std::string::npos);
 }

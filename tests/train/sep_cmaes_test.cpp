@@ -90,8 +90,8 @@ TEST_CASE("SepCmaesOptions: each rule names its field") {
   fails(o, "SepCmaesOptions::ipop_factor");
   o = {};
   o.population = -3;
-  CHECK_THROWS_WITH_AS(SepCmaEs(Eigen::VectorXd::Zero(3), o), doctest::Contains("SepCmaesOptions::population"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(SepCmaEs(Eigen::VectorXd::Zero(3), o),
+                       doctest::Contains("SepCmaesOptions::population"), std::invalid_argument);
 }
 
 TEST_CASE("sep-CMA learning rates are Table 1 times (n + 2) / 3") {
@@ -118,9 +118,10 @@ TEST_CASE("SepCmaEs::tell checks its input") {
   SepCmaEs s(Eigen::VectorXd::Zero(3));
   CHECK_THROWS_AS(s.tell(Eigen::VectorXd::Zero(7)), std::logic_error);
   s.ask();
-  CHECK_THROWS_WITH_AS(s.tell(Eigen::VectorXd::Zero(8)),
-                       doctest::Contains("SepCmaEs::tell: fitness has 8 values but the last ask() returned 7"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(
+      s.tell(Eigen::VectorXd::Zero(8)),
+      doctest::Contains("SepCmaEs::tell: fitness has 8 values but the last ask() returned 7"),
+      std::invalid_argument);
   Eigen::VectorXd f = Eigen::VectorXd::Zero(7);
   f(0) = std::nan("");
   CHECK_THROWS_WITH_AS(s.tell(f), doctest::Contains("fitness(0) is NaN"), std::invalid_argument);

@@ -65,7 +65,8 @@ TEST_CASE("add extends the registry, refusing a taken name and an entry without 
   CHECK_THROWS_WITH_AS(r.add(mine), doctest::Contains("'mine' is registered already"), std::invalid_argument);
   TrainerEntry no_factory;
   no_factory.name = "empty";
-  CHECK_THROWS_WITH_AS(r.add(no_factory), doctest::Contains("needs a name and a factory"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(r.add(no_factory), doctest::Contains("needs a name and a factory"),
+                       std::invalid_argument);
 }
 
 TEST_CASE("the option table: each flag once, shared help joined, refusals say where a flag applies") {
@@ -74,7 +75,8 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
   for (const char* name : {"batch", "lr", "weight-decay", "gamma", "variance-reduction", "baseline-decay",
                            "max-grad-norm", "entropy-coef", "space", "eval-episodes", "population", "sigma",
                            "max-memory-mb", "max-dense-mb", "ipop", "box"})
-    CHECK(std::count_if(options.begin(), options.end(), [&](const TrainerOption& o) { return o.name == name; }) == 1);
+    CHECK(std::count_if(options.begin(), options.end(),
+                        [&](const TrainerOption& o) { return o.name == name; }) == 1);
   CHECK(options.size() == 16);
   const TrainerOption lr = option_named(r, "lr");
   CHECK(lr.help.find("reinforce: AdamW learning rate") != std::string::npos);
@@ -84,7 +86,8 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
   CHECK(r.where_option_applies("lr") == "--trainer reinforce and openai-es only");
   CHECK(r.where_option_applies("ipop") == "--trainer cmaes and sep-cmaes only");
   CHECK(r.where_option_applies("box") == "--trainer nlopt:... only");
-  CHECK(r.where_option_applies("space") == "the search trainers only (cmaes, sep-cmaes, openai-es, nlopt:...)");
+  CHECK(r.where_option_applies("space") ==
+        "the search trainers only (cmaes, sep-cmaes, openai-es, nlopt:...)");
 }
 
 TEST_CASE("option values: given ones win, defaults fill the rest, the config parses numbers strictly") {
@@ -106,7 +109,8 @@ TEST_CASE("option values: given ones win, defaults fill the rest, the config par
   CHECK(c.variant() == "LN_SBPLX");
   CHECK_THROWS_WITH_AS(c.integer("bad", 0), doctest::Contains("--bad '1x': expected an integer"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(c.real("bad", 0), doctest::Contains("--bad '1x': expected a number"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(c.real("bad", 0), doctest::Contains("--bad '1x': expected a number"),
+                       std::invalid_argument);
   CHECK_THROWS_AS(c.integer("sigma", 0), std::invalid_argument);
 }
 

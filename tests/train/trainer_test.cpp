@@ -23,7 +23,8 @@ namespace {
 // stops itself after `stop_after` steps (0: never).
 class ScriptedTrainer final : public Trainer {
  public:
-  ScriptedTrainer(TrainBudget budget, long per_step, std::uint64_t seed = 1) : budget_(budget), per_step_(per_step), seed_(seed) {
+  ScriptedTrainer(TrainBudget budget, long per_step, std::uint64_t seed = 1)
+      : budget_(budget), per_step_(per_step), seed_(seed) {
     layout_.counter = "round";
     layout_.extra_columns = {"round_value"};
     layout_.steps_noun = "rounds";
@@ -45,7 +46,8 @@ class ScriptedTrainer final : public Trainer {
     t = TrainTermination::trainer_stopped;
     return "converged";
   }
-  StepResult step(const EnvParams&, int, const TrainState& state, const std::function<void(int)>& on_episode) override {
+  StepResult step(const EnvParams&, int, const TrainState& state,
+                  const std::function<void(int)>& on_episode) override {
     StepResult r;
     if (state.steps + 1 == fail_at) {
       r.failure = "round " + std::to_string(fail_at) + " is NaN";
@@ -119,7 +121,8 @@ TEST_CASE("the loop runs steps until the episode budget, counting rows, episodes
   CHECK(sum.steps == 3);
   CHECK(sum.total_episodes == 30);
   CHECK(sum.last_mean_return == 3.0);
-  CHECK(sum.brief_report().rfind("scripted: budget_episodes after 3 rounds (30 episodes, 210 env steps", 0) == 0);
+  CHECK(sum.brief_report().rfind("scripted: budget_episodes after 3 rounds (30 episodes, 210 env steps", 0) ==
+        0);
   CHECK(sum.brief_report().find("last round: mean return 3.000, success 50%") != std::string::npos);
   // A second call continues from the state and stops at once.
   const TrainSummary again = train(t, training_env_params(), 1, s);
@@ -195,8 +198,8 @@ TEST_CASE("train_state.bin: a round trip restores counters, log and the trainer'
   CHECK(r.log[2].means.mean_return == s.log[2].means.mean_return);
   // Another seed or trainer is refused, naming both.
   ScriptedTrainer other({30, 0}, 10, 6);
-  CHECK_THROWS_WITH_AS(load_train_state(path, other), doctest::Contains("seed 5, not 6; resume with --seed 5"),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, other),
+                       doctest::Contains("seed 5, not 6; resume with --seed 5"), std::runtime_error);
   // Damage: a flipped byte fails the checksum, a cut file is truncated.
   std::string bytes = bytes_of(path);
   const std::string cut = scratch_file("cut.bin");
@@ -208,8 +211,10 @@ TEST_CASE("train_state.bin: a round trip restores counters, log and the trainer'
   CHECK_THROWS_WITH_AS(load_train_state(flipped, u), doctest::Contains("checksum"), std::runtime_error);
 }
 
-TEST_CASE("a state file of another format version is refused, naming the version found and the one expected") {
-  // The version-1 files of before the trainer boundary: REINFORCE's and the search trainers' magic, version 1.
+TEST_CASE(
+    "a state file of another format version is refused, naming the version found and the one expected") {
+  // The version-1 files of before the trainer boundary: REINFORCE's and the search trainers' magic,
+  // version 1.
   for (const char* magic : {"SALSARFS", "SALSASRS"}) {
     CAPTURE(magic);
     const std::string path = scratch_file(std::string("v1_") + magic + ".bin");
@@ -222,9 +227,10 @@ TEST_CASE("a state file of another format version is refused, naming the version
       w.write_checksum();
     }
     ScriptedTrainer t({30, 0}, 10, 5);
-    CHECK_THROWS_WITH_AS(load_train_state(path, t),
-                         doctest::Contains("is a training state of format version 1; this build reads version 2"),
-                         std::runtime_error);
+    CHECK_THROWS_WITH_AS(
+        load_train_state(path, t),
+        doctest::Contains("is a training state of format version 1; this build reads version 2"),
+        std::runtime_error);
   }
   // This format's magic with another version.
   ScriptedTrainer t({30, 0}, 10, 5);
@@ -234,8 +240,8 @@ TEST_CASE("a state file of another format version is refused, naming the version
   std::string bytes = bytes_of(path);
   bytes[8] = 9;  // the version follows the 8-byte magic
   std::ofstream(path, std::ios::binary) << bytes;
-  CHECK_THROWS_WITH_AS(load_train_state(path, t), doctest::Contains("format version 9; this build reads version 2"),
-                       std::runtime_error);
+  CHECK_THROWS_WITH_AS(load_train_state(path, t),
+                       doctest::Contains("format version 9; this build reads version 2"), std::runtime_error);
   CHECK(kTrainStateVersion == 2);
   const std::string junk = scratch_file("junk.bin");
   std::ofstream(junk, std::ios::binary) << "not a state file at all";

@@ -22,9 +22,9 @@ TEST_CASE("dynamics_step matches every golden case") {
     s.v_lat = in.at("velocity")[1];
     s.psi = in.at("heading");
     s.omega = in.at("angular_velocity");
-    const PedestrianState n = step_pedestrian_physical(
-        s, in.at("long_acceleration"), in.at("lat_acceleration"), in.at("angular_acceleration"),
-        in.at("dt_s"));
+    const PedestrianState n =
+        step_pedestrian_physical(s, in.at("long_acceleration"), in.at("lat_acceleration"),
+                                 in.at("angular_acceleration"), in.at("dt_s"));
     const std::string name = c.at("name");
     CHECK_GOLDEN(n.x, ex.at("position")[0], rel, abs, name << " x");
     CHECK_GOLDEN(n.y, ex.at("position")[1], rel, abs, name << " y");

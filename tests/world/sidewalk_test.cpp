@@ -49,7 +49,8 @@ TEST_CASE("SidewalkParams::is_valid: a collision distance of 0 is allowed, a neg
   w.collision_distance_m = 0.0;  // collisions off
   CHECK(test::validation_error(w).empty());
   w.collision_distance_m = -0.25;
-  CHECK(test::validation_error(w) == "SidewalkParams::collision_distance_m = -0.25: must be finite and >= 0.0");
+  CHECK(test::validation_error(w) ==
+        "SidewalkParams::collision_distance_m = -0.25: must be finite and >= 0.0");
   w.collision_distance_m = std::numeric_limits<double>::quiet_NaN();
   CHECK_FALSE(w.is_valid(nullptr));
 }

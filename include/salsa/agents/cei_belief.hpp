@@ -32,8 +32,8 @@ Observation initial_observation(double own_v_lon, double own_v_lat, double own_h
 
 // One filter update of the observation from the other's true body (MODEL 3.1);
 // the noise is drawn lon, lat, heading in that order when params enable it.
-void update_perception(const CeiParams& params, double dt_s, const Body& other,
-                       Observation& observed, std::mt19937_64& rng);
+void update_perception(const CeiParams& params, double dt_s, const Body& other, Observation& observed,
+                       std::mt19937_64& rng);
 
 // Rebuilds all belief points from the ego position and the observation (MODEL 3.2).
 void update_belief(const CeiParams& params, double width_m, double ego_x, double ego_y,
@@ -43,11 +43,11 @@ void update_belief(const CeiParams& params, double width_m, double ego_x, double
 double collision_probability(const BeliefPoint& b, double px, double py, double c);
 
 // The same with its gradient d/dpx, d/dpy.
-double collision_probability_grad(const BeliefPoint& b, double px, double py, double c,
-                                  double* d_px, double* d_py);
+double collision_probability_grad(const BeliefPoint& b, double px, double py, double c, double* d_px,
+                                  double* d_py);
 
 // The same with its gradient (d/dpx, d/dpy) and Hessian (d2/dpx2, d2/dpx dpy, d2/dpy2).
-double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c,
-                                     double grad[2], double hess[3]);
+double collision_probability_hessian(const BeliefPoint& b, double px, double py, double c, double grad[2],
+                                     double hess[3]);
 
 }  // namespace salsa

@@ -27,18 +27,18 @@ void replan_lagrangian_hessian(const PlannerProblem& problem, const double* z, d
 
 // What one IPOPT solve did.
 struct IpoptSummary {
-  int status = -199;          // [-] IPOPT's ApplicationReturnStatus; -199: not run (Internal_Error)
-  std::string status_name;    // its name, e.g. "Solve_Succeeded"; "no IPOPT in this build" without it
-  int iterations = 0;         // [-] IPOPT iterations
-  int f_evaluations = 0;      // [-] objective / constraint value evaluations (NLP evaluations)
+  int status = -199;               // [-] IPOPT's ApplicationReturnStatus; -199: not run (Internal_Error)
+  std::string status_name;         // its name, e.g. "Solve_Succeeded"; "no IPOPT in this build" without it
+  int iterations = 0;              // [-] IPOPT iterations
+  int f_evaluations = 0;           // [-] objective / constraint value evaluations (NLP evaluations)
   int derivative_evaluations = 0;  // [-] gradient / Jacobian evaluations
   int hessian_evaluations = 0;     // [-] Lagrangian Hessian evaluations
-  double cost = 0.0;          // [-] objective at the returned point
-  double max_violation = 0.0;  // [-] max_i (risk_i - bound), clipped at 0, at the returned point
-  double wall_s = 0.0;        // [s] wall time of the whole solve (set-up included)
-  double evaluation_s = 0.0;  // [s] wall time in the NLP callbacks (values, derivatives)
-  double hessian_s = 0.0;     // [s] wall time in the Hessian callback
-  double linear_solver_s = 0.0;  // [s] IPOPT's KKT system solves (MUMPS), restoration phases left out
+  double cost = 0.0;               // [-] objective at the returned point
+  double max_violation = 0.0;      // [-] max_i (risk_i - bound), clipped at 0, at the returned point
+  double wall_s = 0.0;             // [s] wall time of the whole solve (set-up included)
+  double evaluation_s = 0.0;       // [s] wall time in the NLP callbacks (values, derivatives)
+  double hessian_s = 0.0;          // [s] wall time in the Hessian callback
+  double linear_solver_s = 0.0;    // [s] IPOPT's KKT system solves (MUMPS), restoration phases left out
 
   // Solve_Succeeded or Solved_To_Acceptable_Level (the statuses the replan accepts).
   bool success() const;

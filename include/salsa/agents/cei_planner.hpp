@@ -1,5 +1,7 @@
 // The CEI pedestrian's replanning: a constrained trajectory optimisation over
-// N planning steps of h = 1/f, solved with NLopt (MODEL 3.4).
+// N planning steps of h = 1/f (MODEL 3.4), solved by one of the backends of
+// PlannerAlgorithm: the structured SQP (cei_sqp.hpp), IPOPT (cei_ipopt.hpp) or
+// NLopt's LD_SLSQP, LD_MMA and LD_CCSAQ.
 #pragma once
 
 #include <cmath>
@@ -16,11 +18,11 @@ namespace salsa {
 
 // The planner's problem data: everything the NLP depends on besides the controls.
 struct PlannerProblem {
-  const CeiParams* params = nullptr;             // the pedestrian's parameters
-  double width_m = 2.5;                          // [m] sidewalk width W
-  PedestrianState start;                         // current true state
+  const CeiParams* params = nullptr;                 // the pedestrian's parameters
+  double width_m = 2.5;                              // [m] sidewalk width W
+  PedestrianState start;                             // current true state
   const std::vector<BeliefPoint>* belief = nullptr;  // N belief points
-  double bound = 1.0;                            // [-] risk bound of every constraint
+  double bound = 1.0;                                // [-] risk bound of every constraint
 };
 
 // The NLP at one control sequence (the golden `planner_nlp` quantities).
@@ -53,22 +55,22 @@ void evaluate_nlp(const PlannerProblem& problem, const double* z, NlpEvaluation&
 
 // How a replan ended.
 enum class ReplanTermination {
-  converged,        // NLopt reported success and the constraints hold
-  accepted,         // NLopt stopped early (roundoff, evaluation/time limit) at a feasible point
-  infeasible,       // the best point violates a constraint by more than the tolerance
-  solver_error,     // NLopt threw or returned an error code
+  converged,     // the solver reported success and the constraints hold
+  accepted,      // the solver stopped early (roundoff, evaluation/time limit) at a feasible point
+  infeasible,    // the best point violates a constraint by more than the tolerance
+  solver_error,  // the solver threw or returned an error code
 };
 std::string_view to_string(ReplanTermination t);
 
 // What one replan did.
 struct ReplanSummary {
   ReplanTermination termination = ReplanTermination::solver_error;
-  int nlopt_result = 0;          // [-] nlopt::result code; 0: not run
-  int evaluations = 0;           // [-] objective evaluations
-  double cost = 0.0;             // [-] objective at the returned point
-  double max_violation = 0.0;    // [-] max_i (risk_i - bound), clipped at 0
-  double wall_us = 0.0;          // [us] wall time of the solve
-  std::string message;           // NLopt's exception text (slsqp/mma/ccsaq) or the SQP's / IPOPT's one-line report
+  int nlopt_result = 0;        // [-] nlopt::result code; 0: not run
+  int evaluations = 0;         // [-] objective evaluations
+  double cost = 0.0;           // [-] objective at the returned point
+  double max_violation = 0.0;  // [-] max_i (risk_i - bound), clipped at 0
+  double wall_us = 0.0;        // [us] wall time of the solve
+  std::string message;  // NLopt's exception text (slsqp/mma/ccsaq) or the SQP's / IPOPT's one-line report
   bool success() const {
     return termination == ReplanTermination::converged || termination == ReplanTermination::accepted;
   }

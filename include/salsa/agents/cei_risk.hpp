@@ -19,7 +19,7 @@ using ActionPlan = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 struct PlanRollout {
   Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> position;  // (P x 2) [m] x, y
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> velocity;  // (P x 3) v_lon, v_lat, omega
-  Eigen::VectorXd heading;                                            // (P) [rad]
+  Eigen::VectorXd heading;                                             // (P) [rad]
 };
 
 // The perceived risk of a plan and its parts at the arg max (MODEL 3.3).
@@ -34,16 +34,15 @@ struct RiskEvaluation {
 double side_risk(const CeiParams& params, double width_m, double px, double tau_s);
 
 // The same with its derivative d/dpx.
-double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s,
-                      double* d_px);
+double side_risk_grad(const CeiParams& params, double width_m, double px, double tau_s, double* d_px);
 
 // The same with its first and second derivatives d/dpx, d2/dpx2.
-double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s,
-                         double* d_px, double* d2_px);
+double side_risk_hessian(const CeiParams& params, double width_m, double px, double tau_s, double* d_px,
+                         double* d2_px);
 
 // Rolls the plan out from `start`, one dynamics step of dt per row (MODEL 3.3).
-void roll_out_plan(const PedestrianState& start, const ActionPlan& plan,
-                   const PedestrianLimits& limits, double dt_s, PlanRollout& out);
+void roll_out_plan(const PedestrianState& start, const ActionPlan& plan, const PedestrianLimits& limits,
+                   double dt_s, PlanRollout& out);
 
 // Perceived risk of a rolled-out plan: belief point k meets plan row R(k+1)-1
 // at t_k = (k+1)/f (MODEL 3.3).

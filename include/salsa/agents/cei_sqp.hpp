@@ -30,27 +30,27 @@ std::string_view to_string(SqpTermination t);
 // What one SQP solve did.
 struct SqpSummary {
   SqpTermination termination = SqpTermination::qp_failure;
-  std::string message;       // the QP solver's report on a qp_failure
-  int iterations = 0;        // [-] QP steps taken (accepted or not)
-  int evaluations = 0;       // [-] NLP evaluations (each with gradient and Jacobian)
-  int qp_solves = 0;         // [-] QPs solved (penalty increases and corrections included)
-  int qp_iterations = 0;     // [-] active-set changes over all QPs
+  std::string message;               // the QP solver's report on a qp_failure
+  int iterations = 0;                // [-] QP steps taken (accepted or not)
+  int evaluations = 0;               // [-] NLP evaluations (each with gradient and Jacobian)
+  int qp_solves = 0;                 // [-] QPs solved (penalty increases and corrections included)
+  int qp_iterations = 0;             // [-] active-set changes over all QPs
   int second_order_corrections = 0;  // [-] corrected steps accepted
-  int restarts = 0;          // [-] extra starting points tried (SqpOptions::restarts)
-  double cost = 0.0;         // [-] objective at the returned point
-  double max_violation = 0.0;  // [-] max_i (risk_i - bound), clipped at 0, at the returned point
-  double penalty = 0.0;      // [-] final rho
-  bool feasible = false;     // max_violation <= PlannerOptions::constraint_tolerance
-  double wall_s = 0.0;       // [s] wall time
+  int restarts = 0;                  // [-] extra starting points tried (SqpOptions::restarts)
+  double cost = 0.0;                 // [-] objective at the returned point
+  double max_violation = 0.0;        // [-] max_i (risk_i - bound), clipped at 0, at the returned point
+  double penalty = 0.0;              // [-] final rho
+  bool feasible = false;             // max_violation <= PlannerOptions::constraint_tolerance
+  double wall_s = 0.0;               // [s] wall time
 
-  // One line, e.g. "SQP converged: 4 iterations, 5 evaluations, 6 QPs (31 changes), cost 3.2, violation 0, 180 us".
+  // One line, e.g. "SQP converged: 4 iterations, 5 evaluations, 6 QPs (31 changes), cost 3.2, violation 0,
+  // 180 us".
   std::string brief_report() const;
 };
 
 // The Gauss-Newton Hessian of the replan cost at the states of `eval`
 // (3N x 3N in the order of z; zero between different input channels).
-void replan_cost_hessian(const PlannerProblem& problem, const NlpEvaluation& eval,
-                         Eigen::MatrixXd& hessian);
+void replan_cost_hessian(const PlannerProblem& problem, const NlpEvaluation& eval, Eigen::MatrixXd& hessian);
 
 // Solves the replan NLP from z (3N numbers in [-1, 1]) with options.sqp and
 // writes the chosen point into z: the last iterate when converged, else the

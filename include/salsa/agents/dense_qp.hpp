@@ -36,25 +36,25 @@ struct DenseQpHessianBlock {
 
 // The problem data; `constraints` may have zero rows.
 struct DenseQpProblem {
-  Eigen::MatrixXd hessian;      // (n x n) H, symmetric positive definite; may stay empty
-                                // when hessian_blocks are given
-  Eigen::VectorXd gradient;     // (n) g
-  Eigen::MatrixXd constraints;  // (m x n) C
-  Eigen::VectorXd upper_rhs;    // (m) c_upper: C x <= c_upper
-  Eigen::VectorXd lower;        // (n) lower bounds, -inf allowed; empty: none
-  Eigen::VectorXd upper;        // (n) upper bounds, +inf allowed; empty: none
+  Eigen::MatrixXd hessian;                          // (n x n) H, symmetric positive definite; may stay empty
+                                                    // when hessian_blocks are given
+  Eigen::VectorXd gradient;                         // (n) g
+  Eigen::MatrixXd constraints;                      // (m x n) C
+  Eigen::VectorXd upper_rhs;                        // (m) c_upper: C x <= c_upper
+  Eigen::VectorXd lower;                            // (n) lower bounds, -inf allowed; empty: none
+  Eigen::VectorXd upper;                            // (n) upper bounds, +inf allowed; empty: none
   std::vector<DenseQpHessianBlock> hessian_blocks;  // optional H by blocks (each variable in
-                                                   // exactly one); empty: H is factorised
+                                                    // exactly one); empty: H is factorised
 };
 
 // Scratch memory of solve_dense_qp. Passing one workspace to a sequence of
 // solves (an SQP loop) saves their allocations; its contents are unspecified.
 struct DenseQpWorkspace {
-  Eigen::MatrixXd J, R;                   // factors of the active set
-  Eigen::VectorXd x, d, z, r, row_norm;   // iterate and step vectors
-  std::vector<int> active;                // active constraint ids
-  std::vector<double> u;                  // their multipliers
-  std::vector<char> in_active;            // per constraint id
+  Eigen::MatrixXd J, R;                  // factors of the active set
+  Eigen::VectorXd x, d, z, r, row_norm;  // iterate and step vectors
+  std::vector<int> active;               // active constraint ids
+  std::vector<double> u;                 // their multipliers
+  std::vector<char> in_active;           // per constraint id
 };
 
 // How a QP solve ended.
@@ -70,22 +70,22 @@ std::string_view to_string(DenseQpTermination t);
 
 // The minimiser and its multipliers (>= 0 at an optimum).
 struct DenseQpSolution {
-  Eigen::VectorXd x;                // (n) solution
-  Eigen::VectorXd row_multipliers;  // (m) lambda_i of C_i x <= c_upper_i
+  Eigen::VectorXd x;                  // (n) solution
+  Eigen::VectorXd row_multipliers;    // (m) lambda_i of C_i x <= c_upper_i
   Eigen::VectorXd bound_multipliers;  // (n) > 0: upper bound active, < 0: lower bound active
-  std::vector<int> active;          // active constraints: rows 0..m-1, lower bound of x_k
-                                    // as m + k, upper bound of x_k as m + n + k
+  std::vector<int> active;            // active constraints: rows 0..m-1, lower bound of x_k
+                                      // as m + k, upper bound of x_k as m + n + k
 };
 
 // What a solve did.
 struct DenseQpSummary {
   DenseQpTermination termination = DenseQpTermination::invalid_input;
-  std::string message;   // why it stopped, in words
-  int iterations = 0;    // [-] active-set changes (adds + drops)
-  int active = 0;        // [-] active constraints at the end
+  std::string message;     // why it stopped, in words
+  int iterations = 0;      // [-] active-set changes (adds + drops)
+  int active = 0;          // [-] active constraints at the end
   double objective = 0.0;  // [-] 0.5 x' H x + g' x at the returned x (updated along the
                            //     steps when the problem has no hessian)
-  double wall_s = 0.0;   // [s] wall time
+  double wall_s = 0.0;     // [s] wall time
 
   bool optimal() const { return termination == DenseQpTermination::optimal; }
   // One line, e.g. "dense QP optimal: 12 iterations, 9 active, objective -3.25, 41 us".

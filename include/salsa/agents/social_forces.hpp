@@ -15,18 +15,20 @@ namespace salsa {
 // no view-angle weighting, no attraction (as in the paper). The last two
 // fields are numerical guards, not part of the model (docs/robots.md).
 struct SocialForcesParams {
-  double desired_speed_mps = 1.3;      // [m/s] v0, desired speed (MODEL 5.2)
-  double relaxation_time_s = 0.5;      // [s] tau, relaxation time of the driving term (MODEL 5.2)
-  double speed_cap_factor = 1.3;       // [-] |w| is capped at this * v0 (MODEL 5.2)
-  double ped_strength_m2ps2 = 2.1;     // [m^2/s^2] V0, pedestrian potential at b = 0 (MODEL 5.2)
-  double ped_range_m = 0.3;            // [m] sigma, decay length of the pedestrian potential (MODEL 5.2)
-  double ped_step_s = 2.0;             // [s] Dt, look-ahead of the pedestrian's elliptic potential (MODEL 5.2)
-  double wall_strength_m2ps2 = 10.0;   // [m^2/s^2] U0, wall potential at the edge (MODEL 5.2)
-  double wall_range_m = 0.2;           // [m] R, decay length of the wall potential (MODEL 5.2)
-  double desired_dir_x = 0.0;          // [-] desired direction e, x part; normalised before use (MODEL 5.2)
-  double desired_dir_y = -1.0;         // [-] desired direction e, y part; (0, -1): towards -y (MODEL 5.2)
-  double guard_m = 1e-9;               // [m] |r|, |r - v_p Dt e_p|, b or |r_B| at or below this count as 0 (guard, not MODEL)
-  double standing_speed_mps = 1e-9;    // [m/s] pedestrian speed below which e_p is its heading (guard, not MODEL)
+  double desired_speed_mps = 1.3;     // [m/s] v0, desired speed (MODEL 5.2)
+  double relaxation_time_s = 0.5;     // [s] tau, relaxation time of the driving term (MODEL 5.2)
+  double speed_cap_factor = 1.3;      // [-] |w| is capped at this * v0 (MODEL 5.2)
+  double ped_strength_m2ps2 = 2.1;    // [m^2/s^2] V0, pedestrian potential at b = 0 (MODEL 5.2)
+  double ped_range_m = 0.3;           // [m] sigma, decay length of the pedestrian potential (MODEL 5.2)
+  double ped_step_s = 2.0;            // [s] Dt, look-ahead of the pedestrian's elliptic potential (MODEL 5.2)
+  double wall_strength_m2ps2 = 10.0;  // [m^2/s^2] U0, wall potential at the edge (MODEL 5.2)
+  double wall_range_m = 0.2;          // [m] R, decay length of the wall potential (MODEL 5.2)
+  double desired_dir_x = 0.0;         // [-] desired direction e, x part; normalised before use (MODEL 5.2)
+  double desired_dir_y = -1.0;        // [-] desired direction e, y part; (0, -1): towards -y (MODEL 5.2)
+  double guard_m =
+      1e-9;  // [m] |r|, |r - v_p Dt e_p|, b or |r_B| at or below this count as 0 (guard, not MODEL)
+  double standing_speed_mps =
+      1e-9;  // [m/s] pedestrian speed below which e_p is its heading (guard, not MODEL)
 
   // Ceres-style validation: false and a message naming field, value and rule.
   bool is_valid(std::string* error) const;
@@ -43,7 +45,7 @@ struct SocialForcesState {
 
 // How the pedestrian walks as the repulsion sees it: speed v_p and unit direction e_p.
 struct PedestrianWalk {
-  double speed_mps = 0.0;                                // [m/s] v_p = |world velocity|
+  double speed_mps = 0.0;                                 // [m/s] v_p = |world velocity|
   Eigen::Vector2d direction = Eigen::Vector2d(0.0, 1.0);  // [-] e_p, unit vector
 };
 
@@ -56,8 +58,7 @@ struct SocialForces {
 };
 
 // The robot's start state: (0, L) with velocity v0 e (MODEL 1, 5.2).
-SocialForcesState start_social_forces(const SocialForcesParams& params,
-                                      const SidewalkParams& world);
+SocialForcesState start_social_forces(const SocialForcesParams& params, const SidewalkParams& world);
 
 // The desired direction e as a unit vector.
 Eigen::Vector2d desired_direction(const SocialForcesParams& params);
@@ -91,17 +92,13 @@ SocialForces social_forces(const SocialForcesParams& params, const SocialForcesS
                            const std::optional<Body>& pedestrian, double half_width_m);
 
 // dw/dt = (v0 e - w)/tau + f_ped + f_walls [m/s^2] (MODEL 5.2).
-Eigen::Vector2d social_forces_acceleration(const SocialForcesParams& params,
-                                           const SocialForcesState& state,
-                                           const std::optional<Body>& pedestrian,
-                                           double half_width_m);
+Eigen::Vector2d social_forces_acceleration(const SocialForcesParams& params, const SocialForcesState& state,
+                                           const std::optional<Body>& pedestrian, double half_width_m);
 
 // One semi-implicit Euler step: w' = w + dt dw/dt, |w'| capped at cap * v0,
 // then position with the new velocity, x' = x + dt w'.
-SocialForcesState step_social_forces(const SocialForcesParams& params,
-                                     const SocialForcesState& state,
-                                     const std::optional<Body>& pedestrian,
-                                     double half_width_m, double dt_s);
+SocialForcesState step_social_forces(const SocialForcesParams& params, const SocialForcesState& state,
+                                     const std::optional<Body>& pedestrian, double half_width_m, double dt_s);
 
 // The observable body: heading atan2(wy, wx) (the desired direction's heading
 // when w = 0), body velocity (|w|, 0), omega 0 (heading is not tracked).

@@ -15,7 +15,6 @@ inline constexpr std::uint64_t kFnv1a64Prime = 1099511628211ull;
 
 // FNV-1a 64 of `size` bytes at `data`, continuing from `hash` (default: the
 // offset basis, i.e. a fresh hash), so that hashing in pieces equals hashing at once.
-std::uint64_t fnv1a64(const void* data, std::size_t size,
-                      std::uint64_t hash = kFnv1a64OffsetBasis);
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash = kFnv1a64OffsetBasis);
 
 }  // namespace salsa

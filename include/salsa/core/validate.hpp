@@ -22,27 +22,23 @@ bool option_fails(std::string* error, const char* name, const T& value, const ch
 
 // Each macro, used inside Struct::is_valid(std::string* error), returns false
 // with a message naming Struct::field when the member `field` breaks the rule.
-#define SALSA_OPTION_GT(Struct, field, bound)                                              \
-  do {                                                                                  \
-    if (!(std::isfinite(static_cast<double>((field))) && (field) > (bound)))    \
-      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field),        \
-                                           "finite and > " #bound);                     \
+#define SALSA_OPTION_GT(Struct, field, bound)                                                            \
+  do {                                                                                                   \
+    if (!(std::isfinite(static_cast<double>((field))) && (field) > (bound)))                             \
+      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field), "finite and > " #bound); \
   } while (0)
-#define SALSA_OPTION_GE(Struct, field, bound)                                              \
-  do {                                                                                  \
-    if (!(std::isfinite(static_cast<double>((field))) && (field) >= (bound)))   \
-      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field),        \
-                                           "finite and >= " #bound);                    \
+#define SALSA_OPTION_GE(Struct, field, bound)                                                             \
+  do {                                                                                                    \
+    if (!(std::isfinite(static_cast<double>((field))) && (field) >= (bound)))                             \
+      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field), "finite and >= " #bound); \
   } while (0)
-#define SALSA_OPTION_LE(Struct, field, bound)                                              \
-  do {                                                                                  \
-    if (!(std::isfinite(static_cast<double>((field))) && (field) <= (bound)))   \
-      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field),        \
-                                           "finite and <= " #bound);                    \
+#define SALSA_OPTION_LE(Struct, field, bound)                                                             \
+  do {                                                                                                    \
+    if (!(std::isfinite(static_cast<double>((field))) && (field) <= (bound)))                             \
+      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field), "finite and <= " #bound); \
   } while (0)
 #define SALSA_OPTION_FINITE(Struct, field)                                                 \
-  do {                                                                                  \
-    if (!std::isfinite(static_cast<double>((field))))                               \
-      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field),        \
-                                           "finite");                                   \
+  do {                                                                                     \
+    if (!std::isfinite(static_cast<double>((field))))                                      \
+      return ::salsa::detail::option_fails(error, #Struct "::" #field, (field), "finite"); \
   } while (0)

@@ -79,16 +79,15 @@ class CsvTable {
 // (std::to_chars); a non-finite double is refused by CsvWriter::write_row.
 class CsvField {
  public:
-  CsvField() = default;                             // empty: not applicable
-  CsvField(std::nullopt_t) {}                       // empty: not applicable
-  CsvField(double value);                           // shortest round-trip text
-  CsvField(std::optional<double> value);            // nullopt: empty
+  CsvField() = default;                                   // empty: not applicable
+  CsvField(std::nullopt_t) {}                             // empty: not applicable
+  CsvField(double value);                                 // shortest round-trip text
+  CsvField(std::optional<double> value);                  // nullopt: empty
   CsvField(std::string text) : text_(std::move(text)) {}  // written as is (quoted if needed)
   CsvField(std::string_view text) : text_(text) {}
   CsvField(const char* text) : text_(text) {}
   template <std::integral T>
-    requires(!std::same_as<T, bool>)
-  CsvField(T value) : text_(std::to_string(value)) {}
+  requires(!std::same_as<T, bool>) CsvField(T value) : text_(std::to_string(value)) {}
   CsvField(bool) = delete;  // write 0/1 or a name explicitly
 
   // The unquoted text ("" when not applicable).

@@ -44,7 +44,7 @@ EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, cons
 // One metric across the robots.
 struct MetricComparison {
   ComparedMetric metric;
-  std::vector<int> count;  // [-] per robot: episodes where the metric applies
+  std::vector<int> count;                // [-] per robot: episodes where the metric applies
   std::vector<double> median, q25, q75;  // per robot; NaN where count is 0
   KruskalWallisResult kruskal_wallis;
   DunnResult dunn;

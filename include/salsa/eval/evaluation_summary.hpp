@@ -12,8 +12,8 @@ namespace salsa {
 
 // One metric across episodes (episodes where it does not apply are left out).
 struct MetricSummary {
-  std::string name;   // column name in episodes.csv
-  int count = 0;      // [-] episodes where it applies
+  std::string name;  // column name in episodes.csv
+  int count = 0;     // [-] episodes where it applies
   double median = 0, q25 = 0, q75 = 0;
 };
 

@@ -16,25 +16,25 @@ namespace salsa {
 // One training run (curve.csv) and its evaluation (episodes.csv). NaN: not available.
 struct RunMetrics {
   // ---- training: the last row of curve.csv, and the first at the success target
-  double train_episodes = 0;        // [-] episodes trained (last row's `episodes`)
-  double env_steps = 0;             // [-] environment steps trained
-  double train_wall_s = 0;          // [s] training wall time (last row's `wall_s`; NaN if empty)
-  double final_train_return = 0;    // [-] last row's mean_return (its batch or generation)
-  double final_train_success = 0;   // [-] last row's success_rate
-  double episodes_to_target = 0;    // [-] `episodes` of the first row with success_rate >= target; NaN: never
+  double train_episodes = 0;       // [-] episodes trained (last row's `episodes`)
+  double env_steps = 0;            // [-] environment steps trained
+  double train_wall_s = 0;         // [s] training wall time (last row's `wall_s`; NaN if empty)
+  double final_train_return = 0;   // [-] last row's mean_return (its batch or generation)
+  double final_train_success = 0;  // [-] last row's success_rate
+  double episodes_to_target = 0;   // [-] `episodes` of the first row with success_rate >= target; NaN: never
   // ---- evaluation (MODEL 7 protocol): one value over its episodes
-  double eval_episodes = 0;         // [-] evaluation episodes
-  double success_rate = 0;          // [-] fraction with end_state finished (both agents finished)
-  double collision_rate = 0;        // [-] fraction with end_state collision
-  double out_of_bounds_rate = 0;    // [-] fraction with end_state out_of_bounds
-  double timeout_rate = 0;          // [-] fraction with end_state timeout
+  double eval_episodes = 0;           // [-] evaluation episodes
+  double success_rate = 0;            // [-] fraction with end_state finished (both agents finished)
+  double collision_rate = 0;          // [-] fraction with end_state collision
+  double out_of_bounds_rate = 0;      // [-] fraction with end_state out_of_bounds
+  double timeout_rate = 0;            // [-] fraction with end_state timeout
   double threshold_reached_rate = 0;  // [-] fraction with max_norm_risk_0 >= 1 (the CEI agent replanned)
-  double max_norm_risk = 0;         // [-] median over episodes of max_norm_risk_0 (MODEL 7)
-  double cei_effort = 0;            // [-] median of steer_input_0 + sidestep_input_0 (MODEL 7's CEI effort)
-  double steer_input = 0;           // [-] median of steer_input_0
-  double sidestep_input = 0;        // [-] median of sidestep_input_0
-  double robot_finish_s = 0;        // [s] median robot time to finish (episodes where it finished)
-  double eval_return = 0;           // [-] mean episode return of the evaluation
+  double max_norm_risk = 0;           // [-] median over episodes of max_norm_risk_0 (MODEL 7)
+  double cei_effort = 0;              // [-] median of steer_input_0 + sidestep_input_0 (MODEL 7's CEI effort)
+  double steer_input = 0;             // [-] median of steer_input_0
+  double sidestep_input = 0;          // [-] median of sidestep_input_0
+  double robot_finish_s = 0;          // [s] median robot time to finish (episodes where it finished)
+  double eval_return = 0;             // [-] mean episode return of the evaluation
 };
 
 // Fills the training half of `m` from a curve.csv table (DESIGN's columns
@@ -49,9 +49,9 @@ void read_evaluation_metrics(const CsvTable& episodes, RunMetrics& m);
 
 // One metric of RunMetrics by name, with the direction that is better.
 struct MetricInfo {
-  std::string name;             // column name in the CSV files, e.g. "success_rate"
-  bool higher_is_better;        // ranking direction
-  double RunMetrics::*field;    // where it lives
+  std::string name;           // column name in the CSV files, e.g. "success_rate"
+  bool higher_is_better;      // ranking direction
+  double RunMetrics::*field;  // where it lives
 };
 
 // Every metric of RunMetrics, in CSV order.
@@ -62,8 +62,8 @@ const MetricInfo& find_run_metric(std::string_view name);
 
 // Median and interquartile range of the finite values (NaN are left out).
 struct Spread {
-  int count = 0;        // [-] finite values
-  double median = 0;    // NaN when count == 0
+  int count = 0;      // [-] finite values
+  double median = 0;  // NaN when count == 0
   double q25 = 0, q75 = 0;
 };
 

@@ -37,17 +37,17 @@ std::vector<double> average_ranks(std::span<const double> values);
 struct KruskalWallisResult {
   bool defined = false;  // false: H, p and the effect size are not meaningful; see message
   std::string message = "kruskal_wallis was not called";  // "ok" or the reason it is undefined
-  int groups = 0;                // [-] number of groups k
-  int total = 0;                 // [-] pooled sample size N
-  std::vector<int> group_sizes;  // [-] n_i per group (k entries)
+  int groups = 0;                                         // [-] number of groups k
+  int total = 0;                                          // [-] pooled sample size N
+  std::vector<int> group_sizes;                           // [-] n_i per group (k entries)
   std::vector<double> mean_ranks;  // [-] mean pooled rank of each group (k entries; empty if undefined)
-  double tie_sum = 0.0;          // [-] sum over tie groups of t^3 - t
-  double tie_correction = 1.0;   // [-] C = 1 - tie_sum / (N^3 - N); 1 without ties
-  double h_uncorrected = 0.0;    // [-] H before the tie correction
-  double h = 0.0;                // [-] tie-corrected H = h_uncorrected / C
-  int df = 0;                    // [-] degrees of freedom k - 1
-  double p_value = 1.0;          // [-] P(chi-square(df) >= h)
-  double epsilon_squared = 0.0;  // [-] effect size H / ((N^2 - 1) / (N + 1)) = H / (N - 1)
+  double tie_sum = 0.0;            // [-] sum over tie groups of t^3 - t
+  double tie_correction = 1.0;     // [-] C = 1 - tie_sum / (N^3 - N); 1 without ties
+  double h_uncorrected = 0.0;      // [-] H before the tie correction
+  double h = 0.0;                  // [-] tie-corrected H = h_uncorrected / C
+  int df = 0;                      // [-] degrees of freedom k - 1
+  double p_value = 1.0;            // [-] P(chi-square(df) >= h)
+  double epsilon_squared = 0.0;    // [-] effect size H / ((N^2 - 1) / (N + 1)) = H / (N - 1)
 
   // One line, e.g. "Kruskal-Wallis H(2) = 427.55, p = 1.2e-93, epsilon^2 = 0.714, N = 600"
   // or "Kruskal-Wallis undefined: <message>".
@@ -62,24 +62,24 @@ KruskalWallisResult kruskal_wallis(const std::vector<std::vector<double>>& group
 
 // One pairwise Dunn comparison of group i against group j (i < j).
 struct DunnPair {
-  int i = 0;                         // [-] index of the first group
-  int j = 0;                         // [-] index of the second group
+  int i = 0;                          // [-] index of the first group
+  int j = 0;                          // [-] index of the second group
   double mean_rank_difference = 0.0;  // [-] mean_rank_i - mean_rank_j
-  double z = 0.0;                    // [-] Dunn z statistic (sign of mean_rank_difference)
-  double p_value = 1.0;              // [-] two-sided p from the standard normal, unadjusted
-  double p_adjusted = 1.0;           // [-] Bonferroni: min(1, p_value * number_of_pairs)
-  double median_difference = 0.0;    // [same unit as the data] median_i - median_j
+  double z = 0.0;                     // [-] Dunn z statistic (sign of mean_rank_difference)
+  double p_value = 1.0;               // [-] two-sided p from the standard normal, unadjusted
+  double p_adjusted = 1.0;            // [-] Bonferroni: min(1, p_value * number_of_pairs)
+  double median_difference = 0.0;     // [same unit as the data] median_i - median_j
 };
 
 // Post-hoc Dunn tests of every pair of groups.
 struct DunnResult {
-  bool defined = false;  // false: `pairs` is empty; see message
+  bool defined = false;                              // false: `pairs` is empty; see message
   std::string message = "dunn_test was not called";  // "ok" or the reason it is undefined
-  int groups = 0;           // [-] number of groups k
-  int total = 0;            // [-] pooled sample size N
-  int number_of_pairs = 0;  // [-] k (k - 1) / 2, the Bonferroni factor
-  double tie_sum = 0.0;     // [-] sum over tie groups of t^3 - t
-  std::vector<DunnPair> pairs;  // (0,1), (0,2), ..., (0,k-1), (1,2), ..., (k-2,k-1)
+  int groups = 0;                                    // [-] number of groups k
+  int total = 0;                                     // [-] pooled sample size N
+  int number_of_pairs = 0;                           // [-] k (k - 1) / 2, the Bonferroni factor
+  double tie_sum = 0.0;                              // [-] sum over tie groups of t^3 - t
+  std::vector<DunnPair> pairs;                       // (0,1), (0,2), ..., (0,k-1), (1,2), ..., (k-2,k-1)
 
   // One line per pair, "A vs B: z = ..., p_bonf = ..., median diff = ...",
   // naming groups by `labels` when given (k entries), else "group i".

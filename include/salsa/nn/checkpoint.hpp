@@ -33,8 +33,8 @@ inline constexpr std::uint32_t kPolicyFileVersion = 1;  // [-] the version this 
 // What a policy file holds: the options that rebuild the network, and its parameters.
 template <typename S>
 struct PolicyCheckpoint {
-  PolicyOptions options;         // every option, as saved
-  Eigen::VectorX<S> params;      // the flat vector, converted to S
+  PolicyOptions options;                // every option, as saved
+  Eigen::VectorX<S> params;             // the flat vector, converted to S
   std::uint32_t file_scalar_bytes = 0;  // [-] 4: saved as float, 8: saved as double
 };
 
@@ -45,8 +45,7 @@ void write_policy_as(std::ostream& out, const Policy& policy, ConstVecRef<S> par
 
 // write_policy_as with S taken from the vector (VectorXf, VectorXd, a matrix column).
 template <typename Derived>
-void write_policy(std::ostream& out, const Policy& policy,
-                  const Eigen::MatrixBase<Derived>& params) {
+void write_policy(std::ostream& out, const Policy& policy, const Eigen::MatrixBase<Derived>& params) {
   write_policy_as<typename Derived::Scalar>(out, policy, params);
 }
 
@@ -62,8 +61,7 @@ void save_policy_as(const std::string& path, const Policy& policy, ConstVecRef<S
 
 // save_policy_as with S taken from the vector (VectorXf, VectorXd, a matrix column).
 template <typename Derived>
-void save_policy(const std::string& path, const Policy& policy,
-                 const Eigen::MatrixBase<Derived>& params) {
+void save_policy(const std::string& path, const Policy& policy, const Eigen::MatrixBase<Derived>& params) {
   save_policy_as<typename Derived::Scalar>(path, policy, params);
 }
 

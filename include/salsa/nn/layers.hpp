@@ -31,22 +31,22 @@ void linear_forward(ConstMatRef<S> w, ConstVecRef<S> b, ConstMatRef<S> x, MatRef
 // dW = dZ X^T, db = row sums of dZ (both overwritten); dX = W^T dZ unless dx
 // has no columns (first layer: the observation needs no gradient).
 template <typename S>
-void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatRef<S> dw,
-                     VecRef<S> db, MatRef<S> dx);
+void linear_backward(ConstMatRef<S> w, ConstMatRef<S> x, ConstMatRef<S> dz, MatRef<S> dw, VecRef<S> db,
+                     MatRef<S> dx);
 
 // ---- LayerNorm over the features of each column ---------------------------
 
 // In place: z (out x n) becomes xhat = (z - mean) * rstd per column, with
 // rstd(n) = 1 / sqrt(biased variance + eps); then y = gain .* xhat + shift.
 template <typename S>
-void layer_norm_forward(MatRef<S> z_to_xhat, ConstVecRef<S> gain, ConstVecRef<S> shift, S eps,
-                        VecRef<S> rstd, MatRef<S> y);
+void layer_norm_forward(MatRef<S> z_to_xhat, ConstVecRef<S> gain, ConstVecRef<S> shift, S eps, VecRef<S> rstd,
+                        MatRef<S> y);
 
 // From dy: dz = rstd * (g - mean(g) - xhat * mean(g .* xhat)) with g = gain .* dy
 // per column; dgain = row sums of dy .* xhat, dshift = row sums of dy (overwritten).
 template <typename S>
-void layer_norm_backward(ConstMatRef<S> dy, ConstMatRef<S> xhat, ConstVecRef<S> rstd,
-                         ConstVecRef<S> gain, MatRef<S> dz, VecRef<S> dgain, VecRef<S> dshift);
+void layer_norm_backward(ConstMatRef<S> dy, ConstMatRef<S> xhat, ConstVecRef<S> rstd, ConstVecRef<S> gain,
+                         MatRef<S> dz, VecRef<S> dgain, VecRef<S> dshift);
 
 // ---- LeakyReLU -------------------------------------------------------------
 
@@ -67,8 +67,7 @@ void squash_mean_forward(const PolicyOptions& options, ConstMatRef<S> pre, MatRe
 
 // In place: dmean becomes dpre (uses the squashed mean: tanh' = 1 - mean^2).
 template <typename S>
-void squash_mean_backward(const PolicyOptions& options, ConstMatRef<S> mean,
-                          MatRef<S> dmean_to_dpre);
+void squash_mean_backward(const PolicyOptions& options, ConstMatRef<S> mean, MatRef<S> dmean_to_dpre);
 
 // std = softplus(pre) + min_std or exp(clamp(pre, log_std_min, log_std_max)).
 template <typename S>
@@ -86,8 +85,7 @@ double unsquash_std(const PolicyOptions& options, double std);
 
 // logp(i) = sum_j log N(actions(j, i); mean(j, i), std(j, i)^2), one entry per column.
 template <typename S>
-void gaussian_log_prob(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions,
-                       VecRef<S> logp);
+void gaussian_log_prob(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions, VecRef<S> logp);
 
 // Entropy of one column's Gaussian: sum_j (0.5 log(2 pi e) + log std(j)).
 template <typename S>
@@ -96,7 +94,7 @@ S gaussian_entropy(ConstVecRef<S> std);
 // Gradient of J = sum_i w_i logp_i + entropy_coef * sum_i entropy_i with respect
 // to mean and std (overwritten, A x n); returns J.
 template <typename S>
-S gaussian_backward(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions,
-                    ConstVecRef<S> weights, S entropy_coef, MatRef<S> dmean, MatRef<S> dstd);
+S gaussian_backward(ConstMatRef<S> mean, ConstMatRef<S> std, ConstMatRef<S> actions, ConstVecRef<S> weights,
+                    S entropy_coef, MatRef<S> dmean, MatRef<S> dstd);
 
 }  // namespace salsa

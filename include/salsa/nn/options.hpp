@@ -31,19 +31,22 @@ StdSquash parse_std_squash(std::string_view name);
 // Immutable description of the MLP policy: obs -> [Linear -> LayerNorm ->
 // LeakyReLU] x hidden -> Linear head -> (mean, std) of a diagonal Gaussian (MODEL 7).
 struct PolicyOptions {
-  int obs_size = 13;                             // [-] observation length (MODEL 6: 5 robot + 6 pedestrian + 2 previous action)
-  std::vector<int> hidden_sizes = {256, 256, 256};  // [-] width of each hidden layer; empty: linear policy (MODEL 7)
-  int action_size = 2;                           // [-] actions (u_a, u_delta) (MODEL 6)
-  double leaky_slope = 0.01;                     // [-] LeakyReLU slope for negative inputs, in [0, 1] (MODEL 7)
-  double layer_norm_eps = 1e-5;                  // [-] added to the variance inside LayerNorm's square root
-  MeanSquash mean_squash = MeanSquash::tanh;     // [-] mean squashing of the head
-  StdSquash std_squash = StdSquash::softplus;    // [-] std squashing of the head
-  double min_std = 0.01;                         // [-] softplus only: floor added to the std
-  double log_std_min = -5.0;                     // [-] exp_clamped only: lower clamp of log std
-  double log_std_max = 1.0;                      // [-] exp_clamped only: upper clamp of log std
-  double init_std = 0.55;                        // [-] std of every action at initialisation (head std bias)
-  double hidden_init_gain = 1.4142135623730951;  // [-] gain of the orthogonal init of hidden Linear weights (sqrt 2)
-  double head_init_gain = 0.01;                  // [-] gain of the orthogonal init of head weights (small: mean ~ 0, std ~ init_std)
+  int obs_size = 13;  // [-] observation length (MODEL 6: 5 robot + 6 pedestrian + 2 previous action)
+  std::vector<int> hidden_sizes = {256, 256,
+                                   256};  // [-] width of each hidden layer; empty: linear policy (MODEL 7)
+  int action_size = 2;                    // [-] actions (u_a, u_delta) (MODEL 6)
+  double leaky_slope = 0.01;              // [-] LeakyReLU slope for negative inputs, in [0, 1] (MODEL 7)
+  double layer_norm_eps = 1e-5;           // [-] added to the variance inside LayerNorm's square root
+  MeanSquash mean_squash = MeanSquash::tanh;   // [-] mean squashing of the head
+  StdSquash std_squash = StdSquash::softplus;  // [-] std squashing of the head
+  double min_std = 0.01;                       // [-] softplus only: floor added to the std
+  double log_std_min = -5.0;                   // [-] exp_clamped only: lower clamp of log std
+  double log_std_max = 1.0;                    // [-] exp_clamped only: upper clamp of log std
+  double init_std = 0.55;                      // [-] std of every action at initialisation (head std bias)
+  double hidden_init_gain =
+      1.4142135623730951;  // [-] gain of the orthogonal init of hidden Linear weights (sqrt 2)
+  double head_init_gain =
+      0.01;  // [-] gain of the orthogonal init of head weights (small: mean ~ 0, std ~ init_std)
 
   // Ceres-style validation: false and a message naming field, value and rule.
   bool is_valid(std::string* error) const;

@@ -107,8 +107,7 @@ struct PolicyWorkspace {
 
 // Forward for one observation (obs_size); the result is ws.mean.col(0), ws.stddev.col(0).
 template <typename S>
-void forward_policy(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                    PolicyWorkspace<S>& ws);
+void forward_policy(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, PolicyWorkspace<S>& ws);
 
 // Forward for a batch (obs_size x n, one observation per column); the result
 // is ws.mean.leftCols(n), ws.stddev.leftCols(n).
@@ -118,30 +117,29 @@ void forward_policy_batch(const Policy& policy, ConstVecRef<S> params, ConstMatR
 
 // Forward, then action = mean (the evaluation action, MODEL 7).
 template <typename S>
-void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                 PolicyWorkspace<S>& ws, VecRef<S> action);
+void mean_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, PolicyWorkspace<S>& ws,
+                 VecRef<S> action);
 
 // Forward, then action = mean + std .* noise (noise: A standard normal draws).
 template <typename S>
-void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-                   ConstVecRef<S> noise, PolicyWorkspace<S>& ws, VecRef<S> action);
+void sample_action(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, ConstVecRef<S> noise,
+                   PolicyWorkspace<S>& ws, VecRef<S> action);
 
 // log pi(action | obs) for one observation (runs the forward).
 template <typename S>
-S log_prob(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs,
-           ConstVecRef<S> action, PolicyWorkspace<S>& ws);
+S log_prob(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, ConstVecRef<S> action,
+           PolicyWorkspace<S>& ws);
 
 // log pi(actions_i | obs_i) for a batch (runs the forward); also left in ws.log_prob.head(n).
 template <typename S>
-void log_prob_batch(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs,
-                    ConstMatRef<S> actions, PolicyWorkspace<S>& ws, VecRef<S> logp);
+void log_prob_batch(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                    PolicyWorkspace<S>& ws, VecRef<S> logp);
 
 // grad (overwritten, num_params) of J = sum_i w_i log pi(a_i | o_i)
 // + entropy_coef * sum_i H(pi(. | o_i)) over the batch (obs: obs_size x n,
 // actions: A x n, weights: n, e.g. advantages); returns J. Runs its own forward.
 template <typename S>
-S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs,
-                  ConstMatRef<S> actions, ConstVecRef<S> weights, S entropy_coef,
-                  PolicyWorkspace<S>& ws, VecRef<S> grad);
+S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                  ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad);
 
 }  // namespace salsa

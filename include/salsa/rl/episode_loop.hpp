@@ -30,7 +30,7 @@ struct EpisodeHooks {
 
 // What the loop adds up over an episode besides the state it advances.
 struct EpisodeTotals {
-  double ret = 0.0;  // [-] undiscounted return: the sum of the step rewards
+  double ret = 0.0;                       // [-] undiscounted return: the sum of the step rewards
   double mean_cei_risk = kNotApplicable;  // [-] mean risk_before over agent 0's CEI walking steps; NaN: none
 };
 

@@ -40,20 +40,20 @@ struct RewardTotals {
 
 // One row of episodes.csv (DESIGN: the file contract).
 struct EpisodeRecord {
-  int episode = 0;                 // [-] episode index in the run
-  std::uint64_t seed = 0;          // [-] the episode's seed
-  std::string robot;               // agent 1: "cei", "social-forces", "policy", ...
-  std::string scenario;            // scenario name
+  int episode = 0;         // [-] episode index in the run
+  std::uint64_t seed = 0;  // [-] the episode's seed
+  std::string robot;       // agent 1: "cei", "social-forces", "policy", ...
+  std::string scenario;    // scenario name
   EndState end_state = EndState::running;
-  int failed_agent = -1;           // [-] agent that left the sidewalk; -1: none
-  double duration_s = 0.0;         // [s] simulated time
-  std::array<std::optional<CeiMetrics>, 2> cei;  // per agent, when it is a CEI pedestrian
-  double min_distance_m = kNotApplicable;            // [m] min centre distance while both walk
-  double lateral_distance_at_pass_m = kNotApplicable;  // [m] |x0 - x1| when y0 > y1 first holds
+  int failed_agent = -1;                                 // [-] agent that left the sidewalk; -1: none
+  double duration_s = 0.0;                               // [s] simulated time
+  std::array<std::optional<CeiMetrics>, 2> cei;          // per agent, when it is a CEI pedestrian
+  double min_distance_m = kNotApplicable;                // [m] min centre distance while both walk
+  double lateral_distance_at_pass_m = kNotApplicable;    // [m] |x0 - x1| when y0 > y1 first holds
   double lateral_difference_at_pass_m = kNotApplicable;  // [m] x0 - x1 at that moment
-  double robot_finish_s = kNotApplicable;            // [s] agent 1's finish time
-  double wall_s = 0.0;             // [s] wall time of the episode
-  std::optional<RewardTotals> rewards;  // robot episodes: the return by term
+  double robot_finish_s = kNotApplicable;                // [s] agent 1's finish time
+  double wall_s = 0.0;                                   // [s] wall time of the episode
+  std::optional<RewardTotals> rewards;                   // robot episodes: the return by term
   std::vector<float> replan_wall_us;  // [us] every solve of every CEI agent (not in the CSV)
   std::vector<float> step_wall_us;    // [us] every CEI decision without a solve (not in the CSV)
 };
@@ -68,7 +68,7 @@ struct TraceRow {
   float u0 = 0, u1 = 0, u2 = 0;  // normalised inputs (CEI: lon, lat, omega; bicycle: a, delta)
   float risk_before = std::numeric_limits<float>::quiet_NaN();  // CEI agents only
   float risk_after = std::numeric_limits<float>::quiet_NaN();
-  int replanned = -1;             // 1/0 for CEI agents, -1: not applicable
+  int replanned = -1;  // 1/0 for CEI agents, -1: not applicable
   float plan_mean_x = std::numeric_limits<float>::quiet_NaN();
 };
 
@@ -85,7 +85,6 @@ struct InteractionTracker {
 };
 
 // Adds one CEI step to its metrics.
-void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s,
-                         CeiMetrics& m);
+void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, CeiMetrics& m);
 
 }  // namespace salsa

@@ -17,7 +17,7 @@ namespace salsa {
 // One row of the MODEL 4 table.
 struct PedestrianScenario {
   std::string name;
-  double cultural_bias[2] = {1.0, 1.0};    // [-] b of agents 0 and 1
+  double cultural_bias[2] = {1.0, 1.0};     // [-] b of agents 0 and 1
   double risk_threshold[2] = {0.65, 0.65};  // [-] theta of agents 0 and 1
   double offset_x_m[2] = {0.0, 0.0};        // [m] start offset in x of agents 0 and 1
 };
@@ -33,14 +33,13 @@ const PedestrianScenario& find_pedestrian_scenario(const std::string& name);
 // towards -y, each with its own stream (RngStream::agent0, agent1). `base`
 // holds every CEI parameter that the scenario does not set.
 EnvState reset_pedestrian_pair(const SidewalkParams& world, const CeiParams& base,
-                               const PedestrianScenario& scenario, std::uint64_t run_seed,
-                               int episode);
+                               const PedestrianScenario& scenario, std::uint64_t run_seed, int episode);
 
 // Runs one scenario episode on the episode loop until both finish or one
 // fails. Appends the per-step trace to `trace` when given.
 EpisodeRecord run_pedestrian_episode(const SidewalkParams& world, const CeiParams& base,
-                                     const PedestrianScenario& scenario, std::uint64_t run_seed,
-                                     int episode, std::vector<TraceRow>* trace);
+                                     const PedestrianScenario& scenario, std::uint64_t run_seed, int episode,
+                                     std::vector<TraceRow>* trace);
 
 // Runs episodes 0 .. episodes - 1 of every scenario on the one parallel loop;
 // slot s * episodes + e holds episode e of scenarios[s]. traces (optional)

@@ -19,11 +19,11 @@ namespace salsa {
 
 // One reward term of MODEL 6.
 struct RewardTerm {
-  std::string_view name;            // "progress" ...: CSV column reward_<name>, --reward-scale key
-  double RewardWeights::*weight;    // its weight in RewardWeights (MODEL 6)
-  double RewardTotals::*total;      // its slot in the per-episode totals
-  bool terminal;                    // paid once when the episode ends
-  std::string_view weight_name;     // the RewardWeights field: config.json key, is_valid message
+  std::string_view name;          // "progress" ...: CSV column reward_<name>, --reward-scale key
+  double RewardWeights::*weight;  // its weight in RewardWeights (MODEL 6)
+  double RewardTotals::*total;    // its slot in the per-episode totals
+  bool terminal;                  // paid once when the episode ends
+  std::string_view weight_name;   // the RewardWeights field: config.json key, is_valid message
 };
 
 inline constexpr int kRewardTermCount = 10;

@@ -26,26 +26,26 @@ std::string_view to_string(Opponent o);
 
 // How agent 1 moves.
 enum class RobotKind {
-  bicycle,        // the RL robot: actions (u_a, u_delta) drive the bicycle (MODEL 5.1)
-  social_forces,  // the baseline: moves by itself, actions are ignored (MODEL 5.2)
-  cei_pedestrian, // a second CEI pedestrian (MODEL 4): moves by itself; reset_pedestrian_pair starts it
+  bicycle,         // the RL robot: actions (u_a, u_delta) drive the bicycle (MODEL 5.1)
+  social_forces,   // the baseline: moves by itself, actions are ignored (MODEL 5.2)
+  cei_pedestrian,  // a second CEI pedestrian (MODEL 4): moves by itself; reset_pedestrian_pair starts it
 };
 
 // Reward weights of MODEL 6; the reward of a step is the sum of the terms. Each
 // term's weight is named by an entry of reward_terms() (rl/reward_terms.hpp).
 struct RewardWeights {
-  double progress_per_m = 1.0;        // [1/m] times the metres gained towards y = 0 this step
-  double speed_deviation = -0.05;     // [s^2/m^2] times (v - target_speed)^2
-  double heading_deviation = -0.05;   // [1/rad^2] times (psi - (-pi/2))^2
-  double input_magnitude = -0.01;     // [-] times |u|^2 of the clipped action
-  double input_change = -0.05;        // [-] times |u - u_prev|^2
-  double collision = -50.0;           // [-] terminal
-  double out_of_bounds = -50.0;       // [-] terminal (either agent)
-  double finish = 20.0;               // [-] terminal: the robot reaches y <= 0
-  double timeout = -10.0;             // [-] terminal
-  double perceived_risk = -0.1;       // [-] times the CEI risk_before per step (risk-averse only)
-  bool risk_averse = false;           // [-] true adds the perceived-risk term
-  double target_speed_mps = 1.3;      // [m/s] speed of the speed-deviation term
+  double progress_per_m = 1.0;       // [1/m] times the metres gained towards y = 0 this step
+  double speed_deviation = -0.05;    // [s^2/m^2] times (v - target_speed)^2
+  double heading_deviation = -0.05;  // [1/rad^2] times (psi - (-pi/2))^2
+  double input_magnitude = -0.01;    // [-] times |u|^2 of the clipped action
+  double input_change = -0.05;       // [-] times |u - u_prev|^2
+  double collision = -50.0;          // [-] terminal
+  double out_of_bounds = -50.0;      // [-] terminal (either agent)
+  double finish = 20.0;              // [-] terminal: the robot reaches y <= 0
+  double timeout = -10.0;            // [-] terminal
+  double perceived_risk = -0.1;      // [-] times the CEI risk_before per step (risk-averse only)
+  bool risk_averse = false;          // [-] true adds the perceived-risk term
+  double target_speed_mps = 1.3;     // [m/s] speed of the speed-deviation term
 
   bool is_valid(std::string* error) const;
 };
@@ -59,13 +59,13 @@ struct UniformRange {
 // Everything the environment needs, immutable during a run.
 struct EnvParams {
   SidewalkParams world;
-  CeiParams cei;                      // theta is drawn from `threshold` per episode
+  CeiParams cei;  // theta is drawn from `threshold` per episode
   BicycleParams bicycle;
   SocialForcesParams social_forces;
   RewardWeights reward;
-  UniformRange threshold{0.6, 0.9};   // [-] CEI theta ~ U (training, MODEL 7)
-  UniformRange offset_x_m{-0.4, 0.4}; // [m] start offset in x of both agents, drawn per agent
-  UniformRange offset_y_m{-0.4, 0.4}; // [m] start offset in y of both agents, drawn per agent
+  UniformRange threshold{0.6, 0.9};     // [-] CEI theta ~ U (training, MODEL 7)
+  UniformRange offset_x_m{-0.4, 0.4};   // [m] start offset in x of both agents, drawn per agent
+  UniformRange offset_y_m{-0.4, 0.4};   // [m] start offset in y of both agents, drawn per agent
   bool end_when_robot_finishes = true;  // [-] training: the robot's finish ends the episode
 
   bool is_valid(std::string* error) const;
@@ -79,8 +79,8 @@ EnvParams evaluation_env_params();
 
 // Which episode to run.
 struct EpisodeSpec {
-  std::uint64_t run_seed = 1;        // [-] run seed
-  int index = 0;                     // [-] episode index; randomness from (run_seed, index)
+  std::uint64_t run_seed = 1;  // [-] run seed
+  int index = 0;               // [-] episode index; randomness from (run_seed, index)
   Opponent opponent = Opponent::cei;
   RobotKind robot = RobotKind::bicycle;
 };
@@ -88,13 +88,13 @@ struct EpisodeSpec {
 // Everything that changes during one episode.
 struct EnvState {
   EpisodeSpec spec;
-  std::uint64_t seed = 0;            // the episode's seed
-  CeiParams cei_params;              // with this episode's theta and heading
-  CeiState cei;                      // agent 0 when it is a CEI pedestrian
-  PedestrianState pedestrian;        // agent 0's state (all kinds)
-  BicycleState bicycle;              // agent 1 when it is the bicycle
-  BicycleInput last_input;           // last clipped action (zero before the first)
-  SocialForcesState social;          // agent 1 when it is social forces
+  std::uint64_t seed = 0;      // the episode's seed
+  CeiParams cei_params;        // with this episode's theta and heading
+  CeiState cei;                // agent 0 when it is a CEI pedestrian
+  PedestrianState pedestrian;  // agent 0's state (all kinds)
+  BicycleState bicycle;        // agent 1 when it is the bicycle
+  BicycleInput last_input;     // last clipped action (zero before the first)
+  SocialForcesState social;    // agent 1 when it is social forces
   std::array<AgentStatus, 2> status;
   InteractionTracker tracker;
   CeiMetrics cei_metrics;
@@ -102,12 +102,12 @@ struct EnvState {
   int step = 0;
   StepCheck check;
   RewardTotals rewards;
-  CeiParams robot_cei_params;        // agent 1 when it is a CEI pedestrian (MODEL 4)
-  CeiState robot_cei;                // agent 1 when it is a CEI pedestrian
-  CeiMetrics robot_cei_metrics;      // agent 1 when it is a CEI pedestrian
-  std::mt19937_64 robot_cei_rng;     // agent 1's stream (RngStream::agent1) when it is a CEI pedestrian
-  std::vector<float> step_wall_us;   // [us] every CEI decision without a solve (benchmarks)
-  double wall_s = 0.0;               // [s] accumulated by the episode loop
+  CeiParams robot_cei_params;       // agent 1 when it is a CEI pedestrian (MODEL 4)
+  CeiState robot_cei;               // agent 1 when it is a CEI pedestrian
+  CeiMetrics robot_cei_metrics;     // agent 1 when it is a CEI pedestrian
+  std::mt19937_64 robot_cei_rng;    // agent 1's stream (RngStream::agent1) when it is a CEI pedestrian
+  std::vector<float> step_wall_us;  // [us] every CEI decision without a solve (benchmarks)
+  double wall_s = 0.0;              // [s] accumulated by the episode loop
 };
 
 // One step's outcome.
@@ -142,8 +142,8 @@ EnvStep step_env(const EnvParams& params, EnvState& state, const BicycleInput& a
 
 // The episode's row of episodes.csv (`robot` names agent 1; no reward totals
 // when agent 1 is a CEI pedestrian).
-EpisodeRecord episode_record(const EnvParams& params, const EnvState& state,
-                             const std::string& robot, const std::string& scenario);
+EpisodeRecord episode_record(const EnvParams& params, const EnvState& state, const std::string& robot,
+                             const std::string& scenario);
 
 // Agent 1's observable body.
 Body robot_body(const EnvParams& params, const EnvState& state);

@@ -19,22 +19,20 @@ using RobotPolicy = std::function<BicycleInput(const float* observation)>;
 // A robot as the evaluator sees it: how it moves and, for a policy-driven
 // one, how to make its decision rule.
 struct RobotDriver {
-  std::string name;                         // "social-forces", "policy", ...
+  std::string name;  // "social-forces", "policy", ...
   RobotKind kind = RobotKind::bicycle;
-  std::function<RobotPolicy()> make_policy; // empty for self-driven robots (social forces)
+  std::function<RobotPolicy()> make_policy;  // empty for self-driven robots (social forces)
 };
 
 // Runs one episode to its end; appends its trace when `trace` is given.
-EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec,
-                                const RobotDriver& driver, const std::string& scenario,
-                                std::vector<TraceRow>* trace);
+EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec, const RobotDriver& driver,
+                                const std::string& scenario, std::vector<TraceRow>* trace);
 
 // Runs episodes first_index .. first_index + count - 1 of a run in parallel.
 // traces (optional) gets one slot per episode.
 std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const RobotDriver& driver,
-                                              Opponent opponent, std::uint64_t run_seed,
-                                              int first_index, int count, int threads,
-                                              const std::string& scenario,
+                                              Opponent opponent, std::uint64_t run_seed, int first_index,
+                                              int count, int threads, const std::string& scenario,
                                               std::vector<std::vector<TraceRow>>* traces,
                                               const std::function<void(int)>& progress = {},
                                               ParallelSummary* summary = nullptr);

@@ -45,14 +45,15 @@ struct RolloutOptions {
 
 // What one episode of one candidate produced (the trajectory aside).
 struct RolloutResult {
-  int candidate = 0;            // [-] column of the parameter matrix
-  int episode = 0;              // [-] episode index (EpisodeSpec::index)
+  int candidate = 0;                  // [-] column of the parameter matrix
+  int episode = 0;                    // [-] episode index (EpisodeSpec::index)
   Opponent opponent = Opponent::cei;  // [-] curriculum stage it ran
-  double ret = 0.0;             // [-] undiscounted return: sum of the step rewards
-  int steps = 0;                // [-] environment steps
-  bool success = false;         // [-] the robot crossed its finish line without collision or out of bounds
-  double mean_cei_risk = kNotApplicable;  // [-] mean over the CEI pedestrian's walking steps of risk_before; NaN: no CEI
-  EpisodeRecord record;         // end state, MODEL 7 metrics, per-term reward totals (record.rewards)
+  double ret = 0.0;                   // [-] undiscounted return: sum of the step rewards
+  int steps = 0;                      // [-] environment steps
+  bool success = false;  // [-] the robot crossed its finish line without collision or out of bounds
+  double mean_cei_risk =
+      kNotApplicable;    // [-] mean over the CEI pedestrian's walking steps of risk_before; NaN: no CEI
+  EpisodeRecord record;  // end state, MODEL 7 metrics, per-term reward totals (record.rewards)
 };
 
 // One episode's steps, stored column by column: step t saw observations.col(t),
@@ -76,7 +77,9 @@ struct RolloutBatch {
   ParallelSummary run;                   // threads given/used and the loop's wall time
 
   // The result of candidate c on spec e.
-  const RolloutResult& at(int c, int e) const { return results[static_cast<std::size_t>(c) * episodes_per_candidate + e]; }
+  const RolloutResult& at(int c, int e) const {
+    return results[static_cast<std::size_t>(c) * episodes_per_candidate + e];
+  }
   // Mean return of candidate c over its episodes.
   double mean_return(int c) const;
 };
@@ -84,10 +87,10 @@ struct RolloutBatch {
 // The means over every episode of a batch: the part of a curve.csv row that
 // REINFORCE and the search trainers share.
 struct BatchMeans {
-  double mean_return = 0.0;    // [-] mean undiscounted return
-  double success_rate = 0.0;   // [-] fraction whose robot finished safely
-  double mean_steps = 0.0;     // [-] mean episode length in steps
-  RewardTotals mean_rewards;   // [-] per-term totals, averaged
+  double mean_return = 0.0;                    // [-] mean undiscounted return
+  double success_rate = 0.0;                   // [-] fraction whose robot finished safely
+  double mean_steps = 0.0;                     // [-] mean episode length in steps
+  RewardTotals mean_rewards;                   // [-] per-term totals, averaged
   double mean_max_norm_risk = kNotApplicable;  // [-] mean CEI max risk / theta; NaN: no CEI episode
   double mean_cei_risk = kNotApplicable;       // [-] mean per-step CEI risk_before; NaN: no CEI episode
   Opponent stage_first = Opponent::none;       // [-] opponent of the first episode
@@ -119,7 +122,6 @@ void assign_batch_means(Row& row, const BatchMeans& m) {
 // finished episodes of the whole batch.
 RolloutBatch run_rollouts(const Policy& policy, const Eigen::Ref<const Eigen::MatrixXf>& params,
                           const EnvParams& env, const std::vector<EpisodeSpec>& specs,
-                          const RolloutOptions& options,
-                          const std::function<void(int)>& progress = {});
+                          const RolloutOptions& options, const std::function<void(int)>& progress = {});
 
 }  // namespace salsa

@@ -31,17 +31,24 @@ struct TrainerEntry;
 // Options of NloptSearch.
 struct NloptSearchOptions {
   std::string algorithm = "LN_SBPLX";  // [-] one of nlopt_search_algorithms(); see docs/search.md
-  double box_half_width = 1.0;   // [-] bounds x0 -/+ this in every coordinate (NLopt's GN_* algorithms need finite bounds)
-  double initial_step = 0.0;     // [-] initial step of the LN_* algorithms; 0: NLopt's default (half the box half-width here); else <= box_half_width
-  int population = 0;            // [-] GN_* population; 0: NLopt's default (GN_ESCH 40 parents + 60 offspring, GN_CRS2_LM 10 (n+1), GN_ISRES 20 (n+1))
-  long max_evaluations = 0;      // [-] evaluation budget: the callback calls force_stop() on reaching it (NLopt maxeval as backstop); 0: no limit
-  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] NLopt stopval: stop once a fitness <= this; -inf: never
-  double ftol_rel = 0.0;         // [-] NLopt ftol_rel (relative change of the best fitness); 0: off
-  double ftol_abs = 0.0;         // [-] NLopt ftol_abs; 0: off
-  double xtol_rel = 1e-10;       // [-] NLopt xtol_rel (relative change of x); 0: off
-  double xtol_abs = 0.0;         // [-] NLopt xtol_abs (same in every coordinate); 0: off
-  double max_memory_mb = 1024.0; // [MB] refuse at construction when the algorithm's estimated working memory exceeds this
-  std::uint64_t seed = 1;        // [-] seed of NLopt's (thread-local) generator, set on the worker before optimize()
+  double box_half_width =
+      1.0;  // [-] bounds x0 -/+ this in every coordinate (NLopt's GN_* algorithms need finite bounds)
+  double initial_step = 0.0;  // [-] initial step of the LN_* algorithms; 0: NLopt's default (half the box
+                              // half-width here); else <= box_half_width
+  int population = 0;         // [-] GN_* population; 0: NLopt's default (GN_ESCH 40 parents + 60 offspring,
+                              // GN_CRS2_LM 10 (n+1), GN_ISRES 20 (n+1))
+  long max_evaluations = 0;   // [-] evaluation budget: the callback calls force_stop() on reaching it (NLopt
+                              // maxeval as backstop); 0: no limit
+  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] NLopt stopval: stop once a fitness
+                                                                     // <= this; -inf: never
+  double ftol_rel = 0.0;    // [-] NLopt ftol_rel (relative change of the best fitness); 0: off
+  double ftol_abs = 0.0;    // [-] NLopt ftol_abs; 0: off
+  double xtol_rel = 1e-10;  // [-] NLopt xtol_rel (relative change of x); 0: off
+  double xtol_abs = 0.0;    // [-] NLopt xtol_abs (same in every coordinate); 0: off
+  double max_memory_mb =
+      1024.0;  // [MB] refuse at construction when the algorithm's estimated working memory exceeds this
+  std::uint64_t seed =
+      1;  // [-] seed of NLopt's (thread-local) generator, set on the worker before optimize()
 
   // Ceres-style validation (also rejects an unknown algorithm, listing the valid ones).
   bool is_valid(std::string* error) const;
@@ -55,9 +62,10 @@ std::string nlopt_search_algorithm_list();
 
 // What an algorithm needs at dimension n (population 0: NLopt's default).
 struct NloptFootprint {
-  double memory_bytes = 0.0;            // [B] estimated working memory of NLopt's implementation
-  long evaluations_before_first_step = 0;  // [-] evaluations of the initial design (simplex, interpolation set, population)
-  std::string memory_formula;           // [-] the estimate, e.g. "8 (7.5 n^2 + 7.5 n) bytes"
+  double memory_bytes = 0.0;  // [B] estimated working memory of NLopt's implementation
+  long evaluations_before_first_step =
+      0;  // [-] evaluations of the initial design (simplex, interpolation set, population)
+  std::string memory_formula;  // [-] the estimate, e.g. "8 (7.5 n^2 + 7.5 n) bytes"
 };
 // The footprint of a supported algorithm; throws std::invalid_argument for another name.
 NloptFootprint nlopt_footprint(const std::string& algorithm, int n, int population);
@@ -115,9 +123,9 @@ class NloptSearch final : public SearchStrategy {
   std::string options_fingerprint() const;
 
   NloptSearchOptions options_;
-  Eigen::VectorXd x0_;      // (n) initial point, centre of the box
-  Eigen::VectorXd lower_;   // (n) x0 - box_half_width
-  Eigen::VectorXd upper_;   // (n) x0 + box_half_width
+  Eigen::VectorXd x0_;             // (n) initial point, centre of the box
+  Eigen::VectorXd lower_;          // (n) x0 - box_half_width
+  Eigen::VectorXd upper_;          // (n) x0 + box_half_width
   std::unique_ptr<NloptRun> run_;  // worker, channel and main-thread view of the run
 };
 

@@ -21,17 +21,21 @@ struct TrainerEntry;
 
 // Options of OpenAiEs. Defaults: Salimans et al. (2017) and their starter code.
 struct OpenAiEsOptions {
-  int population = 0;            // [-] candidates per generation, even (antithetic pairs); 0: auto = max(8, 4 + floor(3 ln n) rounded up to even)
-  double sigma = 0.02;           // [-] perturbation standard deviation, in parameter units (Salimans 2017, MuJoCo: 0.02)
-  double learning_rate = 0.01;   // [-] Adam step size alpha (starter code: stepsize 0.01)
-  double weight_decay = 0.005;   // [-] L2 coefficient: the gradient given to Adam is -g + weight_decay * theta (starter code: l2coeff 0.005); 0: off
-  double adam_beta1 = 0.9;       // [-] Adam first-moment decay (Kingma & Ba 2015)
-  double adam_beta2 = 0.999;     // [-] Adam second-moment decay (Kingma & Ba 2015)
-  double adam_epsilon = 1e-8;    // [-] Adam denominator guard (Kingma & Ba 2015)
-  long max_evaluations = 0;      // [-] stop after the generation that reaches this many evaluations; 0: no limit
-  long max_generations = 0;      // [-] stop after this many generations; 0: no limit
-  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best candidate's fitness <= this; -inf: never
-  std::uint64_t seed = 1;        // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
+  int population = 0;  // [-] candidates per generation, even (antithetic pairs); 0: auto = max(8, 4 + floor(3
+                       // ln n) rounded up to even)
+  double sigma =
+      0.02;  // [-] perturbation standard deviation, in parameter units (Salimans 2017, MuJoCo: 0.02)
+  double learning_rate = 0.01;  // [-] Adam step size alpha (starter code: stepsize 0.01)
+  double weight_decay = 0.005;  // [-] L2 coefficient: the gradient given to Adam is -g + weight_decay * theta
+                                // (starter code: l2coeff 0.005); 0: off
+  double adam_beta1 = 0.9;      // [-] Adam first-moment decay (Kingma & Ba 2015)
+  double adam_beta2 = 0.999;    // [-] Adam second-moment decay (Kingma & Ba 2015)
+  double adam_epsilon = 1e-8;   // [-] Adam denominator guard (Kingma & Ba 2015)
+  long max_evaluations = 0;  // [-] stop after the generation that reaches this many evaluations; 0: no limit
+  long max_generations = 0;  // [-] stop after this many generations; 0: no limit
+  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best candidate's
+                                                                     // fitness <= this; -inf: never
+  std::uint64_t seed = 1;  // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
 
   // Ceres-style validation: false and a message naming OpenAiEsOptions::field, value and rule.
   bool is_valid(std::string* error) const;
@@ -82,14 +86,14 @@ class OpenAiEs final : public SearchStrategy {
   std::string options_fingerprint() const;
 
   OpenAiEsOptions options_;
-  int population_ = 0;            // [-] resolved population (even)
-  std::mt19937_64 rng_;           // the only random source
-  Eigen::VectorXd theta_;         // (n) current parameters
-  Eigen::VectorXd adam_m_;        // (n) Adam first moment
-  Eigen::VectorXd adam_v_;        // (n) Adam second moment
-  long adam_steps_ = 0;           // [-] Adam step counter t
-  Eigen::MatrixXd noise_;         // (n x population/2) eps of the pending ask()
-  bool pending_ = false;          // an ask() awaits its tell()
+  int population_ = 0;      // [-] resolved population (even)
+  std::mt19937_64 rng_;     // the only random source
+  Eigen::VectorXd theta_;   // (n) current parameters
+  Eigen::VectorXd adam_m_;  // (n) Adam first moment
+  Eigen::VectorXd adam_v_;  // (n) Adam second moment
+  long adam_steps_ = 0;     // [-] Adam step counter t
+  Eigen::MatrixXd noise_;   // (n x population/2) eps of the pending ask()
+  bool pending_ = false;    // an ask() awaits its tell()
   double last_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   SearchProgress progress_;
   SearchTermination termination_ = SearchTermination::running;
@@ -99,7 +103,8 @@ class OpenAiEs final : public SearchStrategy {
 // The trainer options of openai-es beyond the shared search options.
 struct OpenAiEsTrainerOptions {
   double learning_rate = OpenAiEsOptions{}.learning_rate;  // [-] --lr: Adam step size (starter code: 0.01)
-  double weight_decay = OpenAiEsOptions{}.weight_decay;    // [-] --weight-decay: L2 coefficient (starter code: 0.005)
+  double weight_decay =
+      OpenAiEsOptions{}.weight_decay;  // [-] --weight-decay: L2 coefficient (starter code: 0.005)
 
   // Ceres-style validation: false and a message naming the field, value and rule.
   bool is_valid(std::string* error) const;

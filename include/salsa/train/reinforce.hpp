@@ -49,19 +49,21 @@ AdamWOptions reinforce_adamw_defaults();
 
 // Every hyperparameter of a REINFORCE run (CleanRL's Args); defaults: MODEL 7.
 struct ReinforceOptions {
-  PolicyOptions policy;                       // [-] the network (MODEL 7: 13-[256,256,256]-2)
-  AdamWOptions adamw = reinforce_adamw_defaults();  // [-] optimiser (lr 3e-4; MODEL 7: 1e-3); maximize must be true
-  CurriculumOptions curriculum;               // [-] opponent by episode index (MODEL 7)
-  long episodes = 12000;                      // [-] training budget in episodes (MODEL 7)
-  long env_steps_budget = 0;                  // [-] also stop once this many environment steps are done (checked between batches); 0: none
-  int batch_episodes = 20;                    // [-] episodes per update (MODEL 7); the last batch may be shorter
-  double gamma = 0.99;                        // [-] discount of the returns-to-go, in [0, 1] (MODEL 7)
+  PolicyOptions policy;  // [-] the network (MODEL 7: 13-[256,256,256]-2)
+  AdamWOptions adamw =
+      reinforce_adamw_defaults();  // [-] optimiser (lr 3e-4; MODEL 7: 1e-3); maximize must be true
+  CurriculumOptions curriculum;    // [-] opponent by episode index (MODEL 7)
+  long episodes = 12000;           // [-] training budget in episodes (MODEL 7)
+  long env_steps_budget =
+      0;  // [-] also stop once this many environment steps are done (checked between batches); 0: none
+  int batch_episodes = 20;  // [-] episodes per update (MODEL 7); the last batch may be shorter
+  double gamma = 0.99;      // [-] discount of the returns-to-go, in [0, 1] (MODEL 7)
   VarianceReduction variance_reduction = VarianceReduction::batch_normalisation;  // [-] see docs/training.md
-  double normalisation_eps = 1e-8;            // [-] batch_normalisation: added to the std of G
-  double baseline_decay = 0.9;                // [-] running_baseline: b <- decay b + (1 - decay) mean G, in [0, 1)
-  double max_grad_norm = 0.0;                 // [-] clip the gradient to this L2 norm; 0: no clipping
-  double entropy_coef = 0.0;                  // [-] weight of the per-step entropy bonus, >= 0
-  std::uint64_t init_seed = 0;                // [-] seed of init_params; 0: derived from the run seed
+  double normalisation_eps = 1e-8;  // [-] batch_normalisation: added to the std of G
+  double baseline_decay = 0.9;      // [-] running_baseline: b <- decay b + (1 - decay) mean G, in [0, 1)
+  double max_grad_norm = 0.0;       // [-] clip the gradient to this L2 norm; 0: no clipping
+  double entropy_coef = 0.0;        // [-] weight of the per-step entropy bonus, >= 0
+  std::uint64_t init_seed = 0;      // [-] seed of init_params; 0: derived from the run seed
 
   // Ceres-style validation: false and a message naming field, value and rule.
   bool is_valid(std::string* error) const;

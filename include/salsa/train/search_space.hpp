@@ -34,11 +34,15 @@ inline constexpr int kHeadLayer = -1;  // [-] the head in SearchSpaceOptions::la
 // A search space, as `--space` spells it.
 struct SearchSpaceOptions {
   SearchSpaceKind kind = SearchSpaceKind::full;  // [-] full, layers or subspace
-  std::vector<int> layers;        // [-] layers: hidden layer indices (0 = input side) and kHeadLayer, increasing, no duplicates
-  int subspace_dim = 0;           // [-] subspace: d, the dimension of z (>= 1, <= num_params)
-  std::uint64_t projection_seed = 0;  // [-] subspace: seed of P (column j from its own stream of (seed, j)); SearchRun turns 0 into one derived from the run seed
-  double max_dense_mb = 1024.0;   // [MB] subspace: store P when n d 4 bytes fit this; else regenerate its columns at each use (~2 s per use at n d = 7e7)
-  int block_columns = 64;         // [-] subspace: columns of P generated and multiplied per block (on the fly or stored)
+  std::vector<int>
+      layers;  // [-] layers: hidden layer indices (0 = input side) and kHeadLayer, increasing, no duplicates
+  int subspace_dim = 0;               // [-] subspace: d, the dimension of z (>= 1, <= num_params)
+  std::uint64_t projection_seed = 0;  // [-] subspace: seed of P (column j from its own stream of (seed, j));
+                                      // SearchRun turns 0 into one derived from the run seed
+  double max_dense_mb = 1024.0;       // [MB] subspace: store P when n d 4 bytes fit this; else regenerate its
+                                      // columns at each use (~2 s per use at n d = 7e7)
+  int block_columns =
+      64;  // [-] subspace: columns of P generated and multiplied per block (on the fly or stored)
 
   // Ceres-style validation of what does not depend on the network.
   bool is_valid(std::string* error) const;
@@ -76,9 +80,9 @@ class SearchSpace {
 
  private:
   SearchSpaceOptions options_;
-  PolicyVector theta0_;                                    // (num_params) the starting point
+  PolicyVector theta0_;                                          // (num_params) the starting point
   std::vector<std::pair<Eigen::Index, Eigen::Index>> segments_;  // layers: (offset, length) in theta
-  Eigen::MatrixXf dense_;                                  // subspace: P (n x d) when stored; else empty
+  Eigen::MatrixXf dense_;  // subspace: P (n x d) when stored; else empty
   int dimension_ = 0;
 };
 

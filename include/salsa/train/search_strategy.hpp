@@ -1,8 +1,8 @@
 // Ask/tell interface shared by the gradient-free search strategies (CMA-ES,
 // sep-CMA-ES, OpenAI-ES, NLopt), plus the bookkeeping helpers they all use (the
 // state codec of the built-in strategies is private: src/train/strategy_codec.hpp;
-// a strategy of your own writes its state with nn/binary_io.hpp). A strategy is a pure optimiser: it proposes candidates and
-// receives their fitness; it never runs an episode (DESIGN "Ask/tell for search").
+// a strategy of your own writes its state with nn/binary_io.hpp). A strategy is a pure optimiser: it proposes
+// candidates and receives their fitness; it never runs an episode (DESIGN "Ask/tell for search").
 //
 // Convention: MINIMISATION. The caller passes, e.g., minus the mean return.
 //
@@ -36,19 +36,19 @@ namespace salsa {
 
 // Why a search stopped; `running` while it has not.
 enum class SearchTermination {
-  running,          // not stopped
-  max_evaluations,  // evaluation budget used up (options' max_evaluations)
-  max_generations,  // generation budget used up (options' max_generations)
-  target_fitness,   // best fitness <= options' target_fitness
-  tol_fun,          // CMA: range of recent fitness values < tol_fun (Hansen 2016, B.3)
-  tol_x,            // CMA: all coordinate standard deviations and sigma*p_c < tol_x*sigma0
-  tol_x_up,         // CMA: sigma*max(D) grew by more than tol_x_up (sigma0 far too small)
-  condition_cov,    // CMA: condition number of C above tol_condition
-  no_effect_axis,   // CMA: a 0.1-sigma step along a principal axis leaves the mean unchanged
-  no_effect_coord,  // CMA: a 0.2-sigma step in a coordinate leaves the mean unchanged
-  stagnation,       // CMA: median best and median fitness no longer improve
-  solver_converged, // NLopt returned success (ftol/xtol/stopval reached)
-  solver_failure,   // NLopt failed (exception or negative result); see stop_reason()
+  running,           // not stopped
+  max_evaluations,   // evaluation budget used up (options' max_evaluations)
+  max_generations,   // generation budget used up (options' max_generations)
+  target_fitness,    // best fitness <= options' target_fitness
+  tol_fun,           // CMA: range of recent fitness values < tol_fun (Hansen 2016, B.3)
+  tol_x,             // CMA: all coordinate standard deviations and sigma*p_c < tol_x*sigma0
+  tol_x_up,          // CMA: sigma*max(D) grew by more than tol_x_up (sigma0 far too small)
+  condition_cov,     // CMA: condition number of C above tol_condition
+  no_effect_axis,    // CMA: a 0.1-sigma step along a principal axis leaves the mean unchanged
+  no_effect_coord,   // CMA: a 0.2-sigma step in a coordinate leaves the mean unchanged
+  stagnation,        // CMA: median best and median fitness no longer improve
+  solver_converged,  // NLopt returned success (ftol/xtol/stopval reached)
+  solver_failure,    // NLopt failed (exception or negative result); see stop_reason()
 };
 
 // "running", "max_evaluations", ... (the enumerator's name).
@@ -72,11 +72,12 @@ std::string format_log_row(const SearchLogRow& row);
 
 // Counters, best point and log, kept by every strategy (composition, not inheritance).
 struct SearchProgress {
-  long evaluations = 0;                                              // [-] candidates told so far
-  long generations = 0;                                              // [-] tell() calls so far
-  Eigen::VectorXd best_x;                                            // (n) best candidate so far; x0 before the first tell
-  double best_fitness = std::numeric_limits<double>::infinity();     // [-] its fitness; +inf before the first tell
-  std::vector<SearchLogRow> log;                                     // one row per generation
+  long evaluations = 0;    // [-] candidates told so far
+  long generations = 0;    // [-] tell() calls so far
+  Eigen::VectorXd best_x;  // (n) best candidate so far; x0 before the first tell
+  double best_fitness =
+      std::numeric_limits<double>::infinity();  // [-] its fitness; +inf before the first tell
+  std::vector<SearchLogRow> log;                // one row per generation
 };
 
 // Abstract ask/tell search strategy. Not thread-safe: call from one thread.
@@ -152,8 +153,8 @@ namespace search_detail {
 inline void check_fitness(const char* who, const Eigen::VectorXd& fitness, Eigen::Index expected) {
   if (fitness.size() != expected) {
     std::ostringstream m;
-    m << who << "::tell: fitness has " << fitness.size() << " values but the last ask() returned "
-      << expected << " candidates (one per column); pass one fitness value per column";
+    m << who << "::tell: fitness has " << fitness.size() << " values but the last ask() returned " << expected
+      << " candidates (one per column); pass one fitness value per column";
     throw std::invalid_argument(m.str());
   }
   for (Eigen::Index k = 0; k < fitness.size(); ++k) {
@@ -224,15 +225,15 @@ inline std::string_view to_string(SearchTermination t) {
 
 inline std::string format_log_header() {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%8s %10s %14s %14s %14s %11s %11s", "gen", "evals", "best",
-                "mean", "best_ever", "sigma", "grad_norm");
+  std::snprintf(buf, sizeof buf, "%8s %10s %14s %14s %14s %11s %11s", "gen", "evals", "best", "mean",
+                "best_ever", "sigma", "grad_norm");
   return buf;
 }
 
 inline std::string format_log_row(const SearchLogRow& r) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%8ld %10ld %14.7g %14.7g %14.7g %11.4g %11.4g", r.generation,
-                r.evaluations, r.best_fitness, r.mean_fitness, r.best_ever, r.sigma, r.grad_norm);
+  std::snprintf(buf, sizeof buf, "%8ld %10ld %14.7g %14.7g %14.7g %11.4g %11.4g", r.generation, r.evaluations,
+                r.best_fitness, r.mean_fitness, r.best_ever, r.sigma, r.grad_norm);
   return buf;
 }
 

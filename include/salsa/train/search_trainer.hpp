@@ -36,16 +36,19 @@ namespace salsa {
 // Options every search trainer shares; a strategy's own options (CMA's IPOP
 // restarts, OpenAI-ES's Adam step, NLopt's box) are its entry's options struct.
 struct SearchTrainerOptions {
-  PolicyOptions policy;               // [-] the network (MODEL 7: 13-[256,256,256]-2)
-  CurriculumOptions curriculum;       // [-] opponent by the run's episode count (MODEL 7)
-  SearchSpaceOptions space;           // [-] full, layers:..., subspace:d
-  long episodes = 12000;              // [-] episode budget (MODEL 7's 12000); a generation that does not fit is not run
-  long env_steps = 0;                 // [-] environment-step budget, checked before each generation; 0: none
-  int eval_episodes = 10;             // [-] K: episodes per candidate (mean-action policy)
-  int population = 0;                 // [-] candidates per generation; 0: the strategy's default (NLopt: its GN_* population)
-  double sigma = 0.0;                 // [-] initial step (CMA sigma0, OpenAI-ES sigma, NLopt initial_step) in z units; 0: auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
-  double max_memory_mb = 4096.0;      // [MB] refuse a strategy whose working memory exceeds this
-  std::uint64_t init_seed = 0;        // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
+  PolicyOptions policy;          // [-] the network (MODEL 7: 13-[256,256,256]-2)
+  CurriculumOptions curriculum;  // [-] opponent by the run's episode count (MODEL 7)
+  SearchSpaceOptions space;      // [-] full, layers:..., subspace:d
+  long episodes = 12000;   // [-] episode budget (MODEL 7's 12000); a generation that does not fit is not run
+  long env_steps = 0;      // [-] environment-step budget, checked before each generation; 0: none
+  int eval_episodes = 10;  // [-] K: episodes per candidate (mean-action policy)
+  int population =
+      0;  // [-] candidates per generation; 0: the strategy's default (NLopt: its GN_* population)
+  double sigma = 0.0;  // [-] initial step (CMA sigma0, OpenAI-ES sigma, NLopt initial_step) in z units; 0:
+                       // auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
+  double max_memory_mb = 4096.0;  // [MB] refuse a strategy whose working memory exceeds this
+  std::uint64_t init_seed =
+      0;  // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
 
   // Ceres-style validation: false and a message naming the field, value and rule.
   bool is_valid(std::string* error) const;
@@ -83,15 +86,17 @@ struct SearchStrategyPlugin {
   std::function<std::string(const TrainerConfig&, const SearchTrainerOptions&, int d)> feasibility;
   // The strategy at `start`; throws std::invalid_argument for invalid options.
   std::function<std::unique_ptr<SearchStrategy>(const TrainerConfig&, const SearchTrainerOptions&,
-                                                const StrategyStart&)> make;
+                                                const StrategyStart&)>
+      make;
   // Adds its resolved options to config.json's run.search (beside the shared ones).
   std::function<void(const TrainerConfig&, const StrategyStart&, nlohmann::json&)> describe;
 };
 
 // The registry entry of a search trainer: the shared search options and loop,
 // `own_options` and `plugin`. `variants` makes it a family (nlopt:ALGORITHM).
-TrainerEntry search_trainer_entry(std::string name, std::string description, std::vector<TrainerOption> own_options,
-                                  SearchStrategyPlugin plugin, std::vector<std::string> variants = {});
+TrainerEntry search_trainer_entry(std::string name, std::string description,
+                                  std::vector<TrainerOption> own_options, SearchStrategyPlugin plugin,
+                                  std::vector<std::string> variants = {});
 
 // "" when the plugin's strategy can run at dimension d as configured; else why
 // not and which space would work ("cmaes needs 304 GB for d = 137732 (C and B:
@@ -149,7 +154,7 @@ class SearchTrainer final : public Trainer {
   SearchSpace space_;                         // z -> theta
   StrategyStart start_;                       // where the strategy started
   std::unique_ptr<SearchStrategy> strategy_;  // the ask/tell strategy
-  CurveLayout layout_;                        // counter "generation"; best_return, best_ever_return, sigma, grad_norm
+  CurveLayout layout_;  // counter "generation"; best_return, best_ever_return, sigma, grad_norm
 };
 
 }  // namespace salsa

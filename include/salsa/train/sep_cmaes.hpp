@@ -23,19 +23,28 @@ struct TrainerEntry;
 
 // Options of SepCmaEs. Defaults: Hansen (2016) Table 1 and B.3, Ros & Hansen (2008).
 struct SepCmaesOptions {
-  int population = 0;        // [-] lambda, candidates per generation; 0: auto = 4 + floor(3 ln n) (Hansen 2016, Table 1); else >= 2
-  double sigma0 = 0.3;       // [-] initial step size sigma(0) in parameter units; about 1/4 of the expected distance to the optimum (Hansen 2016, App. A)
-  long max_evaluations = 0;  // [-] stop after the generation that reaches this many evaluations (may overshoot by < lambda); 0: no limit
+  int population = 0;   // [-] lambda, candidates per generation; 0: auto = 4 + floor(3 ln n) (Hansen 2016,
+                        // Table 1); else >= 2
+  double sigma0 = 0.3;  // [-] initial step size sigma(0) in parameter units; about 1/4 of the expected
+                        // distance to the optimum (Hansen 2016, App. A)
+  long max_evaluations = 0;  // [-] stop after the generation that reaches this many evaluations (may
+                             // overshoot by < lambda); 0: no limit
   long max_generations = 0;  // [-] stop after this many generations (all restarts together); 0: no limit
-  double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best fitness <= this; -inf: never
-  double tol_fun = 1e-12;    // [-] TolFun: range of the last 10 + ceil(30 n / lambda) generation bests and of the current generation below this (Hansen 2016, B.3); 0: off
-  double tol_x = 1e-12;      // [-] TolX: sigma * max(|p_c,i|, sqrt(c_ii)) < tol_x * sigma0 in every coordinate (Hansen 2016, B.3); 0: off
-  double tol_x_up = 1e4;     // [-] TolXUp: sigma * max sqrt(c_ii) > tol_x_up * sigma0, i.e. sigma0 far too small (Hansen 2016, B.3); 0: off
+  double target_fitness =
+      -std::numeric_limits<double>::infinity();  // [-] stop once the best fitness <= this; -inf: never
+  double tol_fun = 1e-12;  // [-] TolFun: range of the last 10 + ceil(30 n / lambda) generation bests and of
+                           // the current generation below this (Hansen 2016, B.3); 0: off
+  double tol_x = 1e-12;    // [-] TolX: sigma * max(|p_c,i|, sqrt(c_ii)) < tol_x * sigma0 in every coordinate
+                           // (Hansen 2016, B.3); 0: off
+  double tol_x_up = 1e4;  // [-] TolXUp: sigma * max sqrt(c_ii) > tol_x_up * sigma0, i.e. sigma0 far too small
+                          // (Hansen 2016, B.3); 0: off
   double tol_condition = 1e14;  // [-] ConditionCov: max c_ii / min c_ii above this (Hansen 2016, B.3); 0: off
   bool stop_on_no_effect = true;   // [-] NoEffectAxis and NoEffectCoord tests (Hansen 2016, B.3)
-  bool stop_on_stagnation = true;  // [-] Stagnation test over the last 20% (>= 120 + 30 n / lambda) generations (Hansen 2009, BBOB BIPOP)
+  bool stop_on_stagnation = true;  // [-] Stagnation test over the last 20% (>= 120 + 30 n / lambda)
+                                   // generations (Hansen 2009, BBOB BIPOP)
   int ipop_restarts = 0;     // [-] IPOP restarts after a convergence stop; 0: none (Auger & Hansen 2005)
-  double ipop_factor = 2.0;  // [-] population multiplier per IPOP restart (Auger & Hansen 2005); checked when ipop_restarts > 0
+  double ipop_factor = 2.0;  // [-] population multiplier per IPOP restart (Auger & Hansen 2005); checked when
+                             // ipop_restarts > 0
   std::uint64_t seed = 1;    // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
 
   // Ceres-style validation: false and a message naming SepCmaesOptions::field, value and rule.
@@ -94,19 +103,19 @@ class SepCmaEs final : public SearchStrategy {
   std::string options_fingerprint() const;
 
   SepCmaesOptions options_;
-  Eigen::VectorXd x0_;             // (n) initial mean, also the IPOP restart point
-  CmaParameters params_;           // resolved parameters of the current run
-  std::mt19937_64 rng_;            // the only random source
-  Eigen::VectorXd mean_;           // (n) distribution mean m
-  double sigma_ = 0.0;             // [-] step size
-  Eigen::VectorXd variances_;      // (n) diagonal of C
-  Eigen::VectorXd path_c_;         // (n) evolution path p_c
-  Eigen::VectorXd path_sigma_;     // (n) conjugate evolution path p_sigma
-  long run_generation_ = 0;        // [-] generations of the current run
-  CmaFitnessHistory history_;      // fitness history of the current run
-  Eigen::MatrixXd noise_;          // (n x lambda) z of the pending ask(); x = m + sigma sqrt(c) .* z
-  Eigen::VectorXd sample_scale_;   // (n) sqrt(c) used by the pending ask()
-  bool pending_ = false;           // an ask() awaits its tell()
+  Eigen::VectorXd x0_;            // (n) initial mean, also the IPOP restart point
+  CmaParameters params_;          // resolved parameters of the current run
+  std::mt19937_64 rng_;           // the only random source
+  Eigen::VectorXd mean_;          // (n) distribution mean m
+  double sigma_ = 0.0;            // [-] step size
+  Eigen::VectorXd variances_;     // (n) diagonal of C
+  Eigen::VectorXd path_c_;        // (n) evolution path p_c
+  Eigen::VectorXd path_sigma_;    // (n) conjugate evolution path p_sigma
+  long run_generation_ = 0;       // [-] generations of the current run
+  CmaFitnessHistory history_;     // fitness history of the current run
+  Eigen::MatrixXd noise_;         // (n x lambda) z of the pending ask(); x = m + sigma sqrt(c) .* z
+  Eigen::VectorXd sample_scale_;  // (n) sqrt(c) used by the pending ask()
+  bool pending_ = false;          // an ask() awaits its tell()
   SearchProgress progress_;
   std::vector<SearchTermination> restart_causes_;
   SearchTermination termination_ = SearchTermination::running;

@@ -27,7 +27,9 @@
 
 namespace salsa {
 
-inline constexpr std::uint32_t kTrainStateVersion = 2;  // [-] train_state.bin format this build writes and reads (1: the per-family files before the trainer boundary)
+inline constexpr std::uint32_t kTrainStateVersion =
+    2;  // [-] train_state.bin format this build writes and reads (1: the per-family files before the trainer
+        // boundary)
 
 // How a trainer's curve.csv names its step counter and its own columns, and
 // how its summary line names things.
@@ -37,7 +39,7 @@ struct CurveLayout {
   std::string steps_noun = "updates";      // [-] a step in the plural ("updates", "generations")
   std::string last_step_noun = "batch";    // [-] "last batch: mean return ..." ("batch", "generation")
   std::string overhead_noun = "updates";   // [-] the wall time beside the rollouts ("updates", "strategy")
-  std::string best_label;                  // [-] summary label of Trainer::best_return ("best candidate"); "": none
+  std::string best_label;  // [-] summary label of Trainer::best_return ("best candidate"); "": none
 };
 
 // One row of curve.csv: one step.
@@ -63,7 +65,8 @@ struct TrainState {
 // The budget of a run (the trainer's options hold and validate it).
 struct TrainBudget {
   long episodes = 12000;  // [-] episode budget (MODEL 7); a step that does not fit is not started
-  long env_steps = 0;     // [-] also stop once this many environment steps are done (checked between steps); 0: none
+  long env_steps =
+      0;  // [-] also stop once this many environment steps are done (checked between steps); 0: none
 };
 
 // Why train() returned.
@@ -85,7 +88,7 @@ std::string_view to_string(TrainTermination t);
 struct TrainSummary {
   TrainTermination termination = TrainTermination::not_run;
   std::string message = "train was not called";  // why it stopped
-  std::string label;             // [-] the trainer's summary name ("REINFORCE", "sep-cmaes")
+  std::string label;                             // [-] the trainer's summary name ("REINFORCE", "sep-cmaes")
   std::string termination_name;  // [-] the termination as the trainer names it (Trainer::termination_name)
   CurveLayout layout;            // [-] the trainer's nouns
   long steps = 0;                // [-] steps done in this call
@@ -108,21 +111,22 @@ struct TrainSummary {
 // Callbacks of a run; all optional, all called on the calling thread except
 // on_episode (under the rollout loop's lock).
 struct TrainHooks {
-  std::function<void(long episodes_done)> on_episode;   // after each episode (run total)
-  std::function<void(const TrainState& state)> on_step;  // after each applied step; state.log.back() is its row
-  std::function<bool()> stop_requested;                  // polled before each step
+  std::function<void(long episodes_done)> on_episode;  // after each episode (run total)
+  std::function<void(const TrainState& state)>
+      on_step;                           // after each applied step; state.log.back() is its row
+  std::function<bool()> stop_requested;  // polled before each step
 };
 
 // What one step did, before the loop counts it.
 struct StepResult {
-  std::string failure;          // "" when the step was applied; else why not (the trainer is unchanged)
-  BatchMeans means;             // [-] the means over the step's episodes
-  std::vector<double> extra;    // [-] the trainer's own columns (CurveLayout::extra_columns)
-  long episodes = 0;            // [-] episodes run
-  long env_steps = 0;           // [-] environment steps run
-  double rollout_wall_s = 0.0;  // [s] wall time of the rollouts
-  double overhead_wall_s = 0.0; // [s] wall time of the rest
-  int threads_used = -1;        // [-] threads the rollouts ran on
+  std::string failure;           // "" when the step was applied; else why not (the trainer is unchanged)
+  BatchMeans means;              // [-] the means over the step's episodes
+  std::vector<double> extra;     // [-] the trainer's own columns (CurveLayout::extra_columns)
+  long episodes = 0;             // [-] episodes run
+  long env_steps = 0;            // [-] environment steps run
+  double rollout_wall_s = 0.0;   // [s] wall time of the rollouts
+  double overhead_wall_s = 0.0;  // [s] wall time of the rest
+  int threads_used = -1;         // [-] threads the rollouts ran on
 };
 
 // A trainer: a policy, the parameters it trains and whatever state that takes.

@@ -31,21 +31,22 @@ enum class OptionKind {
 
 // One option `--name VALUE` of a trainer.
 struct TrainerOption {
-  std::string name;          // [-] the flag without "--" ("population")
+  std::string name;                    // [-] the flag without "--" ("population")
   OptionKind kind = OptionKind::real;  // [-] how its value is read
   std::string default_text;  // [-] its value when absent; "": none (the trainer's own default applies)
-  std::string help;          // [-] one line for --help; prefix it with the trainer ("reinforce: ...") when others share the flag
+  std::string help;  // [-] one line for --help; prefix it with the trainer ("reinforce: ...") when others
+                     // share the flag
 };
 
 // What a factory gets: the settings every trainer shares and the values of the
 // entry's options (name -> text: those given, and the defaults of the others).
 struct TrainerConfig {
-  std::string trainer;           // [-] the full name ("nlopt:LN_SBPLX")
-  std::uint64_t seed = 1;        // [-] run seed
-  PolicyOptions policy;          // [-] the network (MODEL 7: 13-[256,256,256]-2)
-  CurriculumOptions curriculum;  // [-] opponent by episode index (MODEL 7)
-  long episodes = 12000;         // [-] episode budget (MODEL 7)
-  long env_steps_budget = 0;     // [-] env-step budget, checked between steps; 0: none
+  std::string trainer;                        // [-] the full name ("nlopt:LN_SBPLX")
+  std::uint64_t seed = 1;                     // [-] run seed
+  PolicyOptions policy;                       // [-] the network (MODEL 7: 13-[256,256,256]-2)
+  CurriculumOptions curriculum;               // [-] opponent by episode index (MODEL 7)
+  long episodes = 12000;                      // [-] episode budget (MODEL 7)
+  long env_steps_budget = 0;                  // [-] env-step budget, checked between steps; 0: none
   std::map<std::string, std::string> values;  // option name -> value text
 
   // True when option `name` has a value (given, or a default).
@@ -61,11 +62,12 @@ struct TrainerConfig {
 
 // One registry entry.
 struct TrainerEntry {
-  std::string name;                   // [-] "reinforce", "cmaes"; a family: "nlopt"
-  std::vector<std::string> variants;  // [-] a family's members (trainer NAME:VARIANT); empty: a single trainer
-  std::string family;                 // [-] "reinforce", "search": the --help group and option refusals
-  std::string description;            // [-] one line
-  std::vector<TrainerOption> options; // [-] the flags this trainer reads
+  std::string name;  // [-] "reinforce", "cmaes"; a family: "nlopt"
+  std::vector<std::string>
+      variants;             // [-] a family's members (trainer NAME:VARIANT); empty: a single trainer
+  std::string family;       // [-] "reinforce", "search": the --help group and option refusals
+  std::string description;  // [-] one line
+  std::vector<TrainerOption> options;  // [-] the flags this trainer reads
   // "" when the config's values are valid (the Ceres-style is_valid of the
   // trainer's options structs); else the message, naming Struct::field.
   std::function<std::string(const TrainerConfig&)> is_valid;

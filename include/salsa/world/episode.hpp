@@ -21,10 +21,10 @@ enum class FinishLine { none, at_length, at_zero };  // none: never finishes (st
 
 // Per-agent bookkeeping the end checks need.
 struct AgentStatus {
-  bool present = true;       // false: no such agent in this world (curriculum `none`)
+  bool present = true;                   // false: no such agent in this world (curriculum `none`)
   FinishLine finish = FinishLine::none;  // where this agent finishes
-  bool finished = false;     // crossed its finish line; keeps its state, leaves collision checks
-  double finish_time_s = -1.0;  // [s] time it finished; -1: not yet
+  bool finished = false;                 // crossed its finish line; keeps its state, leaves collision checks
+  double finish_time_s = -1.0;           // [s] time it finished; -1: not yet
 };
 
 // Result of the end checks after one step.
@@ -40,8 +40,8 @@ struct StepCheck {
 // when its entry is true (every agent that can finish in evaluation; only the
 // robot during RL training, MODEL 1).
 StepCheck check_step(const SidewalkParams& world, const std::array<Body, 2>& bodies,
-                     std::array<AgentStatus, 2>& status,
-                     const std::array<bool, 2>& stop_when_finished, double time_s);
+                     std::array<AgentStatus, 2>& status, const std::array<bool, 2>& stop_when_finished,
+                     double time_s);
 
 // True when the agent has crossed its finish line at this position.
 bool has_crossed_finish(const SidewalkParams& world, FinishLine line, double y);

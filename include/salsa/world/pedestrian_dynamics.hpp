@@ -27,8 +27,8 @@ struct PedestrianInput {
 
 // Input scaling of the trunk model (MODEL 2).
 struct PedestrianLimits {
-  double max_lon_acc_mps2 = 2.0;                   // [m/s^2] a_lon = this * u_lon
-  double max_lat_acc_mps2 = 1.0;                   // [m/s^2] a_lat = this * u_lat
+  double max_lon_acc_mps2 = 2.0;                           // [m/s^2] a_lon = this * u_lon
+  double max_lat_acc_mps2 = 1.0;                           // [m/s^2] a_lat = this * u_lat
   double max_angular_acc_radps2 = 3.14159265358979323846;  // [rad/s^2] alpha = this * u_omega
 
   bool is_valid(std::string* error) const;
@@ -36,8 +36,8 @@ struct PedestrianLimits {
 
 // One second-order step of length h with physical accelerations; the heading
 // inside the step is the heading at its start (MODEL 2).
-PedestrianState step_pedestrian_physical(const PedestrianState& s, double a_lon_mps2,
-                                         double a_lat_mps2, double alpha_radps2, double h_s);
+PedestrianState step_pedestrian_physical(const PedestrianState& s, double a_lon_mps2, double a_lat_mps2,
+                                         double alpha_radps2, double h_s);
 
 // One step of length h with a normalised input scaled by `limits`.
 PedestrianState step_pedestrian(const PedestrianState& s, const PedestrianInput& u,
