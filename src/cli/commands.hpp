@@ -12,6 +12,7 @@ int run_train(int argc, char** argv);  // with builtin_trainers()
 int run_sweep(int argc, char** argv);
 int run_ablate(int argc, char** argv);
 int run_stats(int argc, char** argv);
+int run_fidelity(int argc, char** argv);
 int run_reproduce(int argc, char** argv);
 
 }  // namespace salsa::cli

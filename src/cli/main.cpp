@@ -17,18 +17,28 @@ struct Command {
 
 const Command kCommands[] = {
     {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate},
-    {"evaluate", "a robot meets the CEI pedestrian: the evaluation protocol (MODEL 7)", salsa::cli::run_evaluate},
-    {"train", "trains a robot policy on the MODEL 7 curriculum: REINFORCE or gradient-free search", salsa::cli::run_train},
-    {"sweep", "grid or random search over train options: train + evaluate per point, ranked", salsa::cli::run_sweep},
-    {"ablate", "reward ablations: each term off or rescaled, against the unablated baseline", salsa::cli::run_ablate},
-    {"stats", "statistics across evaluations: Kruskal-Wallis and Dunn per metric (MODEL 7)", salsa::cli::run_stats},
-    {"reproduce", "the paper's result: train, evaluate, statistics, figures, report", salsa::cli::run_reproduce},
+    {"evaluate", "a robot meets the CEI pedestrian: the evaluation protocol (MODEL 7)",
+     salsa::cli::run_evaluate},
+    {"train", "trains a robot policy on the MODEL 7 curriculum: REINFORCE or gradient-free search",
+     salsa::cli::run_train},
+    {"sweep", "grid or random search over train options: train + evaluate per point, ranked",
+     salsa::cli::run_sweep},
+    {"ablate", "reward ablations: each term off or rescaled, against the unablated baseline",
+     salsa::cli::run_ablate},
+    {"stats", "statistics across evaluations: Kruskal-Wallis and Dunn per metric (MODEL 7)",
+     salsa::cli::run_stats},
+    {"fidelity", "replan backends against IPOPT: salsa and collision rates, intervals, tests",
+     salsa::cli::run_fidelity},
+    {"reproduce", "the paper's result: train, evaluate, statistics, figures, report",
+     salsa::cli::run_reproduce},
 };
 
 void print_usage(std::FILE* to) {
-  std::fprintf(to, "salsa %s: teach a robot to pass a CEI pedestrian without the sidewalk salsa\n\n"
-                   "usage: salsa <command> [options]   (salsa <command> --help for its options)\n\n"
-                   "commands:\n", SALSA_VERSION);
+  std::fprintf(to,
+               "salsa %s: teach a robot to pass a CEI pedestrian without the sidewalk salsa\n\n"
+               "usage: salsa <command> [options]   (salsa <command> --help for its options)\n\n"
+               "commands:\n",
+               SALSA_VERSION);
   for (const auto& c : kCommands) std::fprintf(to, "  %-10s %s\n", c.name, c.summary);
 }
 
@@ -58,7 +68,7 @@ int main(int argc, char** argv) {
   }
   std::string valid;
   for (const auto& c : kCommands) valid += std::string(valid.empty() ? "" : ", ") + c.name;
-  std::fprintf(stderr, "salsa: error: unknown command '%s'; valid: %s (see 'salsa --help')\n",
-               name.c_str(), valid.c_str());
+  std::fprintf(stderr, "salsa: error: unknown command '%s'; valid: %s (see 'salsa --help')\n", name.c_str(),
+               valid.c_str());
   return 2;
 }
