@@ -41,6 +41,7 @@ double throughput(const SidewalkParams& world, const CeiParams& cei, int count, 
 
 }  // namespace
 
+// Long because it is a flat script: options, then one timed block per row of the table.
 int main(int argc, char** argv) {
   cxxopts::Options options("bench-cei", "Cost of the CEI pedestrian on real episodes");
   // clang-format off

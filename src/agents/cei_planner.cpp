@@ -169,6 +169,9 @@ std::string_view to_string(ReplanTermination t) {
   return "unknown";
 }
 
+// Long because the forward roll-out, the risk of each belief point and their
+// exact forward sensitivities share the per-step state; split, they would
+// recompute it (this is the replan's inner loop).
 void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out, double* g, double* jac) {
   const CeiParams& p = *pb.params;
   const int n = p.belief_points();
@@ -255,6 +258,10 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
   }
 }
 
+// Long because it holds what every backend shares, in order: the warm start,
+// the dispatch, our own re-check of the constraints at the returned point and
+// the choice between that point, the best feasible one and the fallback. The
+// solvers themselves live in their own files.
 ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPlan& warm_start,
                      ActionPlan& plan) {
   const auto t0 = std::chrono::steady_clock::now();

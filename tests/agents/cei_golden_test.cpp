@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "golden.hpp"
+#include "head_on.hpp"
 #include "salsa/agents/cei_belief.hpp"
 #include "salsa/agents/cei_risk.hpp"
 
@@ -24,17 +25,6 @@ PedestrianState state_from(const json& s) {
   p.psi = s.at("heading");
   p.omega = s.at("angular_velocity");
   return p;
-}
-
-BeliefPoint belief_from(const json& v) {
-  BeliefPoint b;
-  for (int j = 0; j < 3; ++j) {
-    b.mu[j] = v[3 * j];
-    b.sigma[j] = v[3 * j + 1];
-    b.weight[j] = v[3 * j + 2];
-  }
-  b.y = v[9];
-  return b;
 }
 
 ActionPlan plan_from(const json& rows) {
@@ -72,7 +62,7 @@ void check_rollout(const PlanRollout& r, const json& ex, double rel, double abs,
 TEST_CASE("collision_probability matches every golden case") {
   for (const auto& c : test::golden_cases("collision_probability")) {
     const auto& in = c.at("inputs");
-    const BeliefPoint b = belief_from(in.at("belief_point"));
+    const BeliefPoint b = test::belief_from(in.at("belief_point"));
     const double px = in.at("plan_point")[0], py = in.at("plan_point")[1];
     const double r = in.at("comfortable_range");
     const std::string name = c.at("name");
@@ -123,7 +113,7 @@ TEST_CASE("belief_update matches every golden case") {
     const std::string name = c.at("name");
     REQUIRE(belief.size() == ex.size());
     for (size_t k = 0; k < ex.size(); ++k) {
-      const BeliefPoint e = belief_from(ex[k]);
+      const BeliefPoint e = test::belief_from(ex[k]);
       for (int j = 0; j < 3; ++j) {
         CHECK_GOLDEN(belief[k].mu[j], e.mu[j], 1e-12, 1e-14, name << " k " << k << " mu " << j);
         CHECK_GOLDEN(belief[k].sigma[j], e.sigma[j], 1e-12, 1e-14, name << " k " << k << " sd " << j);
@@ -156,7 +146,7 @@ TEST_CASE("risk_evaluation matches every golden case, arg max exactly") {
     const double dt = in.at("dt_ms").get<double>() / 1000.0;
     REQUIRE(p.steps_per_plan_point(dt) == in.at("planning_simulation_ratio").get<int>());
     std::vector<BeliefPoint> belief;
-    for (const auto& b : in.at("belief")) belief.push_back(belief_from(b));
+    for (const auto& b : in.at("belief")) belief.push_back(test::belief_from(b));
     PlanRollout r;
     const auto& pos = in.at("position_plan");
     r.position.resize(pos.size(), 2);

@@ -10,23 +10,13 @@
 #include <vector>
 
 #include "golden.hpp"
+#include "head_on.hpp"
 #include "salsa/agents/cei_pedestrian.hpp"
 
 using namespace salsa;
 using nlohmann::json;
 
 namespace {
-
-BeliefPoint belief_from(const json& v) {
-  BeliefPoint b;
-  for (int j = 0; j < 3; ++j) {
-    b.mu[j] = v[3 * j];
-    b.sigma[j] = v[3 * j + 1];
-    b.weight[j] = v[3 * j + 2];
-  }
-  b.y = v[9];
-  return b;
-}
 
 PedestrianState state_from_row(const json& r) {
   // planner layout [x, y, v_long, v_lat, v_angular, heading]
@@ -38,18 +28,6 @@ PedestrianState state_from_row(const json& r) {
   s.omega = r[4];
   s.psi = r[5];
   return s;
-}
-
-// A belief at the start of the symmetric scenario, seen by pedestrian 0.
-std::vector<BeliefPoint> scenario_belief(const CeiParams& p, double other_x, double other_y = 15.0) {
-  Observation o;
-  o.x = other_x;
-  o.y = other_y;
-  o.v_lon = 1.3;
-  o.heading = -M_PI / 2;
-  std::vector<BeliefPoint> belief;
-  update_belief(p, 2.5, 0.0, 0.0, o, belief);
-  return belief;
 }
 
 }  // namespace
@@ -68,7 +46,7 @@ TEST_CASE("planner_nlp matches every golden case") {
     p.limits.max_lat_acc_mps2 = in.at("max_lat_acceleration");
     p.limits.max_angular_acc_radps2 = in.at("max_angular_acceleration");
     std::vector<BeliefPoint> belief;
-    for (const auto& b : in.at("belief")) belief.push_back(belief_from(b));
+    for (const auto& b : in.at("belief")) belief.push_back(test::belief_from(b));
     std::vector<double> z;
     for (const auto& u : in.at("controls"))
       for (int k = 0; k < 3; ++k) z.push_back(u[k]);
@@ -103,7 +81,7 @@ TEST_CASE("planner_nlp matches every golden case") {
 TEST_CASE("NLP gradients match central finite differences") {
   CeiParams p;
   for (double other_x : {0.0, 0.35, -0.6}) {
-    const std::vector<BeliefPoint> belief = scenario_belief(p, other_x);
+    const std::vector<BeliefPoint> belief = test::head_on_belief(p, other_x, 15.0);
     PlannerProblem pb;
     pb.params = &p;
     pb.start.v_lon = 1.2;
@@ -145,7 +123,7 @@ TEST_CASE("NLP gradients match central finite differences") {
 TEST_CASE("a replan of a head-on encounter meets its bound and changes the straight plan") {
   CeiParams p;
   SidewalkParams world;
-  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0, 6.0);
+  const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 6.0);
   PlannerProblem pb;
   pb.params = &p;
   pb.start.v_lon = 1.3;
@@ -181,7 +159,7 @@ TEST_CASE("a replan of a head-on encounter meets its bound and changes the strai
 TEST_CASE("an impossible bound is a counted failure, not an abort") {
   CeiParams p;
   SidewalkParams world;
-  const std::vector<BeliefPoint> belief = scenario_belief(p, 0.0, 0.3);
+  const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 0.3);
   PlannerProblem pb;
   pb.params = &p;
   pb.start.v_lon = 1.3;

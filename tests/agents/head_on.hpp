@@ -1,15 +1,30 @@
-// The head-on replan problems of the planner tests: pedestrian 0 at the origin
-// walking +y at 1.3 m/s, the other at (other_x, other_y) walking towards it.
+// What the CEI planner tests share: the head-on replan problems (pedestrian 0
+// at the origin walking +y at 1.3 m/s, the other at (other_x, other_y) walking
+// towards it), and the reader of a golden belief point.
 #pragma once
 
 #include <cmath>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "salsa/agents/cei_belief.hpp"
 #include "salsa/agents/cei_planner.hpp"
 #include "salsa/world/sidewalk.hpp"
 
 namespace salsa::test {
+
+// A belief point of the golden data: [mu, sigma, weight] per component, then y.
+inline BeliefPoint belief_from(const nlohmann::json& v) {
+  BeliefPoint b;
+  for (int j = 0; j < 3; ++j) {
+    b.mu[j] = v[3 * j];
+    b.sigma[j] = v[3 * j + 1];
+    b.weight[j] = v[3 * j + 2];
+  }
+  b.y = v[9];
+  return b;
+}
 
 // A belief of pedestrian 0 about a pedestrian at (other_x, other_y) walking
 // towards it at 1.3 m/s.

@@ -54,6 +54,7 @@ TEST_CASE("curriculum: over a run the stages come once each, in order, with thei
 
 TEST_CASE("curriculum: an empty stage is skipped") {
   CHECK(curriculum_opponent({0, 5}, 0) == Opponent::stationary);
+  CHECK(curriculum_opponent({0, 5}, 4) == Opponent::stationary);
   CHECK(curriculum_opponent({0, 5}, 5) == Opponent::cei);
   CHECK(curriculum_opponent({5, 0}, 4) == Opponent::none);
   CHECK(curriculum_opponent({5, 0}, 5) == Opponent::cei);

@@ -58,25 +58,6 @@ TEST_CASE("returns-to-go are discounted sums of the later rewards") {
   CHECK(returns_to_go(Eigen::VectorXd(0), 0.99).size() == 0);
 }
 
-TEST_CASE("the curriculum: 1-1000 none, 1001-2000 stationary, then CEI (0-based indices)") {
-  const CurriculumOptions c;
-  CHECK(curriculum_opponent(c, 0) == Opponent::none);
-  CHECK(curriculum_opponent(c, 999) == Opponent::none);
-  CHECK(curriculum_opponent(c, 1000) == Opponent::stationary);
-  CHECK(curriculum_opponent(c, 1999) == Opponent::stationary);
-  CHECK(curriculum_opponent(c, 2000) == Opponent::cei);
-  CHECK(curriculum_opponent(c, 11999) == Opponent::cei);
-  CHECK(curriculum_opponent({0, 0}, 0) == Opponent::cei);
-  CHECK(curriculum_opponent({0, 5}, 4) == Opponent::stationary);
-  CHECK_THROWS_WITH_AS(curriculum_opponent(c, -1), doctest::Contains("index -1 is negative"),
-                       std::invalid_argument);
-  std::string error;
-  CHECK_FALSE(CurriculumOptions{-1, 0}.is_valid(&error));
-  CHECK(error.find("CurriculumOptions::none_episodes") != std::string::npos);
-  CHECK_FALSE(CurriculumOptions{0, -3}.is_valid(&error));
-  CHECK(error.find("CurriculumOptions::stationary_episodes") != std::string::npos);
-}
-
 TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its field") {
   const ReinforceOptions d;
   CHECK(d.gamma == 0.99);
