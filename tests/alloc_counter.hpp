@@ -25,10 +25,10 @@ inline long malloc_calls() { return g_malloc_calls.load(); }
 #endif
 
 // Ends the current doctest case with a message where malloc cannot be counted.
-#define SALSA_SKIP_WITHOUT_ALLOCATION_COUNTING()                                                       \
-  do {                                                                                                \
-    if (!kAllocationCounting) {                                                                       \
-      MESSAGE("skipped: a sanitizer build owns malloc, so allocations are not counted here");         \
-      return;                                                                                         \
-    }                                                                                                 \
+#define SALSA_SKIP_WITHOUT_ALLOCATION_COUNTING()                                              \
+  do {                                                                                        \
+    if (!kAllocationCounting) {                                                               \
+      MESSAGE("skipped: a sanitizer build owns malloc, so allocations are not counted here"); \
+      return;                                                                                 \
+    }                                                                                         \
   } while (false)

@@ -33,12 +33,14 @@ std::vector<ScenarioOutcomes> scenario_outcomes(const CsvTable& episodes) {
   std::vector<ScenarioOutcomes> out;
   const auto& scenario = episodes.column("scenario");
   const auto& end = episodes.column("end_state");
-  const std::vector<long> s0 = count_column(episodes, "switches_0"), s1 = count_column(episodes, "switches_1");
+  const std::vector<long> s0 = count_column(episodes, "switches_0"),
+                          s1 = count_column(episodes, "switches_1");
   const std::vector<long> r0 = count_column(episodes, "replans_0"), r1 = count_column(episodes, "replans_1");
   const std::vector<long> f0 = count_column(episodes, "solver_failures_0");
   const std::vector<long> f1 = count_column(episodes, "solver_failures_1");
   for (std::size_t row = 0; row < episodes.row_count(); ++row) {
-    auto it = std::find_if(out.begin(), out.end(), [&](const auto& o) { return o.scenario == scenario[row]; });
+    auto it =
+        std::find_if(out.begin(), out.end(), [&](const auto& o) { return o.scenario == scenario[row]; });
     if (it == out.end()) {
       out.push_back(ScenarioOutcomes{});
       out.back().scenario = scenario[row];

@@ -70,7 +70,8 @@ ProportionTest fisher_exact_test(long k1, long n1, long k2, long n2) {
     if (lp <= observed + 1e-7) p += std::exp(lp);  // "no more likely", with R's relative tolerance
   }
   ProportionTest t;
-  t.difference = static_cast<double>(k1) / static_cast<double>(n1) - static_cast<double>(k2) / static_cast<double>(n2);
+  t.difference =
+      static_cast<double>(k1) / static_cast<double>(n1) - static_cast<double>(k2) / static_cast<double>(n2);
   t.p_value = std::min(1.0, p);
   return t;
 }

@@ -12,7 +12,8 @@ using namespace salsa;
 
 TEST_CASE("fidelity: two tiny simulate runs give one csv row per backend and scenario and a verdict") {
   const fs::path dir = test::scratch_dir("fidelity_ok");
-  const std::string sim = "simulate --scenario different_sides --episodes 3 --seed 4 --no-traces --threads 2 ";
+  const std::string sim =
+      "simulate --scenario different_sides --episodes 3 --seed 4 --no-traces --threads 2 ";
   REQUIRE(test::run_salsa(sim + "--out '" + (dir / "a").string() + "'", dir).exit_code == 0);
   REQUIRE(test::run_salsa(sim + "--out '" + (dir / "b").string() + "'", dir).exit_code == 0);
   const auto r = test::run_salsa("fidelity --reference '" + (dir / "a").string() + "' --candidates '" +
@@ -40,16 +41,17 @@ TEST_CASE("fidelity: bad input is refused with one line naming the problem, and 
                           dir)
               .exit_code == 0);
   const std::string out = " --out '" + (dir / "out").string() + "'";
-  test::check_refused("fidelity --reference '" + (dir / "a").string() + "'" + out, "give --reference DIR and --candidates", dir);
+  test::check_refused("fidelity --reference '" + (dir / "a").string() + "'" + out,
+                      "give --reference DIR and --candidates", dir);
   test::check_refused("fidelity --reference '" + (dir / "missing").string() + "' --candidates '" +
                           (dir / "a").string() + "'" + out,
                       "config.json does not exist", dir);
-  test::check_refused("fidelity --reference '" + (dir / "a").string() + "' --candidates '" +
-                          (dir / "b").string() + "'" + out,
-                      "was run with seed 2, the reference with seed 1", dir);
-  test::check_refused("fidelity --reference '" + (dir / "a").string() + "' --candidates '" +
-                          (dir / "c").string() + "'" + out,
-                      "has no scenario different_sides", dir);
+  test::check_refused(
+      "fidelity --reference '" + (dir / "a").string() + "' --candidates '" + (dir / "b").string() + "'" + out,
+      "was run with seed 2, the reference with seed 1", dir);
+  test::check_refused(
+      "fidelity --reference '" + (dir / "a").string() + "' --candidates '" + (dir / "c").string() + "'" + out,
+      "has no scenario different_sides", dir);
   test::check_refused("fidelity --reference '" + (dir / "a").string() + "' --candidates '" +
                           (dir / "a").string() + "' --alpha 2" + out,
                       "--alpha must be in (0, 1)", dir);

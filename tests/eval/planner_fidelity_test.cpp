@@ -12,7 +12,8 @@ using namespace salsa;
 namespace {
 
 const char* const kHeader =
-    "episode,scenario,end_state,switches_0,switches_1,replans_0,replans_1,solver_failures_0,solver_failures_1\n";
+    "episode,scenario,end_state,switches_0,switches_1,replans_0,replans_1,solver_failures_0,solver_failures_"
+    "1\n";
 
 // `n` episodes of `scenario`, the first `salsas` with 2 and 3 switches (a
 // salsa), the first `collisions` ending in a collision, the rest 0 and 1
@@ -30,7 +31,8 @@ std::string rows(const std::string& scenario, int n, int salsas, int collisions)
 }  // namespace
 
 TEST_CASE("scenario_outcomes: counts per scenario in order of appearance") {
-  const CsvTable t = CsvTable::parse(std::string(kHeader) + rows("b", 10, 4, 1) + rows("a", 5, 0, 0), "test.csv");
+  const CsvTable t =
+      CsvTable::parse(std::string(kHeader) + rows("b", 10, 4, 1) + rows("a", 5, 0, 0), "test.csv");
   const auto o = scenario_outcomes(t);
   REQUIRE(o.size() == 2);
   CHECK(o[0].scenario == "b");
@@ -40,9 +42,9 @@ TEST_CASE("scenario_outcomes: counts per scenario in order of appearance") {
   CHECK(o[0].finished == 9);
   // switches per pedestrian: 4 salsa episodes give one 2 and one 3+, 6 others one 0 and one 1
   CHECK(o[0].switches == std::array<long, 4>{6, 6, 4, 4});
-  CHECK(o[0].replans == 40);          // 10 episodes x 2 pedestrians x 2 replans
-  CHECK(o[0].solves == 40 + 20);      // + each pedestrian's first plan
-  CHECK(o[0].solver_failures == 8);   // 4 salsa episodes x 2
+  CHECK(o[0].replans == 40);         // 10 episodes x 2 pedestrians x 2 replans
+  CHECK(o[0].solves == 40 + 20);     // + each pedestrian's first plan
+  CHECK(o[0].solver_failures == 8);  // 4 salsa episodes x 2
   CHECK(o[1].scenario == "a");
   CHECK(o[1].salsas == 0);
 }
@@ -52,7 +54,8 @@ TEST_CASE("scenario_outcomes: a missing column or a bad count is refused naming 
                        doctest::Contains("x.csv: no column end_state"), std::runtime_error);
   const std::string bad = std::string(kHeader) + "0,a,finished,1.5,0,0,0,0,0\n";
   CHECK_THROWS_WITH_AS(scenario_outcomes(CsvTable::parse(bad, "y.csv")),
-                       doctest::Contains("y.csv:2: column switches_0 must be a whole number"), std::runtime_error);
+                       doctest::Contains("y.csv:2: column switches_0 must be a whole number"),
+                       std::runtime_error);
   const std::string end = std::string(kHeader) + "0,a,exploded,0,0,0,0,0,0\n";
   CHECK_THROWS_WITH_AS(scenario_outcomes(CsvTable::parse(end, "z.csv")),
                        doctest::Contains("unknown end_state 'exploded'"), std::runtime_error);
@@ -61,10 +64,10 @@ TEST_CASE("scenario_outcomes: a missing column or a bad count is refused naming 
 TEST_CASE("compare_fidelity: 32 of 100 against 59 of 100 differs, 39 against 40 agrees") {
   // Scenario s: salsa z = -3.834, p = 1.26e-4, x 4 comparisons = 5.0e-4 < 0.05: differs.
   // Scenario t: 39 vs 40 of 100: z = -0.145, p = 0.885: agrees. Collisions 0 vs 0: p = 1.
-  const auto ref = scenario_outcomes(CsvTable::parse(std::string(kHeader) + rows("s", 100, 59, 0) +
-                                                         rows("t", 100, 40, 0), "ref.csv"));
-  const auto cand = scenario_outcomes(CsvTable::parse(std::string(kHeader) + rows("s", 100, 32, 0) +
-                                                          rows("t", 100, 39, 0), "cand.csv"));
+  const auto ref = scenario_outcomes(
+      CsvTable::parse(std::string(kHeader) + rows("s", 100, 59, 0) + rows("t", 100, 40, 0), "ref.csv"));
+  const auto cand = scenario_outcomes(
+      CsvTable::parse(std::string(kHeader) + rows("s", 100, 32, 0) + rows("t", 100, 39, 0), "cand.csv"));
   const FidelityVerdict v = compare_fidelity(ref, cand);
   CHECK(v.comparisons_count == 4);
   REQUIRE(v.comparisons.size() == 4);
@@ -87,7 +90,8 @@ TEST_CASE("compare_fidelity: a missing scenario or another episode count is refu
   const auto ref = scenario_outcomes(CsvTable::parse(std::string(kHeader) + rows("s", 10, 1, 0), "r"));
   const auto other = scenario_outcomes(CsvTable::parse(std::string(kHeader) + rows("u", 10, 1, 0), "c"));
   const auto shorter = scenario_outcomes(CsvTable::parse(std::string(kHeader) + rows("s", 9, 1, 0), "c"));
-  CHECK_THROWS_WITH_AS(compare_fidelity(ref, other), doctest::Contains("has no scenario s"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(compare_fidelity(ref, other), doctest::Contains("has no scenario s"),
+                       std::invalid_argument);
   CHECK_THROWS_WITH_AS(compare_fidelity(ref, shorter), doctest::Contains("10 reference episodes but 9"),
                        std::invalid_argument);
   CHECK_THROWS_WITH_AS(compare_fidelity(ref, ref, 1.5), doctest::Contains("alpha"), std::invalid_argument);

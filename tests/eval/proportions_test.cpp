@@ -78,7 +78,8 @@ TEST_CASE("the proportion statistics refuse impossible counts with a message") {
   CHECK_THROWS_WITH_AS(wilson_interval(0, 0), doctest::Contains("n >= 1"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(wilson_interval(1, 2, 0.0), doctest::Contains("z must be positive"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(two_proportion_z_test(-1, 4, 1, 4), doctest::Contains("k = -1"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(two_proportion_z_test(-1, 4, 1, 4), doctest::Contains("k = -1"),
+                       std::invalid_argument);
   CHECK_THROWS_WITH_AS(fisher_exact_test(1, 4, 5, 4), doctest::Contains("fisher_exact_test"),
                        std::invalid_argument);
 }

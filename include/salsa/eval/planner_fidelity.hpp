@@ -19,7 +19,7 @@ struct ScenarioOutcomes {
   std::string scenario;
   long episodes = 0;
   long finished = 0, collisions = 0, out_of_bounds = 0, timeouts = 0;
-  long salsas = 0;                         // episodes where both pedestrians switched side >= 2 times
+  long salsas = 0;                           // episodes where both pedestrians switched side >= 2 times
   std::array<long, 4> switches{0, 0, 0, 0};  // pedestrians with 0, 1, 2, 3+ switches (2 per episode)
   long replans = 0;                          // replans of both pedestrians (first plans excluded)
   long solves = 0;                           // replans + each pedestrian's first plan
@@ -35,8 +35,8 @@ std::vector<ScenarioOutcomes> scenario_outcomes(const CsvTable& episodes);
 struct RateComparison {
   std::string scenario, rate;  // rate: "salsa" or "collision"
   long reference_k = 0, reference_n = 0, candidate_k = 0, candidate_n = 0;
-  ProportionTest z;       // pooled two-proportion z-test (the decision)
-  ProportionTest fisher;  // Fisher's exact test (the check at small counts)
+  ProportionTest z;           // pooled two-proportion z-test (the decision)
+  ProportionTest fisher;      // Fisher's exact test (the check at small counts)
   double p_bonferroni = 1.0;  // min(1, z.p_value * comparisons)
   bool agrees = true;         // p_bonferroni >= alpha
 };
