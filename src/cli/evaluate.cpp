@@ -8,6 +8,7 @@
 #include "salsa/eval/evaluation_summary.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/rl/robot_registry.hpp"
+#include "trace_detail_option.hpp"
 
 namespace salsa::cli {
 
@@ -23,6 +24,7 @@ int run_evaluate(int argc, char** argv) {
       ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"));
   // clang-format on
   add_episode_output_options(options);
+  add_trace_detail_option(options);
   add_common_options(options, "out/evaluate");
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -31,6 +33,7 @@ int run_evaluate(int argc, char** argv) {
   }
   const CommonArgs common = read_common(args);
   const int episodes = read_positive(args, "episodes");
+  const std::vector<int> detail_episodes = read_trace_detail_option(args, episodes);
   RobotOptions robot_options;
   robot_options.policy_path = args["policy"].as<std::string>();
   RobotDriver driver;
@@ -45,31 +48,37 @@ int run_evaluate(int argc, char** argv) {
   if (!env.is_valid(&error)) throw UsageError(error);
   prepare_out_dir(common.out);
   const bool traces = args.count("no-traces") == 0;
-  write_json(common.out / "config.json", {{"command", "evaluate"},
-                                          {"robot", driver.name},
-                                          {"policy", robot_options.policy_path},
-                                          {"episodes", episodes},
-                                          {"seed", common.seed},
-                                          {"threads_given", common.threads},
-                                          {"threads_used", resolve_threads(common.threads)},
-                                          {"world", to_json(env.world)},
-                                          {"cei", to_json(env.cei)},
-                                          {"threshold", {env.threshold.min, env.threshold.max}},
-                                          {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
-                                          {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}});
+  nlohmann::json config = {{"command", "evaluate"},
+                           {"robot", driver.name},
+                           {"policy", robot_options.policy_path},
+                           {"episodes", episodes},
+                           {"seed", common.seed},
+                           {"threads_given", common.threads},
+                           {"threads_used", resolve_threads(common.threads)},
+                           {"world", to_json(env.world)},
+                           {"cei", to_json(env.cei)},
+                           {"threshold", {env.threshold.min, env.threshold.max}},
+                           {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
+                           {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}};
+  if (!detail_episodes.empty()) config["trace_detail"] = args["trace-detail"].as<std::string>();
+  write_json(common.out / "config.json", config);
 
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("evaluate " + driver.name, episodes);
   ParallelSummary run;
+  std::vector<EpisodeDetail> details;
   const std::vector<EpisodeRecord> records = run_robot_episodes(
       env, driver, Opponent::cei, common.seed, 0, episodes, common.threads, "evaluation",
-      traces ? &trace_slots : nullptr, [&](int done) { progress.update(done); }, &run);
+      traces ? &trace_slots : nullptr, [&](int done) { progress.update(done); }, &run,
+      DetailRequest{detail_episodes, &details});
   progress.finish();
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
+  write_trace_detail_file(common.out, trace_detail_header(env.world, env.cei, env.bicycle.wheelbase_m),
+                          records, details);
   const EvaluationSummary summary = summarise_evaluation(records);
   write_text(common.out / "summary.md", "# Evaluation of " + driver.name + "\n\n" + summary.brief_report() +
                                             "\n\n" + summary.markdown());

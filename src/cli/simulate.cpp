@@ -12,6 +12,7 @@
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/statistics.hpp"
 #include "salsa/rl/pedestrian_scenarios.hpp"
+#include "trace_detail_option.hpp"
 
 namespace salsa::cli {
 
@@ -75,6 +76,7 @@ int run_simulate(int argc, char** argv) {
       ("no-perception-noise", "switch the CEI perception noise off");
   // clang-format on
   add_episode_output_options(options);
+  add_trace_detail_option(options);
   add_common_options(options, "out/simulate");
   const auto args = parse_or_throw(options, argc, argv);
   if (args.count("help")) {
@@ -84,6 +86,7 @@ int run_simulate(int argc, char** argv) {
   const CommonArgs common = read_common(args);
   const int episodes = read_positive(args, "episodes");
   const std::string scenario = args["scenario"].as<std::string>();
+  const std::vector<int> detail_episodes = read_trace_detail_option(args, episodes);
   std::vector<PedestrianScenario> scenarios;
   try {
     if (scenario == "all") scenarios = pedestrian_scenarios();
@@ -108,21 +111,28 @@ int run_simulate(int argc, char** argv) {
                            {"threads_used", resolve_threads(common.threads)},
                            {"world", to_json(world)},
                            {"cei", to_json(cei)}};
+  if (!detail_episodes.empty()) config["trace_detail"] = args["trace-detail"].as<std::string>();
   write_json(common.out / "config.json", config);
 
   const int total = episodes * static_cast<int>(scenarios.size());
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("simulate", total);
   ParallelSummary run;
+  std::vector<EpisodeDetail> details;
+  DetailRequest detail{{}, &details};
+  for (std::size_t s = 0; s < scenarios.size(); ++s)
+    for (int e : detail_episodes) detail.slots.push_back(static_cast<int>(s) * episodes + e);
   const std::vector<EpisodeRecord> records = run_pedestrian_episodes(
       world, cei, scenarios, episodes, common.seed, common.threads, traces ? &trace_slots : nullptr,
-      [&](int done) { progress.update(done); }, &run);
+      [&](int done) { progress.update(done); }, &run, detail);
   progress.finish();
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
   write_episodes_csv(common.out / "episodes.csv", records, file_options);
   if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
+  write_trace_detail_file(common.out, trace_detail_header(world, cei, BicycleParams{}.wheelbase_m), records,
+                          details);
   const std::string table = summary_table(scenarios, records);
   write_text(common.out / "summary.md", "# salsa simulate: " + scenario + ", " + std::to_string(episodes) +
                                             " episodes per scenario, seed " + std::to_string(common.seed) +

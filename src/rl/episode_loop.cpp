@@ -12,6 +12,8 @@ EpisodeTotals run_episode(const EnvParams& params, EnvState& s, const EpisodeHoo
   int risk_steps = 0;
   float obs[kObservationSize];
   bool done = false;
+  std::vector<TraceRow> rows;  // this step's rows when the detailed trace needs them
+  std::vector<TraceRow>* trace = hooks.detail != nullptr ? &rows : hooks.trace;
   while (!done && s.step < max_steps) {
     const int k = s.step;
     BicycleInput u;
@@ -20,7 +22,12 @@ EpisodeTotals run_episode(const EnvParams& params, EnvState& s, const EpisodeHoo
       u = hooks.act(k, obs);
     }
     const bool ped_walking = s.spec.opponent == Opponent::cei && !s.status[0].finished;
-    const EnvStep r = step_env(params, s, u, hooks.trace);
+    rows.clear();
+    const EnvStep r = step_env(params, s, u, trace);
+    if (hooks.detail != nullptr) {
+      hooks.detail->push_back(detail_step(s, rows));
+      if (hooks.trace != nullptr) hooks.trace->insert(hooks.trace->end(), rows.begin(), rows.end());
+    }
     if (ped_walking) {
       risk_sum += s.cei.risk_before.risk;
       ++risk_steps;

@@ -84,11 +84,12 @@ EnvState reset_pedestrian_pair(const SidewalkParams& world, const CeiParams& bas
 
 EpisodeRecord run_pedestrian_episode(const SidewalkParams& world, const CeiParams& base,
                                      const PedestrianScenario& sc, std::uint64_t run_seed, int episode,
-                                     std::vector<TraceRow>* trace) {
+                                     std::vector<TraceRow>* trace, std::vector<DetailStep>* detail) {
   const EnvParams env = pair_env_params(world, base);
   EnvState s = reset_pedestrian_pair(world, base, sc, run_seed, episode);
   EpisodeHooks hooks;
   hooks.trace = trace;
+  hooks.detail = detail;
   run_episode(env, s, hooks);
   return episode_record(env, s, "cei", sc.name);
 }
@@ -98,15 +99,19 @@ std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, 
                                                    int episodes, std::uint64_t run_seed, int threads,
                                                    std::vector<std::vector<TraceRow>>* traces,
                                                    const std::function<void(int)>& progress,
-                                                   ParallelSummary* summary) {
+                                                   ParallelSummary* summary, const DetailRequest& detail) {
   const int total = episodes * static_cast<int>(scenarios.size());
+  const std::vector<int> detail_entry = prepare_detail(detail, total);
   std::vector<EpisodeRecord> records(total);
   if (traces != nullptr) traces->assign(total, {});
   const ParallelSummary run = parallel_for(
       total, threads,
       [&](int k) {
+        EpisodeDetail* d = detail_entry[k] >= 0 ? &(*detail.out)[detail_entry[k]] : nullptr;
         records[k] = run_pedestrian_episode(world, base, scenarios[k / episodes], run_seed, k % episodes,
-                                            traces != nullptr ? &(*traces)[k] : nullptr);
+                                            traces != nullptr ? &(*traces)[k] : nullptr,
+                                            d != nullptr ? &d->steps : nullptr);
+        if (d != nullptr) d->kinds = {"cei", "cei"};
       },
       progress);
   if (summary != nullptr) *summary = run;

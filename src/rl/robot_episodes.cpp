@@ -5,10 +5,12 @@
 namespace salsa {
 
 EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec, const RobotDriver& driver,
-                                const std::string& scenario, std::vector<TraceRow>* trace) {
+                                const std::string& scenario, std::vector<TraceRow>* trace,
+                                std::vector<DetailStep>* detail) {
   EnvState s = reset_env(params, spec);
   EpisodeHooks hooks;
   hooks.trace = trace;
+  hooks.detail = detail;
   if (driver.make_policy)
     hooks.act = [policy = driver.make_policy()](int, const float* obs) { return policy(obs); };
   run_episode(params, s, hooks);
@@ -20,7 +22,8 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
                                               int count, int threads, const std::string& scenario,
                                               std::vector<std::vector<TraceRow>>* traces,
                                               const std::function<void(int)>& progress,
-                                              ParallelSummary* summary) {
+                                              ParallelSummary* summary, const DetailRequest& detail) {
+  const std::vector<int> detail_entry = prepare_detail(detail, count);
   std::vector<EpisodeRecord> records(count);
   if (traces != nullptr) traces->assign(count, {});
   const ParallelSummary s = parallel_for(
@@ -31,8 +34,11 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
         spec.index = first_index + k;
         spec.opponent = opponent;
         spec.robot = driver.kind;
+        EpisodeDetail* d = detail_entry[k] >= 0 ? &(*detail.out)[detail_entry[k]] : nullptr;
         records[k] =
-            run_robot_episode(params, spec, driver, scenario, traces != nullptr ? &(*traces)[k] : nullptr);
+            run_robot_episode(params, spec, driver, scenario, traces != nullptr ? &(*traces)[k] : nullptr,
+                              d != nullptr ? &d->steps : nullptr);
+        if (d != nullptr) d->kinds = detail_kinds(spec);
       },
       progress);
   if (summary != nullptr) *summary = s;

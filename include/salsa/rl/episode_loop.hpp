@@ -14,6 +14,7 @@
 #include <functional>
 #include <vector>
 
+#include "salsa/rl/episode_detail.hpp"
 #include "salsa/rl/robot_env.hpp"
 
 namespace salsa {
@@ -25,7 +26,8 @@ using StepPolicy = std::function<BicycleInput(int step, const float* observation
 struct EpisodeHooks {
   StepPolicy act;  // agent 1's decision rule; empty: it moves by itself (social forces, CEI)
   std::function<void(int step, const EnvStep& outcome)> after_step;  // sees each step's reward
-  std::vector<TraceRow>* trace = nullptr;  // appends each step's rows (step_env) when given
+  std::vector<TraceRow>* trace = nullptr;     // appends each step's rows (step_env) when given
+  std::vector<DetailStep>* detail = nullptr;  // appends each step's detailed trace when given (read-only)
 };
 
 // What the loop adds up over an episode besides the state it advances.

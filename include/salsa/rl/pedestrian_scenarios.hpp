@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "salsa/agents/cei_params.hpp"
+#include "salsa/rl/episode_detail.hpp"
 #include "salsa/rl/episode_record.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/robot_env.hpp"
@@ -36,19 +37,22 @@ EnvState reset_pedestrian_pair(const SidewalkParams& world, const CeiParams& bas
                                const PedestrianScenario& scenario, std::uint64_t run_seed, int episode);
 
 // Runs one scenario episode on the episode loop until both finish or one
-// fails. Appends the per-step trace to `trace` when given.
+// fails. Appends the per-step trace to `trace` and the detailed trace to
+// `detail` when given.
 EpisodeRecord run_pedestrian_episode(const SidewalkParams& world, const CeiParams& base,
                                      const PedestrianScenario& scenario, std::uint64_t run_seed, int episode,
-                                     std::vector<TraceRow>* trace);
+                                     std::vector<TraceRow>* trace, std::vector<DetailStep>* detail = nullptr);
 
 // Runs episodes 0 .. episodes - 1 of every scenario on the one parallel loop;
 // slot s * episodes + e holds episode e of scenarios[s]. traces (optional)
-// gets one slot per episode; `progress(done)` (optional) counts finished episodes.
+// gets one slot per episode; `progress(done)` (optional) counts finished episodes;
+// the slots of `detail` record their detailed trace.
 std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, const CeiParams& base,
                                                    const std::vector<PedestrianScenario>& scenarios,
                                                    int episodes, std::uint64_t run_seed, int threads,
                                                    std::vector<std::vector<TraceRow>>* traces,
                                                    const std::function<void(int)>& progress = {},
-                                                   ParallelSummary* summary = nullptr);
+                                                   ParallelSummary* summary = nullptr,
+                                                   const DetailRequest& detail = {});
 
 }  // namespace salsa

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "salsa/rl/episode_detail.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/robot_env.hpp"
 
@@ -24,17 +25,21 @@ struct RobotDriver {
   std::function<RobotPolicy()> make_policy;  // empty for self-driven robots (social forces)
 };
 
-// Runs one episode to its end; appends its trace when `trace` is given.
+// Runs one episode to its end; appends its trace when `trace` is given and
+// its detailed trace when `detail` is.
 EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec, const RobotDriver& driver,
-                                const std::string& scenario, std::vector<TraceRow>* trace);
+                                const std::string& scenario, std::vector<TraceRow>* trace,
+                                std::vector<DetailStep>* detail = nullptr);
 
 // Runs episodes first_index .. first_index + count - 1 of a run in parallel.
-// traces (optional) gets one slot per episode.
+// traces (optional) gets one slot per episode; the slots of `detail` record
+// their detailed trace.
 std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const RobotDriver& driver,
                                               Opponent opponent, std::uint64_t run_seed, int first_index,
                                               int count, int threads, const std::string& scenario,
                                               std::vector<std::vector<TraceRow>>* traces,
                                               const std::function<void(int)>& progress = {},
-                                              ParallelSummary* summary = nullptr);
+                                              ParallelSummary* summary = nullptr,
+                                              const DetailRequest& detail = {});
 
 }  // namespace salsa
