@@ -41,6 +41,7 @@ find_package(doctest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)   # header-only Boost.Math (statistics)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)         # tests only: the replay page's browser test decodes its screenshot
 # IPOPT (coinor-libipopt-dev, installed by scripts/setup.sh): the reference
 # replan backend `--planner ipopt`, built whenever pkg-config finds it.
 find_package(PkgConfig)
@@ -125,7 +126,7 @@ foreach(layer core world agents nn rl train eval cli)
     target_include_directories(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_link_libraries(salsa_${layer}_tests PRIVATE salsa_core doctest::doctest)
     if(layer STREQUAL "cli")  # unit tests of src/cli/ sources (cli_common, experiment_config)
-      target_link_libraries(salsa_cli_tests PRIVATE salsa_cli)
+      target_link_libraries(salsa_cli_tests PRIVATE salsa_cli ZLIB::ZLIB)
     endif()
     target_compile_definitions(salsa_${layer}_tests PRIVATE
       SALSA_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"

@@ -14,5 +14,6 @@ int run_ablate(int argc, char** argv);
 int run_stats(int argc, char** argv);
 int run_fidelity(int argc, char** argv);
 int run_reproduce(int argc, char** argv);
+int run_replay(int argc, char** argv);
 
 }  // namespace salsa::cli

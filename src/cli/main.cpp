@@ -31,6 +31,7 @@ const Command kCommands[] = {
      salsa::cli::run_fidelity},
     {"reproduce", "the paper's result: train, evaluate, statistics, figures, report",
      salsa::cli::run_reproduce},
+    {"replay", "one self-contained HTML page that animates --trace-detail episodes", salsa::cli::run_replay},
 };
 
 void print_usage(std::FILE* to) {
