@@ -37,7 +37,7 @@ constexpr const char* kHead = R"SALSA(<!DOCTYPE html>
   .panel h2 { font-size: 13px; margin: 0 0 3px; font-weight: 600; }
   .panel .meta { color: #555; margin-bottom: 3px; }
   .panel canvas { display: block; }
-  .readout { font: 11px/1.35 ui-monospace, "DejaVu Sans Mono", monospace; white-space: pre; color: #333; margin-top: 3px; }
+  .readout { font: 10.5px/1.35 ui-monospace, "DejaVu Sans Mono", monospace; white-space: pre-wrap; color: #333; margin-top: 3px; }
   #selftest { display: none; }
 </style>
 </head>
@@ -58,8 +58,14 @@ constexpr const char* kBody = R"SALSA(<body>
     <option value="0.25">0.25x</option><option value="0.5">0.5x</option><option value="1" selected>1x</option>
     <option value="2">2x</option><option value="4">4x</option><option value="8">8x</option>
   </select></label>
+  <label>size <select id="size">
+    <option value="32">small</option><option value="45">medium</option><option value="60">large</option>
+  </select></label>
   <label><input id="show-plan" type="checkbox" checked> plan</label>
-  <label><input id="show-belief" type="checkbox" checked> belief</label>
+  <label>belief of <select id="belief-of">
+    <option value="0" selected>agent 0</option><option value="1">agent 1</option><option value="both">both</option>
+    <option value="none">none</option>
+  </select></label>
 </div>
 <div id="legend"></div>
 <details id="picker" open>
@@ -78,24 +84,29 @@ constexpr const char* kScript = R"SALSA(<script>
 "use strict";
 // salsa replay: draws the episodes of the embedded data (no network, no library).
 // The world is drawn to scale: y (along the sidewalk) to the right, x (lateral) up,
-// as in the paper's trace figure. #frame=K opens at step K; #selftest runs the
+// as in the paper's trace figure. #frame=K opens at step K, #size=S at S px/m; #selftest runs the
 // page's own checks and writes a JSON report into <pre id="selftest">.
 window.__salsaErrors = [];
 window.addEventListener("error", function (e) { window.__salsaErrors.push(String(e.message || e)); });
 (function () {
   const DATA = JSON.parse(document.getElementById("salsa-data").textContent);
   const W = DATA.world;
-  const SCALE = 60;          // [px/m] world canvas scale
   const MARGIN_X = 28;       // [px] left and right of the sidewalk's ends
   const PAD_M = 0.55;        // [m] drawn beyond each sidewalk edge
   const TOP = 16;            // [px] above the drawn band
   const XMAX = W.width / 2 + PAD_M;  // [m] lateral position at the top of the drawing
-  const WORLD_W = Math.round(W.length * SCALE + 2 * MARGIN_X);
-  const WORLD_H = Math.round((W.width + 2 * PAD_M) * SCALE + TOP + 22);
+  let SCALE = 60;            // [px/m] world canvas scale (the size menu sets it)
+  let WORLD_W = 0, WORLD_H = 0;      // [px] world canvas size at SCALE
+  function setScale(s) {
+    SCALE = s;
+    WORLD_W = Math.round(W.length * SCALE + 2 * MARGIN_X);
+    WORLD_H = Math.round((W.width + 2 * PAD_M) * SCALE + TOP + 22);
+  }
+  setScale(DATA.episodes.length <= 2 ? 60 : 32);
   const CHART_H = 96, INPUT_H = 78;
   const BG = "#ffffff", WALK = "#ececec", GREY = "#b8b8b8";
-  const COMP = [{name: "passes on its left", col: [23, 162, 184]},
-                {name: "passes on its right", col: [194, 24, 91]},
+  const COMP = [{name: "passes on my left", col: [23, 162, 184]},
+                {name: "passes on my right", col: [194, 24, 91]},
                 {name: "keeps its heading", col: [128, 128, 0]}];
   const PLAN_DOT = 2.6;      // [px] radius of a plan point
 
@@ -221,7 +232,8 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
   function drawBelief(ctx, c, log) {
     const pts = c.belief;
     for (let j = 0; j < 3; ++j) {
-      const w = pts[0].w[j];
+      let w = 0;
+      for (const q of pts) w += q.w[j] / pts.length;
       ctx.fillStyle = rgba(COMP[j].col, 0.06 + 0.45 * Math.min(1, Math.max(0, w)));
       ctx.beginPath();
       for (let i = 0; i < pts.length; ++i) ctx.lineTo(X(pts[i].y), Y(pts[i].mu[j] + Math.abs(pts[i].sd[j])));
@@ -288,7 +300,8 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     for (let a = 0; a < 2; ++a) drawTrail(ctx, e, a, k);
     for (let a = 0; a < 2; ++a) {
       const c = cei(e.agents[a], k);
-      if (c && showBelief.checked) drawBelief(ctx, c, a === 0 ? log.belief : null);
+      const of = beliefOf.value;
+      if (c && (of === "both" || of === String(a))) drawBelief(ctx, c, a === 0 ? log.belief : null);
     }
     for (let a = 0; a < 2; ++a) {
       const c = cei(e.agents[a], k);
@@ -323,8 +336,7 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     }
     hi = Math.ceil(hi * 10) / 10;
     const RY = (r) => 4 + (1 - r / hi) * (h - 18);
-    chartFrame(ctx, WORLD_W, h, 0, hi, "perceived risk: before (solid) and after (thin) the replan; threshold dashed; " +
-               "\u25B2 replan, \u2716 solver failure");
+    chartFrame(ctx, WORLD_W, h, 0, hi, "risk before (solid), after (thin); threshold dashed; \u25B2 replan, \u2716 solver failure");
     for (let a = 0; a < 2; ++a) {
       const ag = e.agents[a];
       if (!ag.cei) continue;
@@ -354,8 +366,8 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     const e = p.ep, ctx = p.inputs, h = INPUT_H, ag = e.agents[1];
     const kind = ag.kind;
     const names = kind === "bicycle" ? ["u_a", "u_delta"] : kind === "cei" ? ["u_lon", "u_lat", "u_omega"] : [];
-    chartFrame(ctx, WORLD_W, h, -1, 1, names.length ? "agent 1's inputs: " + names.join(" (solid), ") +
-               (names.length === 2 ? " (dashed)" : " (dotted)") : "agent 1 (" + kind + ") moves by itself: no actions");
+    chartFrame(ctx, WORLD_W, h, -1, 1, names.length ? "agent 1's inputs: " + names.map((n, i) => n + " " + ["solid", "dashed", "dotted"][i]).join(", ")
+               : "agent 1 (" + kind + ") takes no actions");
     const IY = (u) => 4 + (1 - (u + 1) / 2) * (h - 18);
     ctx.strokeStyle = "#ddd"; ctx.lineWidth = 1;
     ctx.beginPath(); ctx.moveTo(TX(0), IY(0)); ctx.lineTo(TX(maxSteps - 1), IY(0)); ctx.stroke();
@@ -406,7 +418,7 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
   const panelsEl = document.getElementById("panels");
   const scrub = document.getElementById("scrub"), clock = document.getElementById("clock");
   const playBtn = document.getElementById("play"), speedSel = document.getElementById("speed");
-  const showPlan = document.getElementById("show-plan"), showBelief = document.getElementById("show-belief");
+  const showPlan = document.getElementById("show-plan"), beliefOf = document.getElementById("belief-of");
   let frame = 0, maxSteps = 1, playing = false, lastTime = null, carry = 0;
 
   function makeCanvas(w, h) {
@@ -418,6 +430,7 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     const div = document.createElement("div");
     div.className = "panel";
     div.dataset.episode = String(e.index);
+    div.style.width = WORLD_W + "px";
     const h2 = document.createElement("h2");
     h2.textContent = e.run + ": " + e.scenario + ", episode " + e.episode + " (robot " + e.robot + ")";
     const meta = document.createElement("div");
@@ -434,9 +447,17 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     ro.className = "readout";
     div.append(h2, meta, world, risk, inputs, ro);
     panelsEl.append(div);
+    if (e.agents[1].kind === "social-forces") inputs.style.display = "none";  // it takes no actions
     return {ep: e, div: div, world: world.getContext("2d"), risk: risk.getContext("2d"), inputs: inputs.getContext("2d"),
-            readout: ro, canvas: world, shown: true, log: null};
+            readout: ro, canvases: [world, risk, inputs], shown: true, log: null};
   });
+  function resizePanels() {
+    for (const p of PANELS) {
+      p.div.style.width = WORLD_W + "px";
+      p.canvases[0].width = WORLD_W; p.canvases[0].height = WORLD_H;
+      p.canvases[1].width = WORLD_W; p.canvases[2].width = WORLD_W;
+    }
+  }
 
   const tbody = document.querySelector("#episode-table tbody");
   PANELS.forEach(function (p) {
@@ -444,7 +465,8 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     tr.className = "on";
     const box = document.createElement("input");
     box.type = "checkbox"; box.checked = true;
-    const cells = [e.run, e.scenario, e.episode, null, fmt(e.switches[0], 0) + " / " + fmt(e.switches[1], 0),
+    const salsa = e.switches[0] >= 2 && e.switches[1] >= 2 ? " (sidewalk salsa)" : "";
+    const cells = [e.run, e.scenario, e.episode, null, fmt(e.switches[0], 0) + " / " + fmt(e.switches[1], 0) + salsa,
                    fmt(e.max_norm_risk[0], 3) + " / " + fmt(e.max_norm_risk[1], 3),
                    fmt(e.replans[0], 0) + " / " + fmt(e.replans[1], 0),
                    fmt(e.solver_failures[0], 0) + " / " + fmt(e.solver_failures[1], 0), fmt(e.min_distance, 3), e.steps];
@@ -507,8 +529,11 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
   document.getElementById("back").addEventListener("click", function () { setPlaying(false); setFrame(frame - 1); });
   document.getElementById("fwd").addEventListener("click", function () { setPlaying(false); setFrame(frame + 1); });
   scrub.addEventListener("input", function () { setFrame(Number(scrub.value)); });
+  const sizeSel = document.getElementById("size");
+  sizeSel.value = String(SCALE);
+  sizeSel.addEventListener("change", function () { setScale(Number(sizeSel.value)); resizePanels(); draw(); });
   showPlan.addEventListener("change", draw);
-  showBelief.addEventListener("change", draw);
+  beliefOf.addEventListener("change", draw);
   document.addEventListener("keydown", function (ev) {
     if (ev.target && ev.target.tagName === "INPUT" && ev.target.type !== "checkbox") return;
     if (ev.key === " ") { ev.preventDefault(); setPlaying(!playing); }
@@ -533,11 +558,12 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
     for (const c of COMP) {
       const s = document.createElement("span");
       s.innerHTML = '<span class="sw" style="background:' + rgba(c.col, 0.5) + '"></span>';
-      s.append("belief: the other " + c.name + " (mean \u00B1 sd at the belief points)");
+      s.append("belief: the other " + c.name);
       el.append(s);
     }
     const s = document.createElement("span");
-    s.textContent = "dashed line with dots: the CEI plan at the belief times; ring: arg max of risk_before";
+    s.textContent = "bands: mean \u00B1 sd at the belief points, opacity by weight; dashed line with dots: the CEI " +
+      "plan at the belief times; ring: arg max of risk_before";
     el.append(s);
     document.getElementById("subtitle").textContent = EPISODES.length + " episodes; " + DATA.generator +
       "; dt " + W.dt + " s; sidewalk " + W.width + " m x " + W.length + " m, drawn to scale";
@@ -545,6 +571,14 @@ window.addEventListener("error", function (e) { window.__salsaErrors.push(String
 
   // ---- start, and the self-test -------------------------------------------------
   const hash = new URLSearchParams(location.hash.replace(/^#/, ""));
+  if (hash.has("size") && Number(hash.get("size")) >= 10) {
+    const v = String(Number(hash.get("size")));
+    if (![...sizeSel.options].some((o) => o.value === v)) sizeSel.add(new Option(v + " px/m", v));
+    sizeSel.value = v;
+    setScale(Number(v));
+    resizePanels();
+  }
+  if (hash.has("belief")) beliefOf.value = hash.get("belief");
   relayout();
   if (hash.has("frame")) setFrame(Number(hash.get("frame")));
   window.__salsaReadyMs = performance.now();

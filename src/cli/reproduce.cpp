@@ -5,6 +5,7 @@
 // salsa evaluate, salsa stats, scripts/plot_paper.py) and is skipped when its
 // outputs exist and were made with the same options and inputs (stages.json).
 // No model logic here.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -238,6 +239,45 @@ RiskPeak read_risk_peak(const fs::path& traces) {
   return p;
 }
 
+// The episodes of an evaluation with the median, the highest and the lowest
+// normalised max risk (ties: the lower index), sorted by index, each once.
+std::vector<int> representative_episodes(const fs::path& episodes_csv) {
+  const CsvTable t = CsvTable::read(episodes_csv);
+  const auto risk = t.numeric_column("max_norm_risk_0");
+  const auto index = t.numeric_column("episode");
+  std::vector<std::pair<double, int>> ranked;
+  for (std::size_t r = 0; r < t.row_count(); ++r)
+    if (risk[r] && index[r]) ranked.emplace_back(*risk[r], static_cast<int>(*index[r]));
+  if (ranked.empty()) throw std::runtime_error(episodes_csv.string() + ": no episode with a max_norm_risk_0");
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<int> out = {ranked[(ranked.size() - 1) / 2].second, ranked.back().second,
+                          ranked.front().second};
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Throws unless the rerun's rows of `episodes` hold the evaluation's end states and max risks.
+void check_same_episodes(const fs::path& evaluation, const fs::path& rerun,
+                         const std::vector<int>& episodes) {
+  const CsvTable a = CsvTable::read(evaluation), b = CsvTable::read(rerun);
+  for (int e : episodes)
+    for (const char* c : {"seed", "end_state", "max_norm_risk_0"})
+      if (a.column(c).at(e) != b.column(c).at(e))
+        throw std::runtime_error("the replay rerun of episode " + std::to_string(e) + " differs from " +
+                                 evaluation.string() + " in " + c + " (" + b.column(c).at(e) + " vs " +
+                                 a.column(c).at(e) + "): the evaluation is stale; rerun with --force");
+}
+
+// `words` with the value of `option` set to `value` (appended when absent).
+std::vector<std::string> with_option(std::vector<std::string> words, const std::string& option,
+                                     const std::string& value) {
+  const auto it = std::find(words.begin(), words.end(), option);
+  if (it != words.end() && it + 1 != words.end()) *(it + 1) = value;
+  else words.insert(words.end(), {option, value});
+  return words;
+}
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -344,6 +384,10 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   } else {
     md << "Not drawn (`--no-figures`).\n\n";
   }
+  md << "**Replay:** [replay.html](replay.html) animates, per robot, the episodes with the median, the "
+        "highest "
+        "and the lowest normalised max risk: both agents, the CEI pedestrian's plan, belief and risk step by "
+        "step (one self-contained page; docs/replay.md).\n\n";
 
   // The paper comparison: each claim checked against our numbers, not asserted (eval/paper_claims).
   md << paper_claims_markdown(check_paper_claims(c));
@@ -419,8 +463,9 @@ int run_reproduce(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path& out = a.common.out;
   const std::string seed = std::to_string(a.common.seed), threads = std::to_string(a.common.threads);
-  StageRunner runner(a, a.figures ? 7 : 6);
+  StageRunner runner(a, a.figures ? 8 : 7);
   std::vector<fs::path> eval_dirs;
+  std::vector<std::vector<std::string>> eval_words;
 
   // Training: the basic and the risk-averse agent.
   for (const Robot& r : kRobots) {
@@ -467,6 +512,7 @@ int run_reproduce(int argc, char** argv) {
                  {dir / "episodes.csv", dir / "traces.csv"}, a.eval_episodes,
                  [&] { return run_in_process(run_evaluate, words); });
     eval_dirs.push_back(dir);
+    eval_words.push_back(words);
   }
   // Statistics.
   std::vector<std::string> labels;
@@ -481,6 +527,33 @@ int run_reproduce(int argc, char** argv) {
                {out / "stats.json", out / "stats.md"}, 0, [&] {
                  write_stats(eval_dirs, labels, out);
                  return 0;
+               });
+  // The replay page: each robot's representative episodes rerun with --trace-detail
+  // (an episode is a function of (seed, index), so the rerun is the same episode).
+  std::string replay_inputs;
+  for (const auto& d : eval_dirs) replay_inputs += file_digest(d / "episodes.csv");
+  std::vector<std::string> replay_words = {"replay"};
+  for (const auto& d : eval_dirs) replay_words.push_back((out / "replay" / d.filename()).string());
+  replay_words.insert(replay_words.end(), {"--title",
+                                           "salsa reproduce: per robot the episodes of median, highest and "
+                                           "lowest normalised max risk",
+                                           "--out", (out / "replay.html").string()});
+  runner.stage("replay", "salsa " + shell_join(replay_words), stage_key(replay_words) + replay_inputs,
+               {out / "replay.html"}, 0, [&] {
+                 for (std::size_t i = 0; i < eval_dirs.size(); ++i) {
+                   const std::vector<int> picked = representative_episodes(eval_dirs[i] / "episodes.csv");
+                   std::string list;
+                   for (int e : picked) list += (list.empty() ? "" : ",") + std::to_string(e);
+                   if (picked.size() == 1) list += "-" + list;
+                   std::vector<std::string> w =
+                       with_option(eval_words[i], "--episodes", std::to_string(picked.back() + 1));
+                   w = with_option(w, "--out", replay_words[1 + i]);
+                   w.insert(w.end(), {"--trace-detail", list, "--no-traces"});
+                   if (const int code = run_in_process(run_evaluate, w); code != 0) return code;
+                   check_same_episodes(eval_dirs[i] / "episodes.csv",
+                                       fs::path(replay_words[1 + i]) / "episodes.csv", picked);
+                 }
+                 return run_in_process(run_replay, replay_words);
                });
   // Figures (matplotlib, Debian's interpreter).
   if (a.figures) {

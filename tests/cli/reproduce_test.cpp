@@ -2,12 +2,16 @@
 // the skipping of up-to-date stages, and what reruns when an option changes.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "salsa/eval/csv.hpp"
+#include "salsa/eval/trace_detail_file.hpp"
 
 namespace fs = std::filesystem;
 using namespace salsa;
@@ -35,7 +39,7 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   for (const char* f :
        {"train-basic/policy.bin", "train-basic/curve.csv", "train-risk-averse/policy.bin",
         "eval-social-forces/episodes.csv", "eval-basic/episodes.csv", "eval-risk-averse/traces.csv",
-        "stats.json", "stats.md", "report.md", "stages.json", "logs/train-basic.log"})
+        "stats.json", "stats.md", "report.md", "stages.json", "logs/train-basic.log", "replay.html"})
     CHECK_MESSAGE(fs::exists(out / f), f);
   if (figures)
     for (const char* f : {"traces", "risk", "effort"}) {
@@ -53,6 +57,26 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   CHECK(report.find("| train-basic | `salsa train --trainer reinforce --reward basic --episodes 40") !=
         std::string::npos);
   CHECK(report.find("The dominant stage is") != std::string::npos);
+  CHECK(report.find("[replay.html](replay.html)") != std::string::npos);
+  // The replay page: per robot the episodes of median, highest and lowest max risk, rerun in detail.
+  for (const char* robot : {"social-forces", "basic", "risk-averse"}) {
+    const CsvTable eval = CsvTable::read(out / (std::string("eval-") + robot) / "episodes.csv");
+    std::vector<std::pair<double, int>> ranked;
+    const auto risk = eval.numeric_column("max_norm_risk_0");
+    for (std::size_t r = 0; r < eval.row_count(); ++r) ranked.emplace_back(*risk[r], static_cast<int>(r));
+    std::sort(ranked.begin(), ranked.end());
+    std::set<int> want = {ranked.front().second, ranked[(ranked.size() - 1) / 2].second,
+                          ranked.back().second};
+    std::set<int> got;
+    const TraceDetailFile f =
+        read_trace_detail(out / "replay" / (std::string("eval-") + robot) / "trace_detail.bin");
+    for (const auto& e : f.episodes) {
+      got.insert(e.episode);
+      CHECK(e.seed == std::stoull(eval.column("seed")[e.episode]));
+    }
+    CHECK(got == want);
+  }
+  CHECK(test::read_file(out / "logs" / "replay.log").find("wrote ") != std::string::npos);
   std::ifstream in(out / "stats.json");
   const nlohmann::json stats = nlohmann::json::parse(in);
   CHECK(stats["robots"].size() == 3);
@@ -66,6 +90,7 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   CHECK(second.err.find("train-basic: up to date") != std::string::npos);
   CHECK(second.err.find("eval-basic: up to date") != std::string::npos);
   CHECK(second.err.find("stats: up to date") != std::string::npos);
+  CHECK(second.err.find("replay: up to date") != std::string::npos);
   CHECK(test::read_file(out / "train-basic" / "policy.bin") == policy);
 
   // Another evaluation count reruns the evaluations and the statistics, not the training.
