@@ -1,0 +1,141 @@
+// bench-fidelity: the experiment bench of the replan backends' fidelity
+// (issue 11 item 3, docs/planner.md). Runs pedestrian scenarios with one
+// backend and SQP option overrides, prints salsa and collision counts with
+// Wilson 95 % intervals, and, given --reference (the episodes.csv of an
+// `salsa simulate --planner ipopt` run with the same seed), the two-proportion
+// tests against it. Outcomes are the same for any --threads.
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <cxxopts.hpp>
+
+#include "salsa/agents/cei_ipopt.hpp"
+#include "salsa/eval/planner_fidelity.hpp"
+#include "salsa/rl/pedestrian_scenarios.hpp"
+
+using namespace salsa;
+
+namespace {
+
+// The outcomes of simulated records, in the shape scenario_outcomes reads.
+std::vector<ScenarioOutcomes> outcomes_of(const std::vector<PedestrianScenario>& scenarios,
+                                          const std::vector<EpisodeRecord>& records) {
+  std::vector<ScenarioOutcomes> out;
+  for (const auto& sc : scenarios) {
+    ScenarioOutcomes o;
+    o.scenario = sc.name;
+    for (const auto& r : records) {
+      if (r.scenario != sc.name) continue;
+      ++o.episodes;
+      o.finished += r.end_state == EndState::finished;
+      o.collisions += r.end_state == EndState::collision;
+      o.out_of_bounds += r.end_state == EndState::out_of_bounds;
+      o.timeouts += r.end_state == EndState::timeout;
+      const long s0 = r.cei[0]->switches, s1 = r.cei[1]->switches;
+      o.salsas += s0 >= 2 && s1 >= 2;
+      ++o.switches[static_cast<std::size_t>(std::min(s0, 3L))];
+      ++o.switches[static_cast<std::size_t>(std::min(s1, 3L))];
+      o.replans += r.cei[0]->replans + r.cei[1]->replans;
+      o.solves += r.cei[0]->replans + r.cei[1]->replans + 2;
+      o.solver_failures += r.cei[0]->solver_failures + r.cei[1]->solver_failures;
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cxxopts::Options options("bench-fidelity", "Replan backend outcomes against a reference run");
+  // clang-format off
+  options.add_options()
+      ("planner", "sqp, slsqp, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
+      ("scenario", "comma-separated scenarios, or all", cxxopts::value<std::string>()->default_value("all"))
+      ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("200"))
+      ("seed", "run seed", cxxopts::value<long>()->default_value("1"))
+      ("threads", "threads", cxxopts::value<int>()->default_value("2"))
+      ("reference", "episodes.csv of the reference run (same seed and episodes)", cxxopts::value<std::string>())
+      ("sqp-restarts", "SqpOptions::restarts", cxxopts::value<int>())
+      ("sqp-max-iterations", "SqpOptions::max_iterations", cxxopts::value<int>())
+      ("sqp-step-tolerance", "SqpOptions::step_tolerance", cxxopts::value<double>())
+      ("sqp-reduction-tolerance", "SqpOptions::reduction_tolerance", cxxopts::value<double>())
+      ("sqp-feasibility-fraction", "SqpOptions::feasibility_fraction", cxxopts::value<double>())
+      ("h,help", "help");
+  // clang-format on
+  const auto args = options.parse(argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  SidewalkParams world;
+  CeiParams cei;
+  const std::string planner = args["planner"].as<std::string>();
+  if (planner == "sqp") cei.planner.algorithm = PlannerAlgorithm::sqp;
+  else if (planner == "slsqp") cei.planner.algorithm = PlannerAlgorithm::slsqp;
+  else if (planner == "ipopt" && ipopt_available()) cei.planner.algorithm = PlannerAlgorithm::ipopt;
+  else {
+    std::cerr << "bench-fidelity: unknown --planner " << planner << "\n";
+    return 2;
+  }
+  SqpOptions& sqp = cei.planner.sqp;
+  if (args.count("sqp-restarts")) sqp.restarts = args["sqp-restarts"].as<int>();
+  if (args.count("sqp-max-iterations")) sqp.max_iterations = args["sqp-max-iterations"].as<int>();
+  if (args.count("sqp-step-tolerance")) sqp.step_tolerance = args["sqp-step-tolerance"].as<double>();
+  if (args.count("sqp-reduction-tolerance"))
+    sqp.reduction_tolerance = args["sqp-reduction-tolerance"].as<double>();
+  if (args.count("sqp-feasibility-fraction"))
+    sqp.feasibility_fraction = args["sqp-feasibility-fraction"].as<double>();
+  std::string error;
+  if (!cei.is_valid(&error)) {
+    std::cerr << "bench-fidelity: " << error << "\n";
+    return 2;
+  }
+  std::vector<PedestrianScenario> scenarios;
+  const std::string names = args["scenario"].as<std::string>();
+  if (names == "all") scenarios = pedestrian_scenarios();
+  else {
+    std::stringstream in(names);
+    for (std::string n; std::getline(in, n, ',');) scenarios.push_back(find_pedestrian_scenario(n));
+  }
+  const int episodes = args["episodes"].as<int>();
+  ParallelSummary run;
+  const auto records = run_pedestrian_episodes(world, cei, scenarios, episodes, args["seed"].as<long>(),
+                                               args["threads"].as<int>(), nullptr, {}, &run);
+  const auto outcomes = outcomes_of(scenarios, records);
+  std::vector<ScenarioOutcomes> reference;
+  if (args.count("reference")) {
+    for (const auto& o : scenario_outcomes(CsvTable::read(args["reference"].as<std::string>())))
+      for (const auto& sc : scenarios)
+        if (o.scenario == sc.name) reference.push_back(o);
+  }
+  std::printf(
+      "| scenario | salsa [95 %% CI] | collisions | timeouts | failures / solves | ref salsa | z, p | "
+      "ref collisions | z, p |\n|---|---|---|---|---|---|---|---|---|\n");
+  FidelityVerdict verdict;
+  if (!reference.empty()) verdict = compare_fidelity(reference, outcomes);
+  for (std::size_t s = 0; s < outcomes.size(); ++s) {
+    const ScenarioOutcomes& o = outcomes[s];
+    const ProportionInterval ci = wilson_interval(o.salsas, o.episodes);
+    std::printf("| %s | %ld [%.1f, %.1f] %% | %ld | %ld | %ld/%ld (%.1f %%) |", o.scenario.c_str(), o.salsas,
+                100 * ci.lower, 100 * ci.upper, o.collisions, o.timeouts, o.solver_failures, o.solves,
+                100.0 * o.solver_failures / o.solves);
+    if (!reference.empty()) {
+      const RateComparison& a = verdict.comparisons[2 * s];
+      const RateComparison& b = verdict.comparisons[2 * s + 1];
+      std::printf(" %ld | %+.2f, %.3g | %ld | %+.2f, %.3g |\n", a.reference_k, a.z.statistic, a.z.p_value,
+                  b.reference_k, b.z.statistic, b.z.p_value);
+    } else {
+      std::printf(" | | | |\n");
+    }
+  }
+  std::printf(
+      "%s sqp(restarts %d, max_iterations %d, step_tolerance %g, reduction_tolerance %g, "
+      "feasibility_fraction %g): %.1f s on %d threads\n",
+      planner.c_str(), sqp.restarts, sqp.max_iterations, sqp.step_tolerance, sqp.reduction_tolerance,
+      sqp.feasibility_fraction, run.wall_s, run.threads_used);
+  return 0;
+}
