@@ -64,6 +64,11 @@ target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenM
                       nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
 target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
                            SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The build that made a binary, recorded in every config.json (docs/CONVENTIONS.md, Reproducibility).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" SALSA_BUILD_TYPE_UPPER)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SALSA_BUILD_TYPE_UPPER}}" SALSA_CXX_FLAGS)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SALSA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";SALSA_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";SALSA_CXX_FLAGS=\"${SALSA_CXX_FLAGS}\"")
 if(SALSA_SANITIZE)  # a program that links the instrumented library needs the runtimes (examples/)
   target_link_options(salsa_core INTERFACE -fsanitize=address,undefined)
 endif()

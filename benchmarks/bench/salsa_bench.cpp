@@ -226,8 +226,7 @@ BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<st
   b.eval_episodes = read_positive(args, "eval-episodes");
   b.eval_seed = args["eval-seed"].as<std::uint64_t>();
   b.threads = args["threads"].as<int>();
-  if (b.threads < 0)
-    throw UsageError("--threads " + std::to_string(b.threads) + ": must be >= 0 (0: all cores)");
+  check_threads(b.threads);
   const std::string reward = args["reward"].as<std::string>();
   if (reward != "basic" && reward != "risk-averse")
     throw UsageError("--reward '" + reward + "': unknown; valid: basic, risk-averse");
@@ -463,7 +462,8 @@ int run_bench(int argc, char** argv, const TrainerRegistry& registry) {
                 b.seeds.size(), b.eval_episodes, b.out.string().c_str());
     return 0;
   }
-  prepare_out_dir(b.out);
+  OutputFolder folder(b.out, "salsa-bench");
+  folder.commit();  // finished runs are results: a later failure keeps them (rerun to continue)
   std::vector<BenchRun> runs;
   if (const int code = run_comparison(b, runs); code != 0) return code;
   if (runs.empty()) throw std::runtime_error("every run failed; see the messages above");

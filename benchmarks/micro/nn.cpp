@@ -2,7 +2,8 @@
 // gradient (policy_gradient: forward + backward) at batch 1 and a large batch,
 // for float and double; median over repeats of wall time and of the thread's
 // CPU time (robust when other work shares the cores). `--out FILE` writes the
-// table as CSV. backward_us = gradient_us - forward_us.
+// table as CSV. backward_us times policy_backward on its own (each call after
+// an untimed forward pass), so it is never a difference of two medians.
 
 // GCC 12 reports false -Wmaybe-uninitialized warnings inside Eigen's AVX-512
 // packet code (GCC bug 105593).
@@ -33,7 +34,7 @@ struct Row {
   long batch = 0;
   double forward_us = 0.0;       // [us] wall time per sample, median
   double gradient_us = 0.0;      // [us] wall time per sample, median (forward + backward)
-  double backward_us = 0.0;      // [us] wall time per sample: gradient minus forward
+  double backward_us = 0.0;      // [us] wall time per sample of the backward pass alone, median
   double forward_cpu_us = 0.0;   // [us] thread CPU time per sample, median
   double gradient_cpu_us = 0.0;  // [us] thread CPU time per sample, median
 };
@@ -73,6 +74,30 @@ Timing time_per_sample_us(F&& f, long batch, int calls, int repeats) {
   return {median(wall), median(cpu)};
 }
 
+// Median over `repeats` of the per-sample time of `calls` runs of timed(), each
+// after an untimed setup() (the backward pass after its forward pass).
+template <typename Setup, typename F>
+Timing time_after_setup_us(Setup&& setup, F&& timed, long batch, int calls, int repeats) {
+  setup();
+  timed();  // warm-up
+  std::vector<double> wall, cpu;
+  const double samples = static_cast<double>(calls) * static_cast<double>(batch);
+  for (int r = 0; r < repeats; ++r) {
+    double wall_us = 0.0, cpu_us = 0.0;
+    for (int c = 0; c < calls; ++c) {
+      setup();
+      const auto t0 = Clock::now();
+      const double c0 = thread_cpu_us();
+      timed();
+      cpu_us += thread_cpu_us() - c0;
+      wall_us += std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    }
+    wall.push_back(wall_us / samples);
+    cpu.push_back(cpu_us / samples);
+  }
+  return {median(wall), median(cpu)};
+}
+
 // Forward and gradient timings of the default (3 x 256) policy for scalar S.
 template <typename S>
 Row measure(const salsa::Policy& policy, long batch, int repeats, const char* name) {
@@ -104,9 +129,13 @@ Row measure(const salsa::Policy& policy, long batch, int repeats, const char* na
   const Timing gradient = time_per_sample_us(
       [&] { salsa::policy_gradient(policy, params, obs, actions, weights, S(0.01), ws, grad); }, batch, calls,
       repeats);
+  const Timing backward = time_after_setup_us(
+      [&] { salsa::forward_policy_batch(policy, params, obs, ws); },
+      [&] { salsa::policy_backward(policy, params, obs, actions, weights, S(0.01), ws, grad); }, batch, calls,
+      repeats);
   row.forward_us = forward.wall_us;
   row.gradient_us = gradient.wall_us;
-  row.backward_us = gradient.wall_us - forward.wall_us;
+  row.backward_us = backward.wall_us;
   row.forward_cpu_us = forward.cpu_us;
   row.gradient_cpu_us = gradient.cpu_us;
   return row;

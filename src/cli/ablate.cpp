@@ -180,11 +180,15 @@ int run_ablate(int argc, char** argv) {
   const ExperimentSettings& s = c.settings;
   check_train_option("reward-scale", s.known_options, c.file + " (salsa train has no --reward-scale yet)");
   const std::vector<ExperimentPoint> points = ablation_points(c.config, s);
+  check_experiment_size(static_cast<double>(points.size()), static_cast<double>(s.seeds.size()), c.file,
+                        "ablate fewer terms or give fewer seeds");
+  check_points(points, s);
   if (c.dry_run) {
     print_dry_run(points, s.seeds.size(), "variants (baseline included)");
     return 0;
   }
-  prepare_out_dir(c.common.out);
+  OutputFolder folder(c.common.out, "salsa ablate");
+  folder.commit();  // finished runs are results: a later failure keeps them (rerun to continue)
   int exit_code = 0;
   const std::vector<PointResult> results =
       run_points(points, s, c.common.out, "variants", c.common.threads, c.force, "ablate", exit_code);

@@ -15,4 +15,9 @@ int run_stats(int argc, char** argv);
 int run_fidelity(int argc, char** argv);
 int run_reproduce(int argc, char** argv);
 
+// Parses and validates `salsa train ARGS` (args without the program name) as
+// run_train would with builtin_trainers(), trainer construction included, and
+// writes nothing; throws UsageError with run_train's message when it would be refused.
+void check_train_args(const std::vector<std::string>& args);
+
 }  // namespace salsa::cli

@@ -33,9 +33,13 @@ int run_evaluate(int argc, char** argv) {
   const int episodes = read_positive(args, "episodes");
   RobotOptions robot_options;
   robot_options.policy_path = args["policy"].as<std::string>();
+  const std::string robot = args["robot"].as<std::string>();
+  if (!robot_options.policy_path.empty() && robot != "policy")
+    throw UsageError("--policy applies to --robot policy only (the " + robot +
+                     " robot reads no policy); remove --policy or pass --robot policy");
   RobotDriver driver;
   try {
-    driver = make_robot_driver(args["robot"].as<std::string>(), robot_options);
+    driver = make_robot_driver(robot, robot_options);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--robot: ") + e.what());
   }
@@ -43,20 +47,28 @@ int run_evaluate(int argc, char** argv) {
   env.cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
   std::string error;
   if (!env.is_valid(&error)) throw UsageError(error);
-  prepare_out_dir(common.out);
   const bool traces = args.count("no-traces") == 0;
-  write_json(common.out / "config.json", {{"command", "evaluate"},
-                                          {"robot", driver.name},
-                                          {"policy", robot_options.policy_path},
-                                          {"episodes", episodes},
-                                          {"seed", common.seed},
-                                          {"threads_given", common.threads},
-                                          {"threads_used", resolve_threads(common.threads)},
-                                          {"world", to_json(env.world)},
-                                          {"cei", to_json(env.cei)},
-                                          {"threshold", {env.threshold.min, env.threshold.max}},
-                                          {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
-                                          {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}}});
+  const double per_episode = episode_memory_bytes(env.world.max_steps(), traces);
+  check_memory("--episodes " + std::to_string(episodes), episodes * per_episode,
+               std::to_string(episodes) + " episodes held until the files are written, up to " +
+                   format_memory(per_episode) + " each" + (traces ? " with traces" : ""),
+               traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
+  if (driver.name == "policy") warn_if_other_build(robot_options.policy_path, "evaluate");
+  OutputFolder folder(common.out, "salsa evaluate");
+  const std::filesystem::path& stage = folder.staging();
+  write_json(stage / "config.json", {{"command", "evaluate"},
+                                     {"robot", driver.name},
+                                     {"policy", robot_options.policy_path},
+                                     {"episodes", episodes},
+                                     {"seed", common.seed},
+                                     {"threads_given", common.threads},
+                                     {"threads_used", resolve_threads(common.threads)},
+                                     {"world", to_json(env.world)},
+                                     {"cei", to_json(env.cei)},
+                                     {"threshold", {env.threshold.min, env.threshold.max}},
+                                     {"offset_x_m", {env.offset_x_m.min, env.offset_x_m.max}},
+                                     {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}},
+                                     {"build", build_json()}});
 
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("evaluate " + driver.name, episodes);
@@ -68,11 +80,14 @@ int run_evaluate(int argc, char** argv) {
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
-  write_episodes_csv(common.out / "episodes.csv", records, file_options);
-  if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
-  const EvaluationSummary summary = summarise_evaluation(records);
-  write_text(common.out / "summary.md", "# Evaluation of " + driver.name + "\n\n" + summary.brief_report() +
-                                            "\n\n" + summary.markdown());
+  write_episodes_csv(stage / "episodes.csv", records, file_options);
+  if (traces) write_traces_csv(stage / "traces.csv", records, trace_slots);
+  EvaluationSummary summary = summarise_evaluation(records);
+  if (!file_options.wall_time)  // --no-wall-time covers summary.md: no wall_s row
+    std::erase_if(summary.metrics, [](const MetricSummary& m) { return m.name == "wall_s"; });
+  write_text(stage / "summary.md", "# Evaluation of " + driver.name + "\n\n" + summary.brief_report() +
+                                       "\n\n" + summary.markdown());
+  folder.commit();
   std::printf("%s\n\n%s\n%d episodes in %.1f s on %d threads; wrote %s\n", summary.brief_report().c_str(),
               summary.markdown().c_str(), episodes, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());

@@ -35,7 +35,7 @@ struct RunOutcome {
   RunMetrics metrics;      // from train/curve.csv and eval/episodes.csv
   double eval_wall_s = 0;  // [s] wall time of the evaluation
   bool reused = false;     // [-] true: run.json existed and matched, nothing was run
-  int exit_code = 0;       // [-] 0, or 130 when training was interrupted (SIGINT)
+  int exit_code = 0;       // [-] 0, or 130 / 143 when training was interrupted (SIGINT / SIGTERM)
 };
 
 // Where and how the runs go.

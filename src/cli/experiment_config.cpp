@@ -55,6 +55,7 @@ std::vector<std::uint64_t> read_seeds(const nlohmann::json& v, const std::string
   }
   const std::uint64_t count = read_count(v, where);
   if (count == 0) throw UsageError(where + ": 0 seeds; give a count >= 1 or a list such as [1, 2, 3]");
+  check_experiment_size(1, static_cast<double>(count), where, "give fewer seeds");
   for (std::uint64_t s = 1; s <= count; ++s) seeds.push_back(s);
   return seeds;
 }
@@ -159,9 +160,34 @@ std::vector<std::string> options_to_args(const nlohmann::json& options, const st
   return args;
 }
 
+void check_experiment_size(double points, double seeds, const std::string& where, const std::string& fix) {
+  if (points * seeds <= kMaxExperimentRuns) return;
+  char runs[32];
+  std::snprintf(runs, sizeof runs, "%.0f", points * seeds);
+  throw UsageError(where + ": " + format_number(points, 15) + " points x " + format_number(seeds, 15) +
+                   " seeds = " + runs + " runs, more than the " + format_number(kMaxExperimentRuns, 15) +
+                   " one experiment may hold; " + fix);
+}
+
+void check_points(const std::vector<ExperimentPoint>& points, const ExperimentSettings& s) {
+  for (const ExperimentPoint& p : points) {
+    std::vector<std::string> args = options_to_args(p.options, s.file + ": " + p.name);
+    args.insert(args.end(), {"--seed", std::to_string(s.seeds.front())});
+    try {
+      check_train_args(args);
+    } catch (const UsageError& e) {
+      throw UsageError(s.file + ": point " + p.name + ": salsa train " + shell_join(args) + ": " + e.what() +
+                       "; nothing was run");
+    }
+  }
+}
+
 ExperimentSettings read_settings(const nlohmann::json& config, const std::string& file) {
   ExperimentSettings s;
   s.file = file;
+  if (config.contains("description") && !config["description"].is_string())
+    throw UsageError(file + ": description: expected a string (one line on what the experiment is), got " +
+                     std::string(config["description"].type_name()) + " " + config["description"].dump());
   s.known_options = train_option_names(builtin_trainers());
   if (config.contains("base")) {
     if (!config["base"].is_object())

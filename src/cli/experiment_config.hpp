@@ -37,6 +37,14 @@ struct ExperimentSettings {
   std::vector<std::string> known_options;          // `salsa train` option names
 };
 
+// [-] most runs (points x seeds) one sweep or ablation may hold: the work limit
+// checked before any point is built.
+inline constexpr double kMaxExperimentRuns = 10000;
+
+// Throws UsageError "FILE: WHAT: N points x S seeds = R runs, more than ..."
+// when points x seeds exceeds kMaxExperimentRuns.
+void check_experiment_size(double points, double seeds, const std::string& where, const std::string& fix);
+
 // Reads base, seeds, eval_episodes, eval_seed; checks base's keys and values.
 ExperimentSettings read_settings(const nlohmann::json& config, const std::string& file);
 
@@ -55,6 +63,10 @@ struct ExperimentPoint {
   nlohmann::json options;  // train options (base merged with the point's own)
   nlohmann::json varied;   // what differs from base (shown in the tables)
 };
+
+// Checks every point's train options as `salsa train` would (check_train_args)
+// before the first run; UsageError naming the file and the point.
+void check_points(const std::vector<ExperimentPoint>& points, const ExperimentSettings& s);
 
 // One point's runs, one per seed (seeds that failed are missing).
 struct PointResult {

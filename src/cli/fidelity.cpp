@@ -121,10 +121,11 @@ void write_csv(const fs::path& path, const std::vector<BackendRun>& runs,
     for (const ScenarioOutcomes& o : runs[b].outcomes) {
       const ProportionInterval s = wilson_interval(o.salsas, o.episodes);
       const ProportionInterval c = wilson_interval(o.collisions, o.episodes);
-      std::vector<CsvField> row = {runs[b].planner, o.scenario, o.episodes, o.finished, o.collisions,
-                                   o.out_of_bounds, o.timeouts, o.salsas, s.estimate, s.lower, s.upper,
-                                   c.estimate, c.lower, c.upper, o.switches[0], o.switches[1], o.switches[2],
-                                   o.switches[3], o.solves, o.solver_failures};
+      std::vector<CsvField> row = {runs[b].planner, o.scenario,      o.episodes,    o.finished,
+                                   o.collisions,    o.out_of_bounds, o.timeouts,    o.salsas,
+                                   s.estimate,      s.lower,         s.upper,       c.estimate,
+                                   c.lower,         c.upper,         o.switches[0], o.switches[1],
+                                   o.switches[2],   o.switches[3],   o.solves,      o.solver_failures};
       for (const char* rate : {"salsa", "collision"}) {
         const RateComparison* rc = b == 0 ? nullptr : find(verdicts[b - 1], o.scenario, rate);
         if (rc == nullptr) {
@@ -139,10 +140,11 @@ void write_csv(const fs::path& path, const std::vector<BackendRun>& runs,
 }
 
 std::string markdown(const std::vector<BackendRun>& runs, const std::vector<FidelityVerdict>& verdicts) {
-  std::string md = "| planner | scenario | finished | collisions [95 % CI] | timeouts | salsa [95 % CI] | "
-                   "switches 0/1/2/3+ | solver failures / solves | salsa vs " +
-                   runs[0].planner + ": z, p (Fisher p) | collisions vs " + runs[0].planner +
-                   ": z, p (Fisher p) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string md =
+      "| planner | scenario | finished | collisions [95 % CI] | timeouts | salsa [95 % CI] | "
+      "switches 0/1/2/3+ | solver failures / solves | salsa vs " +
+      runs[0].planner + ": z, p (Fisher p) | collisions vs " + runs[0].planner +
+      ": z, p (Fisher p) |\n|---|---|---|---|---|---|---|---|---|---|\n";
   char line[1024];
   for (std::size_t b = 0; b < runs.size(); ++b)
     for (const ScenarioOutcomes& o : runs[b].outcomes) {
@@ -226,11 +228,12 @@ int run_fidelity(int argc, char** argv) {
       throw UsageError(runs[b].dir.string() + ": " + e.what());
     }
   }
-  prepare_out_dir(common.out);
-  write_csv(common.out / "fidelity.csv", runs, verdicts);
+  OutputFolder folder(common.out, "salsa fidelity");
+  write_csv(folder.staging() / "fidelity.csv", runs, verdicts);
   const std::string md = markdown(runs, verdicts);
-  write_text(common.out / "fidelity.md", "# Replan backends against " + runs[0].planner + " (seed " +
-                                             std::to_string(runs[0].seed) + ")\n\n" + md);
+  write_text(folder.staging() / "fidelity.md", "# Replan backends against " + runs[0].planner + " (seed " +
+                                                   std::to_string(runs[0].seed) + ")\n\n" + md);
+  folder.commit();
   std::fputs(md.c_str(), stdout);
   std::printf("wrote %s and %s\n", (common.out / "fidelity.csv").string().c_str(),
               (common.out / "fidelity.md").string().c_str());

@@ -415,7 +415,8 @@ int run_reproduce(int argc, char** argv) {
   const ReproduceArgs a = read_reproduce_args(args);
   std::vector<std::string> argv_words = argv_strings(argc, argv);
   argv_words.insert(argv_words.begin(), "salsa");
-  prepare_out_dir(a.common.out);
+  OutputFolder folder(a.common.out, "salsa reproduce");
+  folder.commit();  // finished stages are results: a later failure keeps them (rerun to continue)
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path& out = a.common.out;
   const std::string seed = std::to_string(a.common.seed), threads = std::to_string(a.common.threads);
@@ -449,6 +450,8 @@ int run_reproduce(int argc, char** argv) {
                    return run_in_process(run_train, words);
                  });
   }
+  for (const Robot& r : kRobots)  // a training stage that another build made
+    if (!r.reward.empty()) warn_if_other_build(out / ("train-" + r.label) / "policy.bin", "reproduce");
   // Evaluation of the three robots (MODEL 7 protocol).
   for (const Robot& r : kRobots) {
     const fs::path dir = out / ("eval-" + r.label);

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -17,9 +18,17 @@ namespace salsa::cli {
 
 namespace {
 
-// The per-scenario summary table of MODEL 4 (markdown).
+// "%.1f" of a wall time in ms.
+std::string format_ms(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", ms);
+  return buf;
+}
+
+// The per-scenario summary table of MODEL 4 (markdown); without `wall_time` the
+// wall-time column shows "-" so that runs compare byte for byte.
 std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
-                          const std::vector<EpisodeRecord>& records) {
+                          const std::vector<EpisodeRecord>& records, bool wall_time) {
   std::string out;
   char line[512];
   std::snprintf(
@@ -49,13 +58,13 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
       wall_ms.push_back(r.wall_s * 1e3);
     }
     if (n == 0) continue;
-    std::snprintf(
-        line, sizeof line,
-        "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %d/%d (%.1f %%) | %.1f |\n",
-        sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
-        ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count, switch_hist[0], switch_hist[1],
-        switch_hist[2], switch_hist[3], median(replans), median(failures), failed, solves,
-        100.0 * failed / std::max(solves, 1), median(wall_ms));
+    std::snprintf(line, sizeof line,
+                  "| %s | %d | %d | %d | %d | %d | %d | %d/%d/%d/%d | %.1f | %.1f | %d/%d (%.1f %%) | %s |\n",
+                  sc.name.c_str(), n, ends[EndState::finished], ends[EndState::collision],
+                  ends[EndState::out_of_bounds], ends[EndState::timeout], salsa_count, switch_hist[0],
+                  switch_hist[1], switch_hist[2], switch_hist[3], median(replans), median(failures), failed,
+                  solves, 100.0 * failed / std::max(solves, 1),
+                  wall_time ? format_ms(median(wall_ms)).c_str() : "-");
     out += line;
   }
   return out;
@@ -97,8 +106,20 @@ int run_simulate(int argc, char** argv) {
   cei.perception_noise = args.count("no-perception-noise") == 0;
   std::string error;
   if (!world.is_valid(&error) || !cei.is_valid(&error)) throw UsageError(error);
-  prepare_out_dir(common.out);
   const bool traces = args.count("no-traces") == 0;
+  const long total_long = static_cast<long>(episodes) * static_cast<long>(scenarios.size());
+  if (total_long > std::numeric_limits<int>::max())
+    throw UsageError("--episodes " + std::to_string(episodes) + ": " + std::to_string(scenarios.size()) +
+                     " scenarios x " + std::to_string(episodes) + " = " + std::to_string(total_long) +
+                     " episodes, more than the " + std::to_string(std::numeric_limits<int>::max()) +
+                     " one run can count; lower --episodes");
+  const double per_episode = episode_memory_bytes(world.max_steps(), traces);
+  check_memory("--episodes " + std::to_string(episodes), static_cast<double>(total_long) * per_episode,
+               std::to_string(total_long) + " episodes held until the files are written, up to " +
+                   format_memory(per_episode) + " each" + (traces ? " with traces" : ""),
+               traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
+  OutputFolder folder(common.out, "salsa simulate");
+  const std::filesystem::path& stage = folder.staging();
 
   nlohmann::json config = {{"command", "simulate"},
                            {"scenario", scenario},
@@ -107,10 +128,11 @@ int run_simulate(int argc, char** argv) {
                            {"threads_given", common.threads},
                            {"threads_used", resolve_threads(common.threads)},
                            {"world", to_json(world)},
-                           {"cei", to_json(cei)}};
-  write_json(common.out / "config.json", config);
+                           {"cei", to_json(cei)},
+                           {"build", build_json()}};
+  write_json(stage / "config.json", config);
 
-  const int total = episodes * static_cast<int>(scenarios.size());
+  const int total = static_cast<int>(total_long);
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("simulate", total);
   ParallelSummary run;
@@ -121,12 +143,13 @@ int run_simulate(int argc, char** argv) {
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
-  write_episodes_csv(common.out / "episodes.csv", records, file_options);
-  if (traces) write_traces_csv(common.out / "traces.csv", records, trace_slots);
-  const std::string table = summary_table(scenarios, records);
-  write_text(common.out / "summary.md", "# salsa simulate: " + scenario + ", " + std::to_string(episodes) +
-                                            " episodes per scenario, seed " + std::to_string(common.seed) +
-                                            "\n\n" + table);
+  write_episodes_csv(stage / "episodes.csv", records, file_options);
+  if (traces) write_traces_csv(stage / "traces.csv", records, trace_slots);
+  const std::string table = summary_table(scenarios, records, file_options.wall_time);
+  write_text(stage / "summary.md", "# salsa simulate: " + scenario + ", " + std::to_string(episodes) +
+                                       " episodes per scenario, seed " + std::to_string(common.seed) +
+                                       "\n\n" + table);
+  folder.commit();
   std::fputs(table.c_str(), stdout);
   std::printf("%d episodes in %.1f s on %d threads; wrote %s\n", total, run.wall_s, run.threads_used,
               (common.out / "episodes.csv").string().c_str());

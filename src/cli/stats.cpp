@@ -32,25 +32,8 @@ std::string default_label(const std::filesystem::path& dir) {
   return name.empty() ? dir.string() : name;
 }
 
-}  // namespace
-
-StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
-                        const std::vector<std::string>& labels, const std::filesystem::path& out) {
-  if (evaluations.empty())
-    throw UsageError("no evaluation given; usage: salsa stats DIR... (each DIR holds an episodes.csv)");
-  if (!labels.empty() && labels.size() != evaluations.size())
-    throw UsageError("--labels has " + std::to_string(labels.size()) + " names for " +
-                     std::to_string(evaluations.size()) + " evaluations; give one label per DIR");
-  std::vector<EvaluationSample> samples;
-  for (std::size_t i = 0; i < evaluations.size(); ++i) {
-    const std::string label = labels.empty() ? default_label(evaluations[i]) : labels[i];
-    if (label.empty()) throw UsageError("--labels: label " + std::to_string(i + 1) + " is empty");
-    try {
-      samples.push_back(read_evaluation(evaluations[i], label));
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());  // bad input: the message names the file, line and column
-    }
-  }
+// The comparison of the samples, written to out/stats.json and out/stats.md.
+StatsResult write_comparison(std::vector<EvaluationSample> samples, const std::filesystem::path& out) {
   EvaluationComparison comparison;
   try {
     comparison = compare_evaluations(std::move(samples));
@@ -70,6 +53,36 @@ StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
   return r;
 }
 
+}  // namespace
+
+StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
+                        const std::vector<std::string>& labels, const std::filesystem::path& out) {
+  write_stats_checks(evaluations, labels);
+  std::vector<EvaluationSample> samples;
+  for (std::size_t i = 0; i < evaluations.size(); ++i) {
+    const std::string label = labels.empty() ? default_label(evaluations[i]) : labels[i];
+    if (label.empty()) throw UsageError("--labels: label " + std::to_string(i + 1) + " is empty");
+    try {
+      samples.push_back(read_evaluation(evaluations[i], label));
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());  // bad input: the message names the file, line and column
+    }
+  }
+  return write_comparison(std::move(samples), out);
+}
+
+void write_stats_checks(const std::vector<std::filesystem::path>& evaluations,
+                        const std::vector<std::string>& labels) {
+  if (evaluations.empty())
+    throw UsageError("no evaluation given; usage: salsa stats DIR... (each DIR holds an episodes.csv)");
+  if (evaluations.size() < 2)
+    throw UsageError("one evaluation given (" + evaluations.front().string() +
+                     "); Kruskal-Wallis compares two or more robots: give two or more DIRs");
+  if (!labels.empty() && labels.size() != evaluations.size())
+    throw UsageError("--labels has " + std::to_string(labels.size()) + " names for " +
+                     std::to_string(evaluations.size()) + " evaluations; give one label per DIR");
+}
+
 int run_stats(int argc, char** argv) {
   cxxopts::Options options("salsa stats",
                            "The statistics of MODEL 7 across evaluations: per metric (normalised max "
@@ -86,7 +99,7 @@ int run_stats(int argc, char** argv) {
   add_common_options(options, "out/stats");
   options.parse_positional({"evaluations"});
   options.positional_help("DIR...");
-  const auto args = parse_or_throw(options, argc, argv);
+  const auto args = parse_or_throw(options, argc, argv, {"evaluations"});
   if (args.count("help")) {
     std::cout << options.help() << "\n";
     return 0;
@@ -96,11 +109,16 @@ int run_stats(int argc, char** argv) {
   if (args.count("evaluations"))
     for (const auto& d : args["evaluations"].as<std::vector<std::string>>()) dirs.emplace_back(d);
   const std::string label_text = args["labels"].as<std::string>();
-  const StatsResult r = write_stats(
-      dirs, label_text.empty() ? std::vector<std::string>{} : split_labels(label_text), common.out);
+  const std::vector<std::string> labels =
+      label_text.empty() ? std::vector<std::string>{} : split_labels(label_text);
+  write_stats_checks(dirs, labels);
+  OutputFolder folder(common.out, "salsa stats");
+  const StatsResult r = write_stats(dirs, labels, folder.staging());
+  folder.commit();
   for (const auto& m : r.comparison.metrics)
     std::printf("%-24s %s\n", m.metric.column.c_str(), m.kruskal_wallis.brief_report().c_str());
-  std::printf("wrote %s and %s\n", r.json_path.string().c_str(), r.markdown_path.string().c_str());
+  std::printf("wrote %s and %s\n", (common.out / r.json_path.filename()).string().c_str(),
+              (common.out / r.markdown_path.filename()).string().c_str());
   return 0;
 }
 

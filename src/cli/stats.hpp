@@ -21,4 +21,9 @@ struct StatsResult {
 StatsResult write_stats(const std::vector<std::filesystem::path>& evaluations,
                         const std::vector<std::string>& labels, const std::filesystem::path& out);
 
+// The checks of write_stats that need no file: two or more evaluations, one
+// label per evaluation; UsageError otherwise.
+void write_stats_checks(const std::vector<std::filesystem::path>& evaluations,
+                        const std::vector<std::string>& labels);
+
 }  // namespace salsa::cli

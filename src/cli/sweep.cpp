@@ -51,6 +51,10 @@ std::vector<ExperimentPoint> grid_points(const nlohmann::json& grid, const Exper
     for (std::size_t i = 0; i < values.size(); ++i)
       option_text(values[i], where + "." + key + "[" + std::to_string(i) + "]");
   }
+  double count = 1;
+  for (const auto& [key, values] : grid.items()) count *= static_cast<double>(values.size());
+  check_experiment_size(count, static_cast<double>(s.seeds.size()), where,
+                        "split the grid into several configs, or sample it with \"random\"");
   std::vector<nlohmann::json> combos = {nlohmann::json::object()};
   for (const auto& [key, values] : grid.items()) {
     std::vector<nlohmann::json> next;
@@ -133,6 +137,8 @@ std::vector<ExperimentPoint> random_points(const nlohmann::json& random, const E
       random["samples"].get<long long>() < 1)
     throw UsageError(where + ".samples: required, a whole number >= 1 (how many points to draw)");
   const long long samples = random["samples"].get<long long>();
+  check_experiment_size(static_cast<double>(samples), static_cast<double>(s.seeds.size()), where + ".samples",
+                        "draw fewer samples");
   std::uint64_t seed = 1;
   if (random.contains("seed")) {
     if (!random["seed"].is_number_unsigned()) throw UsageError(where + ".seed: expected a whole number >= 0");
@@ -260,11 +266,13 @@ int run_sweep(int argc, char** argv) {
   const std::vector<ExperimentPoint> points =
       c.config.contains("grid") ? grid_points(c.config["grid"], s) : random_points(c.config["random"], s);
   const std::vector<std::string> rank_by = read_rank_by(c.config, c.file);
+  check_points(points, s);
   if (c.dry_run) {
     print_dry_run(points, s.seeds.size(), "points");
     return 0;
   }
-  prepare_out_dir(c.common.out);
+  OutputFolder folder(c.common.out, "salsa sweep");
+  folder.commit();  // finished runs are results: a later failure keeps them (rerun to continue)
   int exit_code = 0;
   const std::vector<PointResult> results =
       run_points(points, s, c.common.out, "points", c.common.threads, c.force, "sweep", exit_code);

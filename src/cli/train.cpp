@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <unistd.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -29,15 +30,23 @@ namespace salsa::cli {
 
 namespace {
 
-// The one flag a signal handler may set. It is the only non-const static of
-// src/: a POSIX signal handler can reach nothing else (STYLE rule 1 exception).
-std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT flag must be lock-free");
+// The one value a signal handler may set: the first stop signal's number (0:
+// none). It is the only non-const static of src/: a POSIX signal handler can
+// reach nothing else (STYLE rule 1 exception).
+std::atomic<int> g_interrupted{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
 
-// SIGINT: ask the trainer to stop between updates; a second SIGINT kills as usual.
-extern "C" void on_sigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);
+// SIGINT or SIGTERM (Slurm, timeout): ask the trainer to stop between updates
+// and checkpoint. A second one exits at once, saying what the folder keeps.
+extern "C" void on_stop_signal(int signal_number) {
+  int none = 0;
+  if (g_interrupted.compare_exchange_strong(none, signal_number)) return;
+  static const char kMessage[] =
+      "\nsalsa train: second interrupt: exiting now, without a final checkpoint; --out keeps the last "
+      "checkpoint (taken every --checkpoint-every updates); continue with --resume\n";
+  const ssize_t written = write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  static_cast<void>(written);
+  _exit(128 + signal_number);
 }
 
 // Everything the command resolved from its arguments.
@@ -161,6 +170,15 @@ void read_shared_settings(const cxxopts::ParseResult& args, TrainerConfig& c) {
   c.curriculum.stationary_episodes = args["curriculum-stationary"].as<long>();
 }
 
+// Refuses a network whose training state would not fit in memory (before any allocation).
+void check_network_memory(const PolicyOptions& policy, const std::string& hidden_text) {
+  const double params = static_cast<double>(Policy(policy).num_params());
+  check_memory("--hidden " + hidden_text, params * 32.0,
+               std::to_string(static_cast<long long>(params)) +
+                   " parameters, at least 4 copies of 8 bytes each: weights, gradient, 2 optimiser moments",
+               "use fewer or narrower layers");
+}
+
 // Reads and validates every option; throws UsageError before any file exists.
 TrainArgs read_train_args(const cxxopts::ParseResult& args, const TrainerRegistry& registry) {
   TrainArgs a;
@@ -189,7 +207,10 @@ TrainArgs read_train_args(const cxxopts::ParseResult& args, const TrainerRegistr
     throw UsageError("--checkpoint-every " + std::to_string(a.checkpoint_every) + ": must be >= 1 (updates)");
   a.resume = args.count("resume") > 0;
   a.wall_time = args.count("no-wall-time") == 0;
-  std::string error = a.entry->is_valid ? a.entry->is_valid(a.config) : "";
+  std::string error;
+  if (!a.config.policy.is_valid(&error)) throw UsageError("--hidden / --init-std: " + error);
+  check_network_memory(a.config.policy, args["hidden"].as<std::string>());
+  error = a.entry->is_valid ? a.entry->is_valid(a.config) : "";
   if (!error.empty() || !a.env.is_valid(&error)) throw UsageError(error);
   return a;
 }
@@ -247,6 +268,7 @@ nlohmann::json train_config(const TrainArgs& a, const Trainer& trainer) {
                            {"resume", a.resume},
                            {"wall_time", a.wall_time}};
   trainer.describe(config);
+  config["build"] = build_json();
   return config;
 }
 
@@ -317,6 +339,18 @@ void write_checkpoint(const TrainArgs& a, const Trainer& trainer, const TrainSta
   write_curve(out / "curve.csv", trainer.layout(), state.log, a.wall_time);
 }
 
+// Refuses --resume with another --trainer, --seed or --reward than the saved run's, naming both.
+void check_same_identity(const nlohmann::json& saved, const nlohmann::json& now,
+                         const std::filesystem::path& out) {
+  for (const char* key : {"trainer", "seed", "reward"}) {
+    if (!saved.contains(key) || saved[key] == now[key]) continue;
+    const auto text = [](const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+    throw UsageError("--resume: the run in " + out.string() + " was made with --" + key + " " +
+                     text(saved[key]) + ", not " + text(now[key]) + "; pass --" + key + " " +
+                     text(saved[key]) + " to continue it, or choose another --out");
+  }
+}
+
 // Checks a fresh run's folder, or --resume's saved options; returns true when resuming.
 bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   const std::filesystem::path state_path = a.common.out / "train_state.bin";
@@ -329,14 +363,22 @@ bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   }
   if (!std::filesystem::exists(state_path))
     throw UsageError("--resume: " + state_path.string() + " does not exist; start without --resume");
+  const std::filesystem::path config_path = a.common.out / "config.json";
+  if (!std::filesystem::exists(config_path))
+    throw UsageError("--resume: " + config_path.string() +
+                     " is missing, so the options of the run in --out cannot be checked; "
+                     "start afresh in another --out");
   nlohmann::json saved;
   try {
-    std::ifstream in(a.common.out / "config.json");
+    std::ifstream in(config_path);
     saved = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
-    throw UsageError("--resume: cannot read " + (a.common.out / "config.json").string() + ": " + e.what());
+    throw UsageError("--resume: " + config_path.string() + " is not valid JSON (" + e.what() +
+                     "); start afresh in another --out");
   }
-  const std::string diff = json_difference(saved.value("run", nlohmann::json::object()), config["run"], "");
+  const nlohmann::json saved_run = saved.value("run", nlohmann::json::object());
+  check_same_identity(saved_run, config["run"], a.common.out);
+  const std::string diff = json_difference(saved_run, config["run"], "");
   if (!diff.empty()) throw UsageError("--resume: option " + diff + "; pass the options of the original run");
   return true;
 }
@@ -344,11 +386,36 @@ bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
 // The starting state: fresh, or --resume's (loaded into the trainer).
 TrainState starting_state(const TrainArgs& a, const nlohmann::json& config, Trainer& trainer) {
   if (!check_resume(a, config)) return {};
+  TrainState state;
   try {
-    return load_train_state((a.common.out / "train_state.bin").string(), trainer);
+    state = load_train_state((a.common.out / "train_state.bin").string(), trainer);
   } catch (const std::exception& e) {
     throw UsageError(std::string("--resume: ") + e.what());
   }
+  const long budget = trainer.budget().episodes;
+  if (state.episodes > budget)
+    throw UsageError("--resume: the run in " + a.common.out.string() + " has already trained " +
+                     std::to_string(state.episodes) + " episodes, more than --episodes " +
+                     std::to_string(budget) + "; pass --episodes " + std::to_string(state.episodes) +
+                     " or more");
+  return state;
+}
+
+// Why a resumed run has nothing left to do ("" when it has): the reason the
+// loop would stop before its first step, other than a stop request.
+std::string already_complete(const Trainer& trainer, const TrainState& s) {
+  TrainTermination t = TrainTermination::not_run;
+  const std::string own = trainer.stop_reason(t);
+  if (!own.empty()) return own;
+  const TrainBudget budget = trainer.budget();
+  const long remaining = budget.episodes - s.episodes;
+  if (remaining <= 0) return "it has trained its budget of " + std::to_string(budget.episodes) + " episodes";
+  if (budget.env_steps > 0 && s.env_steps >= budget.env_steps)
+    return "it has run its budget of " + std::to_string(budget.env_steps) + " env steps";
+  if (trainer.next_step_episodes(s, remaining) > remaining)
+    return "its next " + trainer.layout().counter + " needs more than the " + std::to_string(remaining) +
+           " episodes left of --episodes " + std::to_string(budget.episodes);
+  return "";
 }
 
 // "update 12  return -3.21  success 45%" (and "  best -1.02" when the trainer has a best) for the progress
@@ -368,47 +435,81 @@ std::string progress_extra(const Trainer& trainer, const TrainState& s) {
   return out + buf;
 }
 
-// Installs the SIGINT flag for the scope of a training call.
-struct SigintScope {
-  SigintScope() {
-    g_interrupted.store(false);
-    std::signal(SIGINT, on_sigint);
+// Installs the stop-signal flag (SIGINT, SIGTERM) for the scope of a train command.
+struct SignalScope {
+  SignalScope() {
+    g_interrupted.store(0);
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
   }
-  ~SigintScope() { std::signal(SIGINT, SIG_DFL); }
-  SigintScope(const SigintScope&) = delete;
-  SigintScope& operator=(const SigintScope&) = delete;
+  ~SignalScope() {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
 };
 
-// Trains with progress, periodic checkpoints and the SIGINT flag.
-TrainSummary run_training(const TrainArgs& a, Trainer& trainer, TrainState& state) {
+// Trains with progress and periodic checkpoints until a budget, a stop or the
+// stop-signal flag; the folder is kept (committed) once a step's checkpoint is written.
+TrainSummary run_training(const TrainArgs& a, Trainer& trainer, TrainState& state, OutputFolder& folder) {
   const long start = state.episodes;
   const std::string label =
       "train " + a.config.trainer + (start > 0 ? " (resumed at " + std::to_string(start) + ")" : "");
-  Progress progress(label, static_cast<int>(std::max(0L, trainer.budget().episodes - start)));
+  Progress progress(label, std::max(0L, trainer.budget().episodes - start));
   std::string extra = progress_extra(trainer, state);
   TrainHooks hooks;
-  hooks.on_episode = [&](long done) { progress.update(static_cast<int>(done - start), extra); };
+  hooks.on_episode = [&](long done) { progress.update(done - start, extra); };
   hooks.on_step = [&](const TrainState& s) {
     extra = progress_extra(trainer, s);
-    if (s.steps % a.checkpoint_every == 0) write_checkpoint(a, trainer, s);
+    if (s.steps % a.checkpoint_every == 0) {
+      write_checkpoint(a, trainer, s);
+      folder.commit();
+    }
   };
-  hooks.stop_requested = [] { return g_interrupted.load(); };
-  TrainSummary summary;
-  {
-    SigintScope sigint;
-    summary = train(trainer, a.env, a.common.threads, state, hooks);
-  }
+  hooks.stop_requested = [] { return g_interrupted.load() != 0; };
+  const TrainSummary summary = train(trainer, a.env, a.common.threads, state, hooks);
   progress.finish(extra);
   return summary;
 }
 
+// Ends a run stopped by SIGINT or SIGTERM: says what was kept; the exit code.
+int report_interrupt(const TrainArgs& a, const Trainer& trainer, const TrainState& state, long steps_run,
+                     OutputFolder& folder) {
+  const int code = 128 + g_interrupted.load();
+  const std::string counter = trainer.layout().counter;
+  if (steps_run == 0 && !a.resume) {  // nothing trained: leave --out as it was (the destructor)
+    std::fprintf(stderr, "salsa train: interrupted before the first %s; nothing kept, %s is as it was\n",
+                 counter.c_str(), a.common.out.string().c_str());
+    return code;
+  }
+  folder.commit();
+  std::fprintf(stderr,
+               "salsa train: interrupted; checkpoint written at %s %ld (%ld episodes); "
+               "continue with --resume\n",
+               counter.c_str(), state.steps, state.episodes);
+  return code;
+}
+
 // Trains from the starting state to the end; the exit code.
-int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& config) {
+int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& config, OutputFolder& folder) {
   TrainState state = starting_state(a, config, trainer);
+  if (a.resume) {
+    const std::string done = already_complete(trainer, state);
+    if (!done.empty()) {
+      folder.commit();
+      std::printf("the run in %s is already complete: %s (%ld episodes, %ld env steps); nothing to do\n",
+                  a.common.out.string().c_str(), done.c_str(), state.episodes, state.env_steps);
+      return 0;
+    }
+  }
   write_json(a.common.out / "config.json", config);
   write_checkpoint(a, trainer, state);
-  const TrainSummary summary = run_training(a, trainer, state);
+  const TrainSummary summary = run_training(a, trainer, state, folder);
+  if (summary.termination == TrainTermination::stop_requested && summary.steps == 0)
+    return report_interrupt(a, trainer, state, 0, folder);
   write_checkpoint(a, trainer, state);
+  folder.commit();
   const std::string counter = trainer.layout().counter;
   if (summary.termination == TrainTermination::non_finite ||
       summary.termination == TrainTermination::trainer_failed)
@@ -417,13 +518,8 @@ int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& co
                              std::to_string(state.steps) + ")");
   std::printf("%s\nwrote %s\n", summary.brief_report().c_str(),
               (a.common.out / "policy.bin").string().c_str());
-  if (summary.termination == TrainTermination::stop_requested) {
-    std::fprintf(stderr,
-                 "salsa train: interrupted; checkpoint written at %s %ld (%ld episodes); "
-                 "continue with --resume\n",
-                 counter.c_str(), state.steps, state.episodes);
-    return 130;
-  }
+  if (summary.termination == TrainTermination::stop_requested)
+    return report_interrupt(a, trainer, state, summary.steps, folder);
   return 0;
 }
 
@@ -456,16 +552,30 @@ int run_train(int argc, char** argv, const TrainerRegistry& registry) {
     std::cout << options.help(help_groups(registry)) << "\n";
     return 0;
   }
+  const SignalScope signals;  // from the start: a signal during the setup stops before the first update
   const TrainArgs a = read_train_args(args, registry);
   const std::unique_ptr<Trainer> trainer = make_trainer(a);
   const nlohmann::json config = train_config(a, *trainer);
   if (a.resume && !std::filesystem::is_directory(a.common.out))
     throw UsageError("--resume: --out " + a.common.out.string() + " is not a folder of an earlier run");
-  prepare_out_dir(a.common.out);
-  return train_session(a, *trainer, config);
+  OutputFolder folder(a.common.out, "salsa train");
+  return train_session(a, *trainer, config, folder);
 }
 
 int run_train(int argc, char** argv) { return run_train(argc, argv, builtin_trainers()); }
+
+void check_train_args(const std::vector<std::string>& args) {
+  const TrainerRegistry registry = builtin_trainers();
+  cxxopts::Options options = train_options(registry);
+  std::vector<std::string> words = {"salsa train"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  const auto parsed = parse_or_throw(options, static_cast<int>(argv.size()), argv.data());
+  const TrainArgs a = read_train_args(parsed, registry);
+  const std::unique_ptr<Trainer> trainer = make_trainer(a);
+  train_config(a, *trainer);
+}
 
 std::vector<std::string> train_option_names(const TrainerRegistry& registry) {
   const cxxopts::Options options = train_options(registry);

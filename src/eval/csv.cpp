@@ -125,6 +125,9 @@ CsvTable CsvTable::parse(std::string_view text, const std::string& source) {
   CsvTable t;
   t.source_ = source;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte order mark
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
+    throw std::runtime_error(source + ": a binary file (a NUL byte at offset " + std::to_string(nul) +
+                             "), not CSV text; give the episodes.csv a salsa command wrote");
   std::size_t line_no = 0;
   bool have_header = false;
   while (!text.empty()) {

@@ -35,6 +35,29 @@ const std::vector<ComparedMetric>& compared_metrics() {
   return m;
 }
 
+namespace {
+
+// Refuses a file that is not one robot's evaluation: several robots mixed, or
+// a salsa simulate output (agent 1 a CEI pedestrian, no robot). A file without
+// a robot column is taken as one robot's.
+void check_one_robot(const CsvTable& table, const std::filesystem::path& path) {
+  if (!table.has_column("robot")) return;  // a hand-made file of the compared metrics only
+  const std::vector<std::string>& robots = table.column("robot");
+  for (std::size_t row = 0; row < robots.size(); ++row) {
+    if (robots[row] == "cei")
+      throw std::runtime_error(path.string() + " line " + std::to_string(table.line_of_row(row)) +
+                               ": robot 'cei' is a salsa simulate output (two CEI pedestrians, no robot); "
+                               "give the folders of salsa evaluate runs");
+    if (robots[row] != robots.front())
+      throw std::runtime_error(path.string() + " line " + std::to_string(table.line_of_row(row)) +
+                               ": robot '" + robots[row] + "' after '" + robots.front() + "' on line " +
+                               std::to_string(table.line_of_row(0)) +
+                               ": one file must hold one robot's evaluation; split it by robot");
+  }
+}
+
+}  // namespace
+
 EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, const std::string& label) {
   if (!std::filesystem::exists(episodes_csv))
     throw std::runtime_error(episodes_csv.string() +
@@ -45,6 +68,7 @@ EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, cons
   const CsvTable table = CsvTable::read(path);
   if (table.row_count() == 0)
     throw std::runtime_error(path.string() + ": no episodes (only a header); rerun the evaluation");
+  check_one_robot(table, path);
   EvaluationSample s;
   s.label = label;
   s.source = path.string();

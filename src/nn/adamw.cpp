@@ -31,6 +31,10 @@ bool AdamWOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GT(AdamWOptions, eps, 0.0);
   SALSA_OPTION_GE(AdamWOptions, weight_decay, 0.0);
   const double decay_per_step = lr * weight_decay;
+  if (!(decay_per_step < 1.0) && lr > 1.0)  // an absurd lr: name it, not the decay
+    return detail::option_fails(error, "AdamWOptions::lr", lr,
+                                "< 1 / weight_decay (lr * weight_decay is the per-step shrink factor); "
+                                "lower lr");
   if (!(decay_per_step < 1.0)) {
     return detail::option_fails(error, "AdamWOptions::weight_decay", weight_decay,
                                 "< 1 / lr (lr * weight_decay is the per-step shrink factor)");

@@ -13,9 +13,10 @@ namespace salsa {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'A', 'L', 'S', 'A', 'P', 'O', 'L'};
-// Bounds on header sizes, so that a damaged header cannot ask for gigabytes.
-constexpr std::uint32_t kMaxHidden = 64;
-constexpr std::uint32_t kMaxWidth = 1u << 20;
+// Bounds on header sizes, so that a damaged header cannot ask for gigabytes:
+// the limits PolicyOptions::is_valid holds every network to (nn/options.hpp).
+constexpr std::uint32_t kMaxHidden = kMaxHiddenLayers;
+constexpr std::uint32_t kMaxWidth = kMaxLayerWidth;
 
 // Throws std::invalid_argument naming the first non-finite entry, if any.
 template <typename S>

@@ -301,6 +301,16 @@ S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> ob
   require_size(weights.size(), obs.cols(), "weights (one per observation)", policy);
   require_size(grad.size(), policy.num_params(), "gradient vector", policy);
   forward_policy_batch<S>(policy, params, obs, ws);
+  return policy_backward<S>(policy, params, obs, actions, weights, entropy_coef, ws, grad);
+}
+
+template <typename S>
+S policy_backward(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                  ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad) {
+  require_size(actions.rows(), policy.action_size(), "actions (rows of the batch)", policy);
+  require_size(actions.cols(), obs.cols(), "actions (columns: one per observation)", policy);
+  require_size(weights.size(), obs.cols(), "weights (one per observation)", policy);
+  require_size(grad.size(), policy.num_params(), "gradient vector", policy);
   const Eigen::Index n = obs.cols(), a = policy.action_size();
   auto mean = ws.mean.leftCols(n), stddev = ws.stddev.leftCols(n);
   auto dmean = ws.d_head.topRows(a).leftCols(n), dstd = ws.d_head.bottomRows(a).leftCols(n);
@@ -333,6 +343,8 @@ S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> ob
   template void log_prob_batch<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,             \
                                   PolicyWorkspace<S>&, VecRef<S>);                                           \
   template S policy_gradient<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,               \
+                                ConstVecRef<S>, S, PolicyWorkspace<S>&, VecRef<S>);                          \
+  template S policy_backward<S>(const Policy&, ConstVecRef<S>, ConstMatRef<S>, ConstMatRef<S>,               \
                                 ConstVecRef<S>, S, PolicyWorkspace<S>&, VecRef<S>);
 
 SALSA_NN_INSTANTIATE_POLICY(float)

@@ -17,6 +17,9 @@ RobotDriver policy_driver(const std::string& path) {
     throw std::invalid_argument("robot 'policy' needs --policy FILE (a checkpoint written by salsa train)");
   if (!std::filesystem::exists(path))
     throw std::invalid_argument("policy file '" + path + "' does not exist");
+  if (std::filesystem::is_directory(path))
+    throw std::invalid_argument("policy file '" + path +
+                                "' is a folder; give the policy.bin a salsa train run wrote into it");
   PolicyCheckpoint<float> ckpt;
   try {
     ckpt = load_policy<float>(path);

@@ -26,6 +26,9 @@ bool OpenAiEsOptions::is_valid(std::string* error) const {
                                 "0 (auto) or even and >= 2 (antithetic pairs)");
   SALSA_OPTION_GT(OpenAiEsOptions, sigma, 0.0);
   SALSA_OPTION_GT(OpenAiEsOptions, learning_rate, 0.0);
+  if (!(sigma <= 1000.0))
+    return detail::option_fails(error, "OpenAiEsOptions::sigma", sigma,
+                                "<= 1000 (a step in parameter space; policy parameters are of order 1)");
   SALSA_OPTION_GE(OpenAiEsOptions, weight_decay, 0.0);
   SALSA_OPTION_GE(OpenAiEsOptions, adam_beta1, 0.0);
   if (!(adam_beta1 < 1.0))

@@ -34,6 +34,9 @@ bool SearchTrainerOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GE(SearchTrainerOptions, eval_episodes, 1);
   SALSA_OPTION_GE(SearchTrainerOptions, population, 0);
   SALSA_OPTION_GE(SearchTrainerOptions, sigma, 0.0);
+  if (!(sigma <= 1000.0))
+    return detail::option_fails(error, "SearchTrainerOptions::sigma", sigma,
+                                "<= 1000 (a step in parameter space; policy parameters are of order 1)");
   SALSA_OPTION_GT(SearchTrainerOptions, max_memory_mb, 0.0);
   return true;
 }
@@ -212,7 +215,16 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
   out.rollout_wall_s = batch.run.wall_s;
   out.threads_used = batch.run.threads_used;
   const auto s1 = std::chrono::steady_clock::now();
-  strategy_->tell(fitness_of(batch));
+  const Eigen::VectorXd fitness = fitness_of(batch);
+  if (!fitness.allFinite()) {  // a NaN return: refuse to tell it (the strategy keeps its last state)
+    out.failure = "generation " + std::to_string(state.steps + 1) + ": " +
+                  std::to_string((!fitness.array().isFinite()).count()) + " of " +
+                  std::to_string(fitness.size()) +
+                  " candidates returned a non-finite mean return: the parameters have grown too large "
+                  "(lower --sigma or --lr)";
+    return out;
+  }
+  strategy_->tell(fitness);
   out.overhead_wall_s += seconds_since(s1);
   const SearchLogRow& told = strategy_->log().back();
   out.means = batch_means(batch);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -34,6 +35,12 @@ std::string_view to_string(TrainTermination t) {
 
 std::string TrainSummary::brief_report() const {
   char buf[640];
+  if (steps == 0) {  // no step: no last-step means to show (never NaN in the line)
+    std::snprintf(buf, sizeof buf, "%s: %s after 0 %s (%ld episodes in all) in %.1f s on %d threads",
+                  label.c_str(), termination_name.c_str(), layout.steps_noun.c_str(), total_episodes, wall_s,
+                  threads_used);
+    return std::string(buf) + (message.empty() ? "" : " (" + message + ")");
+  }
   std::snprintf(
       buf, sizeof buf,
       "%s: %s after %ld %s (%ld episodes, %ld env steps this session; %ld episodes in all) in %.1f s "
@@ -149,6 +156,14 @@ TrainSummary train(Trainer& trainer, const EnvParams& env, int threads, TrainSta
     if (!r.failure.empty()) {
       summary.termination = TrainTermination::non_finite;
       summary.message = r.failure;
+      break;
+    }
+    if (!std::isfinite(r.means.mean_return)) {  // NaN or inf actions: the parameters blew up
+      summary.termination = TrainTermination::non_finite;
+      summary.message = "the episodes of " + trainer.layout().counter + " " +
+                        std::to_string(state.steps + 1) +
+                        " returned a non-finite mean return: the parameters have grown too large "
+                        "(lower --lr, or --sigma for a search trainer)";
       break;
     }
     commit_step(r, wall_at_start + seconds_since(t0), state, summary);

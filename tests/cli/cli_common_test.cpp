@@ -239,3 +239,104 @@ TEST_CASE("Progress off a terminal: the first update, one line per 10 %, then th
   CHECK(stopped.find("interrupted\n") != std::string::npos);
   CHECK(stopped.find("[eval] 200/200") == std::string::npos);
 }
+
+TEST_CASE("Progress counts beyond int: 3e9 episodes print without overflow") {
+  const fs::path dir = test::fresh_dir("cli_common/progress_long");
+  std::string text;
+  {
+    const CaptureStderr capture(dir / "long.txt");
+    Progress p("train", 3000000000L);
+    p.update(2999999999L);
+    p.finish();
+    text = capture.text();
+  }
+  CHECK(text.find("[train] 2999999999/3000000000  ") == 0);
+  CHECK(text.find("ETA -") == std::string::npos);
+}
+
+TEST_CASE("parse_or_throw: a stray word and a repeated option are refused, repeatable ones pass") {
+  cxxopts::Options a = test_options();
+  CHECK(test::message_of<UsageError>([&] {
+          parse(a, {"salsa-test", "extra"});
+        }) == "'extra' is not an option of salsa-test; options start with -- (see 'salsa-test --help')");
+  cxxopts::Options b = test_options();
+  CHECK(test::message_of<UsageError>([&] {
+          parse(b, {"salsa-test", "--episodes", "20", "--episodes", "40"});
+        }) == "--episodes is given twice; give each option once (see 'salsa-test --help')");
+  cxxopts::Options c = test_options();
+  c.add_options()("dirs", "positional", cxxopts::value<std::vector<std::string>>());
+  c.parse_positional({"dirs"});
+  std::vector<std::string> words = {"salsa-test", "a", "b"};
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  const auto r = parse_or_throw(c, 3, argv.data(), {"dirs"});
+  CHECK(r["dirs"].as<std::vector<std::string>>() == std::vector<std::string>{"a", "b"});
+}
+
+TEST_CASE("check_threads: up to 4 per core, more is refused naming the core count") {
+  const int cores = available_cores();
+  CHECK(cores >= 1);
+  check_threads(0);
+  check_threads(kMaxThreadsPerCore * cores);
+  const std::string msg =
+      test::message_of<UsageError>([&] { check_threads(kMaxThreadsPerCore * cores + 1); });
+  CHECK(msg.find("this machine has " + std::to_string(cores)) != std::string::npos);
+  CHECK(msg.find("give at most " + std::to_string(kMaxThreadsPerCore * cores)) != std::string::npos);
+}
+
+TEST_CASE(
+    "check_memory: below the machine's memory passes, above names the estimate, the limit and the fix") {
+  check_memory("--x 1", 1e6, "a megabyte", "lower --x");
+  const std::string msg =
+      test::message_of<UsageError>([] { check_memory("--x 9", 1e18, "an exabyte", "lower --x"); });
+  CHECK(msg.find("--x 9: needs about 1e+06 TB of memory (an exabyte), more than the ") == 0);
+  CHECK(msg.find(" of this machine; lower --x") != std::string::npos);
+  CHECK(format_memory(memory_limit_bytes()).find('B') != std::string::npos);
+  CHECK(format_memory(2.5e9) == "2.5 GB");
+  CHECK(format_memory(3e6) == "3 MB");
+}
+
+TEST_CASE("OutputFolder: commit moves the staged set into place, a failure leaves the folder as it was") {
+  const fs::path root = test::fresh_dir("cli_common/output_folder");
+  {  // committed: the staged files replace same-named ones; the lock file is gone afterwards
+    std::ofstream(root / "keep.txt") << "old";
+    OutputFolder f(root, "salsa test");
+    CHECK(fs::exists(root / kLockFileName));
+    CHECK(read_text(root / kLockFileName).find(std::to_string(getpid()) + " salsa test") == 0);
+    std::ofstream(f.staging() / "keep.txt") << "new";
+    std::ofstream(f.staging() / "added.txt") << "added";
+    CHECK_FALSE(fs::exists(root / "added.txt"));
+    f.commit();
+    CHECK(read_text(root / "keep.txt") == "new");
+    CHECK(read_text(root / "added.txt") == "added");
+  }
+  CHECK_FALSE(fs::exists(root / kLockFileName));
+  for (const auto& e : fs::directory_iterator(root))
+    CHECK(e.path().filename().string().rfind(".salsa", 0) != 0);
+  {  // not committed: staged and directly written new entries go, old ones stay
+    OutputFolder f(root, "salsa test");
+    std::ofstream(f.staging() / "keep.txt") << "newer";
+    std::ofstream(root / "direct.txt") << "x";
+  }
+  CHECK(read_text(root / "keep.txt") == "new");
+  CHECK_FALSE(fs::exists(root / "direct.txt"));
+  const fs::path fresh = root / "made" / "here";
+  {  // the folders the command created are removed again, parents included
+    OutputFolder f(fresh, "salsa test");
+    std::ofstream(fresh / "config.json") << "{}";
+  }
+  CHECK_FALSE(fs::exists(root / "made"));
+  CHECK(fs::exists(root));
+  {  // a second writer of the same folder is refused, naming this process
+    OutputFolder f(root, "salsa first");
+    const std::string msg = test::message_of<UsageError>([&] { OutputFolder g(root, "salsa second"); });
+    CHECK(msg == "--out " + root.string() + " is in use by another salsa process (PID " +
+                     std::to_string(getpid()) + ", salsa first); wait for it to end or choose another --out");
+  }
+  {  // a staging folder left by a run that died is removed by the next one
+    fs::create_directories(root / ".salsa-partial-1");
+    OutputFolder f(root, "salsa test");
+    CHECK_FALSE(fs::exists(root / ".salsa-partial-1"));
+    f.commit();
+  }
+}

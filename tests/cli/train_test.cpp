@@ -147,7 +147,9 @@ TEST_CASE("train refuses bad input with one line, exit 2 and no files") {
       {"--resume", "is not a folder of an earlier run"},
   };
   for (const auto& [args, expected] : cases) {
-    test::check_refused("train --hidden 16,16 " + args + out_arg(dir / "o"), expected, dir);
+    // --hidden 16,16 unless the case sets --hidden itself (an option given twice is refused)
+    const std::string hidden = args.find("--hidden") == std::string::npos ? "--hidden 16,16 " : "";
+    test::check_refused("train " + hidden + args + out_arg(dir / "o"), expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
     CHECK_FALSE(fs::exists(dir / "o" / "policy.bin"));
   }
@@ -291,7 +293,9 @@ TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files")
       {"--budget-env-steps -1", "ReinforceOptions::env_steps_budget = -1"},
   };
   for (const auto& [args, expected] : cases) {
-    test::check_refused("train --hidden 16,16 " + args + out_arg(dir / "o"), expected, dir);
+    // --hidden 16,16 unless the case sets --hidden itself (an option given twice is refused)
+    const std::string hidden = args.find("--hidden") == std::string::npos ? "--hidden 16,16 " : "";
+    test::check_refused("train " + hidden + args + out_arg(dir / "o"), expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "config.json"));
   }
 }

@@ -88,6 +88,11 @@ TEST_CASE("AdamWOptions rules name the field") {
     o.weight_decay = 2.0;
     CHECK(error_of(o).find("AdamWOptions::weight_decay = 2: must be < 1 / lr") == 0);
   }
+  SUBCASE("an lr above 1 that breaks lr times weight_decay < 1 is the one named") {
+    o.lr = 1e300;
+    o.weight_decay = 0.01;
+    CHECK(error_of(o).find("AdamWOptions::lr = 1e+300: must be < 1 / weight_decay") == 0);
+  }
   CHECK_THROWS_AS(AdamW<double>(o, 3), std::invalid_argument);
 }
 

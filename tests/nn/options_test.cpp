@@ -44,6 +44,29 @@ TEST_CASE("PolicyOptions rules name the field") {
     o.hidden_sizes = {256, 0, 256};
     CHECK(error_of(o) == "PolicyOptions::hidden_sizes[1] = 0: must be >= 1");
   }
+  SUBCASE("hidden layer count and widths at most the shared limits") {
+    o.hidden_sizes.assign(kMaxHiddenLayers, 1);
+    CHECK(o.is_valid(nullptr));
+    o.hidden_sizes.push_back(1);
+    CHECK(error_of(o) ==
+          "PolicyOptions::hidden_sizes.size() = 65: must be at most 64 layers (kMaxHiddenLayers)");
+    o.hidden_sizes = {kMaxLayerWidth, kMaxLayerWidth + 1};
+    CHECK(error_of(o) == "PolicyOptions::hidden_sizes[1] = 1048577: must be <= 1048576 (kMaxLayerWidth)");
+  }
+  SUBCASE("obs_size and action_size at most kMaxLayerWidth") {
+    o.obs_size = kMaxLayerWidth + 1;
+    CHECK(error_of(o).find("PolicyOptions::obs_size = 1048577: must be <= 1048576") == 0);
+    o.obs_size = 13;
+    o.action_size = kMaxLayerWidth + 1;
+    CHECK(error_of(o).find("PolicyOptions::action_size = 1048577: must be <= 1048576") == 0);
+  }
+  SUBCASE("init_std at most kMaxInitStd") {
+    o.init_std = kMaxInitStd;
+    CHECK(o.is_valid(nullptr));
+    o.init_std = 1e300;
+    CHECK(error_of(o) ==
+          "PolicyOptions::init_std = 1e+300: must be <= 100 (kMaxInitStd; actions lie in [-1, 1])");
+  }
   SUBCASE("action_size") {
     o.action_size = 0;
     CHECK(error_of(o).find("PolicyOptions::action_size") == 0);

@@ -16,6 +16,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 #include "alloc_counter.hpp"
+#include "test_util.hpp"
 
 namespace {
 
@@ -266,6 +267,24 @@ TEST_CASE("policy_gradient matches finite differences of the whole network") {
     }
     CHECK(worst <= 1.0);
   }
+}
+
+TEST_CASE("policy_backward after the forward pass equals policy_gradient bit for bit") {
+  const Policy policy(small_options(MeanSquash::tanh, StdSquash::softplus));
+  const VectorXd p = generic_params(policy, 41);
+  const MatrixXd obs = random_batch(5, 7, 42, 2.0), actions = random_batch(2, 7, 43, 1.0);
+  const VectorXd w = random_batch(7, 1, 44, 1.0).col(0);
+  PolicyWorkspace<double> a(policy), b(policy);
+  VectorXd ga(policy.num_params()), gb(policy.num_params());
+  const double ja = policy_gradient(policy, p, obs, actions, w, 0.01, a, ga);
+  forward_policy_batch(policy, p, obs, b);
+  const double jb = policy_backward(policy, p, obs, actions, w, 0.01, b, gb);
+  CHECK(ja == jb);
+  CHECK(ga == gb);
+  VectorXd short_grad(3);
+  CHECK(test::message_of<std::invalid_argument>([&] {
+          policy_backward(policy, p, obs, actions, w, 0.01, b, short_grad);
+        }).find("gradient vector") != std::string::npos);
 }
 
 TEST_CASE("float gradient agrees with the double gradient") {

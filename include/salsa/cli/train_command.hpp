@@ -13,7 +13,8 @@
 namespace salsa::cli {
 
 // Runs `salsa train ARGS` (argv[0] is the command's name) with the trainers of
-// `registry`; returns the exit code (0, or 130 when interrupted). Throws
+// `registry`; returns the exit code (0, or 130 / 143 when interrupted by SIGINT /
+// SIGTERM, after a checkpoint). Throws
 // std::runtime_error for bad input (a UsageError: exit code 2) or a failed run.
 int run_train(int argc, char** argv, const TrainerRegistry& registry);
 

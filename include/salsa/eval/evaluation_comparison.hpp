@@ -38,7 +38,8 @@ struct EvaluationSample {
 // Reads `episodes_csv` (a file, or a folder holding episodes.csv). Throws
 // std::runtime_error naming the file, and the line and column where a value is
 // wrong: a missing file, a missing column, a non-numeric value, an unknown
-// end_state, or no episode at all.
+// end_state, no episode at all, or not one robot's evaluation (several robots
+// mixed, or a salsa simulate output, whose agent 1 is robot 'cei').
 EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, const std::string& label);
 
 // One metric across the robots.

@@ -28,10 +28,18 @@ MeanSquash parse_mean_squash(std::string_view name);
 // Parses to_string's names; throws std::invalid_argument listing the valid names.
 StdSquash parse_std_squash(std::string_view name);
 
+// The size limits of a network, shared by everything that makes one (salsa
+// train, the trainers) and everything that reads one (policy.bin,
+// train_state.bin): whatever train accepts, evaluate and --resume read.
+inline constexpr int kMaxHiddenLayers = 64;     // [-] most hidden layers
+inline constexpr int kMaxLayerWidth = 1 << 20;  // [-] widest layer (observations, hidden, actions)
+inline constexpr double kMaxInitStd = 100.0;    // [-] largest init_std (actions lie in [-1, 1])
+
 // Immutable description of the MLP policy: obs -> [Linear -> LayerNorm ->
 // LeakyReLU] x hidden -> Linear head -> (mean, std) of a diagonal Gaussian (MODEL 7).
 struct PolicyOptions {
-  int obs_size = 13;  // [-] observation length (MODEL 6: 5 robot + 6 pedestrian + 2 previous action)
+  int obs_size = 13;  // [-] observation length, at most kMaxLayerWidth (MODEL 6: 5 robot + 6 pedestrian + 2
+                      // previous action)
   std::vector<int> hidden_sizes = {256, 256,
                                    256};  // [-] width of each hidden layer; empty: linear policy (MODEL 7)
   int action_size = 2;                    // [-] actions (u_a, u_delta) (MODEL 6)
@@ -42,7 +50,7 @@ struct PolicyOptions {
   double min_std = 0.01;                       // [-] softplus only: floor added to the std
   double log_std_min = -5.0;                   // [-] exp_clamped only: lower clamp of log std
   double log_std_max = 1.0;                    // [-] exp_clamped only: upper clamp of log std
-  double init_std = 0.55;                      // [-] std of every action at initialisation (head std bias)
+  double init_std = 0.55;  // [-] std of every action at init (head std bias), <= kMaxInitStd
   double hidden_init_gain =
       1.4142135623730951;  // [-] gain of the orthogonal init of hidden Linear weights (sqrt 2)
   double head_init_gain =

@@ -142,4 +142,12 @@ template <typename S>
 S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
                   ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad);
 
+// The backward half of policy_gradient: the same gradient and J, from the
+// forward pass that `ws` holds, which must be forward_policy_batch(obs) with
+// the same params (policy_gradient = that forward, then this). Lets a
+// benchmark time the backward pass on its own.
+template <typename S>
+S policy_backward(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
+                  ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad);
+
 }  // namespace salsa

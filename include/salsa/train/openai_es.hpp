@@ -24,7 +24,7 @@ struct OpenAiEsOptions {
   int population = 0;  // [-] candidates per generation, even (antithetic pairs); 0: auto = max(8, 4 + floor(3
                        // ln n) rounded up to even)
   double sigma =
-      0.02;  // [-] perturbation standard deviation, in parameter units (Salimans 2017, MuJoCo: 0.02)
+      0.02;  // [-] perturbation standard deviation, in parameter units, <= 1000 (Salimans 2017: 0.02)
   double learning_rate = 0.01;  // [-] Adam step size alpha (starter code: stepsize 0.01)
   double weight_decay = 0.005;  // [-] L2 coefficient: the gradient given to Adam is -g + weight_decay * theta
                                 // (starter code: l2coeff 0.005); 0: off

@@ -44,8 +44,8 @@ struct SearchTrainerOptions {
   int eval_episodes = 10;  // [-] K: episodes per candidate (mean-action policy)
   int population =
       0;  // [-] candidates per generation; 0: the strategy's default (NLopt: its GN_* population)
-  double sigma = 0.0;  // [-] initial step (CMA sigma0, OpenAI-ES sigma, NLopt initial_step) in z units; 0:
-                       // auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
+  double sigma = 0.0;  // [-] initial step (CMA sigma0, OpenAI-ES sigma, NLopt initial_step) in z units, <=
+                       // 1000; 0: auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
   double max_memory_mb = 4096.0;  // [MB] refuse a strategy whose working memory exceeds this
   std::uint64_t init_seed =
       0;  // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
