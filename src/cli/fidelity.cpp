@@ -228,11 +228,12 @@ int run_fidelity(int argc, char** argv) {
       throw UsageError(runs[b].dir.string() + ": " + e.what());
     }
   }
-  prepare_out_dir(common.out);
-  write_csv(common.out / "fidelity.csv", runs, verdicts);
+  OutputFolder folder(common.out, "salsa fidelity");
+  write_csv(folder.staging() / "fidelity.csv", runs, verdicts);
   const std::string md = markdown(runs, verdicts);
-  write_text(common.out / "fidelity.md", "# Replan backends against " + runs[0].planner + " (seed " +
-                                             std::to_string(runs[0].seed) + ")\n\n" + md);
+  write_text(folder.staging() / "fidelity.md", "# Replan backends against " + runs[0].planner + " (seed " +
+                                                   std::to_string(runs[0].seed) + ")\n\n" + md);
+  folder.commit();
   std::fputs(md.c_str(), stdout);
   std::printf("wrote %s and %s\n", (common.out / "fidelity.csv").string().c_str(),
               (common.out / "fidelity.md").string().c_str());

@@ -135,7 +135,7 @@ int run_replay(int argc, char** argv) {
   // clang-format on
   options.parse_positional({"dirs"});
   options.positional_help("DIR...");
-  const auto args = parse_or_throw(options, argc, argv);
+  const auto args = parse_or_throw(options, argc, argv, {"dirs"});
   if (args.count("help")) {
     std::cout << options.help() << "\n";
     return 0;

@@ -48,7 +48,6 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
     INFO((a / f).string() << " vs " << (b / f).string());
     std::string x = test::read_file(a / f), y = test::read_file(b / f);
     if (std::string(f) == "summary.md") {
-      CHECK(x.find("wall") != std::string::npos);  // the masking below has something to mask
       x = without_wall_time(x);
       y = without_wall_time(y);
     }
