@@ -152,6 +152,9 @@ endif()
 # installed by scripts/setup.sh); scripts/format.sh rewrites it.
 add_test(NAME "format: the tree matches .clang-format"
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
+# Function length: no function over 60 lines without a "Long because" comment (CONVENTIONS).
+add_test(NAME "conventions: no function over 60 lines without a comment saying why"
+         COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/long_functions.py ${CMAKE_SOURCE_DIR})
 # The installed library: install into a temporary prefix, then configure, build
 # and run every examples/*/ project against it through find_package(salsa).
 file(GLOB SALSA_EXAMPLES LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/examples/*)

@@ -49,6 +49,7 @@ std::vector<ScenarioOutcomes> outcomes_of(const std::vector<PedestrianScenario>&
 
 }  // namespace
 
+// Long because it is a flat script: options, overrides, the run, the table.
 int main(int argc, char** argv) {
   cxxopts::Options options("bench-fidelity", "Replan backend outcomes against a reference run");
   // clang-format off

@@ -12,6 +12,8 @@
 
 namespace salsa::cli {
 
+// Long because it is the command's script, in the order a reader checks it:
+// options, every refusal before the first write, config.json, the run, the files.
 int run_evaluate(int argc, char** argv) {
   cxxopts::Options options("salsa evaluate",
                            "The evaluation protocol (MODEL 7): a robot meets the CEI pedestrian "

@@ -285,6 +285,8 @@ std::string fmt(const char* f, double v) {
 }
 
 // report.md: set-up, per-robot table, statistics, figures, paper comparison, stage times.
+// Long because it is the report's text, section by section; split, the
+// template would be scattered over functions that each print one paragraph.
 std::string report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
                             const EvaluationComparison& c, const std::vector<RunMetrics>& training,
                             const std::vector<RiskPeak>& peaks, const std::vector<StageRecord>& stages,
@@ -433,6 +435,8 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
 
 }  // namespace
 
+// Long because it lists the pipeline's stages in their order (train, evaluate,
+// statistics, replay, figures, report), each a call and its up-to-date check.
 int run_reproduce(int argc, char** argv) {
   cxxopts::Options options(
       "salsa reproduce",

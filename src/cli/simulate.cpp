@@ -73,6 +73,8 @@ std::string summary_table(const std::vector<PedestrianScenario>& scenarios,
 
 }  // namespace
 
+// Long because it is the command's script, in the order a reader checks it:
+// options, every refusal before the first write, config.json, the run, the files.
 int run_simulate(int argc, char** argv) {
   cxxopts::Options options("salsa simulate",
                            "Two CEI pedestrians meet on the sidewalk (MODEL 4). Writes episodes.csv, "
