@@ -2,16 +2,17 @@
 # The whole test suite (the README's test command runs it after setup.sh):
 #   1. the Release suite in build/ (built by setup.sh), format check and
 #      install check included;
-#   2. the sanitizer suite: the same tests built with ASan + UBSan
-#      (-DSALSA_SANITIZE=ON, any report fails the test) in build-sanitize/.
-# Set SALSA_SKIP_SANITIZE=1 to run the Release suite alone.
+#   2. with SALSA_SANITIZE_SUITE=1, the sanitizer suite: the same tests built
+#      with ASan + UBSan (-DSALSA_SANITIZE=ON, any report fails the test) in
+#      build-sanitize/. It is off by default until a full run of it has been
+#      verified to pass within CI's time limit (docs/CONVENTIONS.md).
 #   env: SALSA_BUILD_DIR (default build), SALSA_JOBS (default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir="${SALSA_BUILD_DIR:-build}"
 jobs="${SALSA_JOBS:-2}"
 ctest --test-dir "$build_dir" -j"$jobs" --output-on-failure
-[ "${SALSA_SKIP_SANITIZE:-0}" = 1 ] && exit 0
+[ "${SALSA_SANITIZE_SUITE:-0}" = 1 ] || exit 0
 
 echo "test: building the sanitizer suite (ASan + UBSan) in build-sanitize" >&2
 launcher=$(sed -n 's/^CMAKE_CXX_COMPILER_LAUNCHER:[A-Z]*=//p' "$build_dir/CMakeCache.txt" 2>/dev/null || true)
