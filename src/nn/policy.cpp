@@ -296,11 +296,7 @@ S log_prob(const Policy& policy, ConstVecRef<S> params, ConstVecRef<S> obs, Cons
 template <typename S>
 S policy_gradient(const Policy& policy, ConstVecRef<S> params, ConstMatRef<S> obs, ConstMatRef<S> actions,
                   ConstVecRef<S> weights, S entropy_coef, PolicyWorkspace<S>& ws, VecRef<S> grad) {
-  require_size(actions.rows(), policy.action_size(), "actions (rows of the batch)", policy);
-  require_size(actions.cols(), obs.cols(), "actions (columns: one per observation)", policy);
-  require_size(weights.size(), obs.cols(), "weights (one per observation)", policy);
-  require_size(grad.size(), policy.num_params(), "gradient vector", policy);
-  forward_policy_batch<S>(policy, params, obs, ws);
+  forward_policy_batch<S>(policy, params, obs, ws);  // policy_backward checks the other sizes
   return policy_backward<S>(policy, params, obs, actions, weights, entropy_coef, ws, grad);
 }
 
