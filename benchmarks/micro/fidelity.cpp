@@ -29,22 +29,48 @@ std::vector<ScenarioOutcomes> outcomes_of(const std::vector<PedestrianScenario>&
     o.scenario = sc.name;
     for (const auto& r : records) {
       if (r.scenario != sc.name) continue;
-      ++o.episodes;
-      o.finished += r.end_state == EndState::finished;
-      o.collisions += r.end_state == EndState::collision;
-      o.out_of_bounds += r.end_state == EndState::out_of_bounds;
-      o.timeouts += r.end_state == EndState::timeout;
-      const long s0 = r.cei[0]->switches, s1 = r.cei[1]->switches;
-      o.salsas += s0 >= 2 && s1 >= 2;
-      ++o.switches[static_cast<std::size_t>(std::min(s0, 3L))];
-      ++o.switches[static_cast<std::size_t>(std::min(s1, 3L))];
-      o.replans += r.cei[0]->replans + r.cei[1]->replans;
-      o.solves += r.cei[0]->replans + r.cei[1]->replans + 2;
-      o.solver_failures += r.cei[0]->solver_failures + r.cei[1]->solver_failures;
+      o.add_episode(to_string(r.end_state), {r.cei[0]->switches, r.cei[1]->switches},
+                    {r.cei[0]->replans, r.cei[1]->replans},
+                    {r.cei[0]->solver_failures, r.cei[1]->solver_failures});
     }
     out.push_back(o);
   }
   return out;
+}
+
+// The planner named on the command line; false for an unknown (or unbuilt) one.
+bool planner_named(const std::string& name, PlannerAlgorithm& out) {
+  if (name == "sqp") out = PlannerAlgorithm::sqp;
+  else if (name == "slsqp") out = PlannerAlgorithm::slsqp;
+  else if (name == "ipopt" && ipopt_available()) out = PlannerAlgorithm::ipopt;
+  else return false;
+  return true;
+}
+
+// The shadow tally as a table (ReplanShadow).
+void print_shadow(const std::string& main, const std::string& other, const ReplanShadow& t) {
+  const auto pct = [&](long k) { return t.solves > 0 ? 100.0 * k / t.solves : 0.0; };
+  std::printf("\nshadow: every replan solved by %s (in use) and by %s (shadow) from the same warm start\n\n",
+              main.c_str(), other.c_str());
+  std::printf("| outcome | replans | share |\n|---|---|---|\n");
+  std::printf("| both succeed | %ld | %.1f %% |\n", t.both_ok, pct(t.both_ok));
+  std::printf("| %s only | %ld | %.1f %% |\n", main.c_str(), t.main_only, pct(t.main_only));
+  std::printf("| %s only | %ld | %.1f %% |\n", other.c_str(), t.shadow_only, pct(t.shadow_only));
+  std::printf("| neither | %ld | %.1f %% |\n", t.neither, pct(t.neither));
+  std::printf("| both succeed, %s > 1 %% cheaper | %ld | %.1f %% |\n", main.c_str(), t.main_cheaper,
+              pct(t.main_cheaper));
+  std::printf("| both succeed, %s > 1 %% cheaper | %ld | %.1f %% |\n", other.c_str(), t.shadow_cheaper,
+              pct(t.shadow_cheaper));
+  const char* const side[3] = {"left", "none", "right"};
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c)
+      if (a != c && t.sides[a][c] > 0)
+        std::printf("| both succeed, %s plans %s, %s plans %s | %ld | %.1f %% |\n", main.c_str(), side[a],
+                    other.c_str(), side[c], t.sides[a][c], pct(t.sides[a][c]));
+  for (const auto& [kind, k] : t.main_failures)
+    std::printf("| %s only: %s failed with %s | %ld | |\n", other.c_str(), main.c_str(), kind.c_str(), k);
+  for (const auto& [kind, k] : t.shadow_failures)
+    std::printf("| %s only: %s failed with %s | %ld | |\n", main.c_str(), other.c_str(), kind.c_str(), k);
 }
 
 }  // namespace
@@ -59,6 +85,7 @@ int main(int argc, char** argv) {
       ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("200"))
       ("seed", "run seed", cxxopts::value<long>()->default_value("1"))
       ("threads", "threads", cxxopts::value<int>()->default_value("2"))
+      ("shadow", "also solve every replan with this planner and tally both outcomes", cxxopts::value<std::string>())
       ("reference", "episodes.csv of the reference run (same seed and episodes)", cxxopts::value<std::string>())
       ("sqp-restarts", "SqpOptions::restarts", cxxopts::value<int>())
       ("sqp-max-iterations", "SqpOptions::max_iterations", cxxopts::value<int>())
@@ -75,12 +102,18 @@ int main(int argc, char** argv) {
   SidewalkParams world;
   CeiParams cei;
   const std::string planner = args["planner"].as<std::string>();
-  if (planner == "sqp") cei.planner.algorithm = PlannerAlgorithm::sqp;
-  else if (planner == "slsqp") cei.planner.algorithm = PlannerAlgorithm::slsqp;
-  else if (planner == "ipopt" && ipopt_available()) cei.planner.algorithm = PlannerAlgorithm::ipopt;
-  else {
+  if (!planner_named(planner, cei.planner.algorithm)) {
     std::cerr << "bench-fidelity: unknown --planner " << planner << "\n";
     return 2;
+  }
+  ReplanShadow shadow;
+  const std::string shadow_name = args.count("shadow") ? args["shadow"].as<std::string>() : "";
+  if (!shadow_name.empty()) {
+    if (!planner_named(shadow_name, shadow.algorithm)) {
+      std::cerr << "bench-fidelity: unknown --shadow " << shadow_name << "\n";
+      return 2;
+    }
+    cei.planner.shadow = &shadow;
   }
   SqpOptions& sqp = cei.planner.sqp;
   if (args.count("sqp-restarts")) sqp.restarts = args["sqp-restarts"].as<int>();
@@ -138,5 +171,6 @@ int main(int argc, char** argv) {
       "feasibility_fraction %g): %.1f s on %d threads\n",
       planner.c_str(), sqp.restarts, sqp.max_iterations, sqp.step_tolerance, sqp.reduction_tolerance,
       sqp.feasibility_fraction, run.wall_s, run.threads_used);
+  if (!shadow_name.empty()) print_shadow(planner, shadow_name, shadow);
   return 0;
 }

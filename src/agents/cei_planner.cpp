@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <utility>
 
 #include <nlopt.hpp>
 
@@ -258,12 +259,82 @@ void evaluate_nlp(const PlannerProblem& pb, const double* z, NlpEvaluation& out,
   }
 }
 
+std::string failure_kind(const ReplanSummary& summary) {
+  const std::string& m = summary.message;
+  const auto colon = m.find(':');
+  const std::string head = colon == std::string::npos || colon > 60 ? "" : m.substr(0, colon);
+  return std::string(to_string(summary.termination)) + (head.empty() ? "" : ", " + head);
+}
+
+void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
+                       double shadow_offset_m, double strategy_threshold_m) {
+  const auto side = [&](double offset) {
+    return offset < -strategy_threshold_m ? 0 : offset > strategy_threshold_m ? 2 : 1;
+  };
+  const std::lock_guard<std::mutex> lock(mutex);
+  ++solves;
+  const bool a = main.success(), b = shadow.success();
+  if (a && b) {
+    ++both_ok;
+    ++sides[side(main_offset_m)][side(shadow_offset_m)];
+    // Relative to the larger magnitude, plus a floor: costs near 0 compare absolutely.
+    const double scale = 0.01 * std::max({std::abs(main.cost), std::abs(shadow.cost), 1e-6});
+    main_cheaper += main.cost < shadow.cost - scale;
+    shadow_cheaper += shadow.cost < main.cost - scale;
+  } else if (a) {
+    ++main_only;
+    ++shadow_failures[failure_kind(shadow)];
+  } else if (b) {
+    ++shadow_only;
+    ++main_failures[failure_kind(main)];
+  } else {
+    ++neither;
+  }
+}
+
+namespace {
+
+// Mean lateral offset [m] of the planning points of controls z from the start
+// (the side of a plan as ReplanShadow counts it).
+double plan_offset(const PlannerProblem& problem, const double* z) {
+  NlpEvaluation eval;
+  evaluate_nlp(problem, z, eval);
+  double sum = 0.0;
+  for (std::size_t i = 1; i < eval.states.size(); ++i) sum += eval.states[i].x;
+  return sum / static_cast<double>(eval.states.size() - 1) - problem.start.x;
+}
+
+// The shadow solve of a replan (ReplanShadow): the same problem and warm start
+// with the shadow's backend and no shadow of its own; returns its summary and
+// its plan's offset (0 when it failed).
+std::pair<ReplanSummary, double> shadow_replan(const PlannerProblem& problem, double dt_s,
+                                               const ActionPlan& warm_start) {
+  CeiParams params = *problem.params;
+  params.planner.algorithm = params.planner.shadow->algorithm;
+  params.planner.shadow = nullptr;
+  PlannerProblem copy = problem;
+  copy.params = &params;
+  ActionPlan plan;
+  const ReplanSummary summary = replan(copy, dt_s, warm_start, plan);
+  if (!summary.success()) return {summary, 0.0};
+  const int n = params.belief_points(), ratio = params.steps_per_plan_point(dt_s);
+  std::vector<double> z(3 * n);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) z[3 * i + k] = plan(i * ratio, k);
+  return {summary, plan_offset(problem, z.data())};
+}
+
+}  // namespace
+
 // Long because it holds what every backend shares, in order: the warm start,
 // the dispatch, our own re-check of the constraints at the returned point and
 // the choice between that point, the best feasible one and the fallback. The
 // solvers themselves live in their own files.
 ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPlan& warm_start,
                      ActionPlan& plan) {
+  ReplanShadow* const shadow = problem.params->planner.shadow;
+  const auto [shadow_summary, shadow_offset] =
+      shadow != nullptr ? shadow_replan(problem, dt_s, warm_start) : std::pair<ReplanSummary, double>{};
   const auto t0 = std::chrono::steady_clock::now();
   const CeiParams& p = *problem.params;
   const int n = p.belief_points();
@@ -338,6 +409,9 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
         for (int k = 0; k < 3; ++k) plan(i * ratio + r, k) = (*chosen)[3 * i + k];
   }
   summary.wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  if (shadow != nullptr)
+    shadow->add(summary, chosen != nullptr ? plan_offset(problem, chosen->data()) : 0.0, shadow_summary,
+                shadow_offset, p.strategy_threshold_m);
   return summary;
 }
 

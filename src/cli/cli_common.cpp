@@ -43,14 +43,6 @@ double memory_limit_bytes() {
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 4e9;
 }
 
-std::string format_memory(double bytes) {
-  char buf[32];
-  if (bytes >= 1e12) std::snprintf(buf, sizeof buf, "%.3g TB", bytes / 1e12);
-  else if (bytes >= 1e9) std::snprintf(buf, sizeof buf, "%.1f GB", bytes / 1e9);
-  else std::snprintf(buf, sizeof buf, "%.0f MB", bytes / 1e6);
-  return buf;
-}
-
 double episode_memory_bytes(int max_steps, bool traces) {
   const double rows = 2.0 * std::max(max_steps, 1);
   return static_cast<double>(sizeof(EpisodeRecord)) + rows * sizeof(float) +
@@ -60,8 +52,8 @@ double episode_memory_bytes(int max_steps, bool traces) {
 void check_memory(const std::string& what, double bytes, const std::string& how, const std::string& fix) {
   const double limit = memory_limit_bytes();
   if (bytes <= limit) return;
-  throw UsageError(what + ": needs about " + format_memory(bytes) + " of memory (" + how +
-                   "), more than the " + format_memory(limit) + " of this machine; " + fix);
+  throw UsageError(what + ": needs about " + format_bytes(bytes) + " of memory (" + how +
+                   "), more than the " + format_bytes(limit) + " of this machine; " + fix);
 }
 
 void add_common_options(cxxopts::Options& options, const std::string& default_out) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "salsa/agents/cei_params.hpp"
+#include "salsa/core/format.hpp"
 
 namespace salsa::cli {
 
@@ -44,7 +45,6 @@ void check_threads(int threads);
 double memory_limit_bytes();
 
 // "1.5 GB": bytes for a message.
-std::string format_memory(double bytes);
 
 // Throws UsageError "WHAT: needs about X (HOW), more than the Y of memory of
 // this machine; FIX" when `bytes` exceeds memory_limit_bytes(): called before

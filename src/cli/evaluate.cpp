@@ -56,7 +56,7 @@ int run_evaluate(int argc, char** argv) {
   const double per_episode = episode_memory_bytes(env.world.max_steps(), traces);
   check_memory("--episodes " + std::to_string(episodes), episodes * per_episode,
                std::to_string(episodes) + " episodes held until the files are written, up to " +
-                   format_memory(per_episode) + " each" + (traces ? " with traces" : ""),
+                   format_bytes(per_episode) + " each" + (traces ? " with traces" : ""),
                traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
   if (driver.name == "policy") warn_if_other_build(robot_options.policy_path, "evaluate");
   OutputFolder folder(common.out, "salsa evaluate");

@@ -121,7 +121,7 @@ int run_simulate(int argc, char** argv) {
   const double per_episode = episode_memory_bytes(world.max_steps(), traces);
   check_memory("--episodes " + std::to_string(episodes), static_cast<double>(total_long) * per_episode,
                std::to_string(total_long) + " episodes held until the files are written, up to " +
-                   format_memory(per_episode) + " each" + (traces ? " with traces" : ""),
+                   format_bytes(per_episode) + " each" + (traces ? " with traces" : ""),
                traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
   OutputFolder folder(common.out, "salsa simulate");
   const std::filesystem::path& stage = folder.staging();

@@ -24,6 +24,21 @@ std::vector<long> count_column(const CsvTable& t, std::string_view column) {
 
 }  // namespace
 
+void ScenarioOutcomes::add_episode(std::string_view end_state, std::array<long, 2> side_switches,
+                                   std::array<long, 2> replan_counts, std::array<long, 2> failures) {
+  if (end_state == "finished") ++finished;
+  else if (end_state == "collision") ++collisions;
+  else if (end_state == "out_of_bounds") ++out_of_bounds;
+  else if (end_state == "timeout") ++timeouts;
+  else throw std::invalid_argument("unknown end_state '" + std::string(end_state) + "'");
+  ++episodes;
+  salsas += (side_switches[0] >= 2 && side_switches[1] >= 2) ? 1 : 0;
+  for (const long s : side_switches) ++switches[static_cast<std::size_t>(std::min(s, 3L))];
+  replans += replan_counts[0] + replan_counts[1];
+  solves += replan_counts[0] + replan_counts[1] + 2;  // + each pedestrian's first plan
+  solver_failures += failures[0] + failures[1];
+}
+
 std::vector<ScenarioOutcomes> scenario_outcomes(const CsvTable& episodes) {
   for (const char* c : {"scenario", "end_state", "switches_0", "switches_1", "replans_0", "replans_1",
                         "solver_failures_0", "solver_failures_1"})
@@ -46,21 +61,12 @@ std::vector<ScenarioOutcomes> scenario_outcomes(const CsvTable& episodes) {
       out.back().scenario = scenario[row];
       it = out.end() - 1;
     }
-    ScenarioOutcomes& o = *it;
-    ++o.episodes;
-    if (end[row] == "finished") ++o.finished;
-    else if (end[row] == "collision") ++o.collisions;
-    else if (end[row] == "out_of_bounds") ++o.out_of_bounds;
-    else if (end[row] == "timeout") ++o.timeouts;
-    else
-      throw std::runtime_error(episodes.source() + ":" + std::to_string(episodes.line_of_row(row)) +
-                               ": unknown end_state '" + end[row] + "'");
-    o.salsas += (s0[row] >= 2 && s1[row] >= 2) ? 1 : 0;
-    ++o.switches[static_cast<std::size_t>(std::min(s0[row], 3L))];
-    ++o.switches[static_cast<std::size_t>(std::min(s1[row], 3L))];
-    o.replans += r0[row] + r1[row];
-    o.solves += r0[row] + r1[row] + 2;  // + each pedestrian's first plan
-    o.solver_failures += f0[row] + f1[row];
+    try {
+      it->add_episode(end[row], {s0[row], s1[row]}, {r0[row], r1[row]}, {f0[row], f1[row]});
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(episodes.source() + ":" + std::to_string(episodes.line_of_row(row)) + ": " +
+                               e.what());
+    }
   }
   return out;
 }

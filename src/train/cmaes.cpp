@@ -4,6 +4,8 @@
 // 7. state (de)serialisation.
 #include "salsa/train/cmaes.hpp"
 
+#include "salsa/core/format.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>

@@ -4,6 +4,8 @@
 // tell), 5. state (de)serialisation by replay.
 #include "salsa/train/nlopt_search.hpp"
 
+#include "salsa/core/format.hpp"
+
 #include <nlopt.hpp>
 
 #include <algorithm>

@@ -72,14 +72,6 @@ std::uint64_t search_init_seed(const SearchTrainerOptions& options, std::uint64_
   return reinforce_init_seed(r, seed);
 }
 
-std::string format_bytes(double bytes) {
-  char buf[32];
-  if (bytes >= 1e12) std::snprintf(buf, sizeof buf, "%.1f TB", bytes / 1e12);
-  else if (bytes >= 1e9) std::snprintf(buf, sizeof buf, "%.0f GB", bytes / 1e9);
-  else std::snprintf(buf, sizeof buf, "%.0f MB", bytes / 1e6);
-  return buf;
-}
-
 // ---- 1. Feasibility ----------------------------------------------------------------
 
 std::string search_feasibility(const TrainerConfig& c, const SearchStrategyPlugin& plugin, int d) {

@@ -173,6 +173,64 @@ TEST_CASE("an impossible bound is a counted failure, not an abort") {
   CHECK(plan == warm);  // untouched on failure
 }
 
+TEST_CASE("ReplanShadow::add: the outcome table, costs within 1 %, sides and failure kinds") {
+  ReplanShadow t;
+  ReplanSummary ok, failed;
+  ok.termination = ReplanTermination::converged;
+  ok.cost = 10.0;
+  failed.termination = ReplanTermination::infeasible;
+  failed.message = "SQP stalled: 40 iterations";
+  ReplanSummary cheaper = ok;
+  cheaper.cost = 9.8;                    // 2 % below 10: counted
+  t.add(ok, 0.5, ok, -0.5, 0.2);         // both, same cost, right vs left
+  t.add(ok, 0.1, cheaper, 0.0, 0.2);     // both, shadow cheaper, none vs none
+  t.add(ok, 0.3, failed, 0.0, 0.2);      // main only
+  t.add(failed, 0.0, ok, 0.0, 0.2);      // shadow only
+  t.add(failed, 0.0, failed, 0.0, 0.2);  // neither
+  CHECK(t.solves == 5);
+  CHECK(t.both_ok == 2);
+  CHECK(t.main_only == 1);
+  CHECK(t.shadow_only == 1);
+  CHECK(t.neither == 1);
+  CHECK(t.shadow_cheaper == 1);
+  CHECK(t.main_cheaper == 0);
+  CHECK(t.sides[2][0] == 1);
+  CHECK(t.sides[1][1] == 1);
+  CHECK(t.shadow_failures.at("infeasible, SQP stalled") == 1);
+  CHECK(t.main_failures.at("infeasible, SQP stalled") == 1);
+  CHECK(failure_kind(ok) == "converged");  // no report: the termination alone
+}
+
+TEST_CASE("a shadow solve tallies both backends and leaves the replan as it was") {
+  CeiParams p;
+  SidewalkParams world;
+  const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 6.0);
+  PlannerProblem pb;
+  pb.params = &p;
+  pb.start.v_lon = 1.3;
+  pb.start.psi = M_PI / 2;
+  pb.belief = &belief;
+  pb.bound = 0.75 * p.risk_threshold;
+  const ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
+  ActionPlan alone = warm;
+  const ReplanSummary a = replan(pb, world.dt_s, warm, alone);
+  ReplanShadow shadow;
+  shadow.algorithm = PlannerAlgorithm::slsqp;
+  CeiParams with = p;
+  with.planner.shadow = &shadow;
+  pb.params = &with;
+  ActionPlan shadowed = warm;
+  const ReplanSummary b = replan(pb, world.dt_s, warm, shadowed);
+  CHECK(shadowed == alone);  // the shadow's plan is thrown away
+  CHECK(b.cost == a.cost);
+  CHECK(shadow.solves == 1);
+  CHECK(shadow.both_ok == 1);  // SLSQP solves this one too (the test above)
+  long sides = 0;
+  for (const auto& row : shadow.sides)
+    for (const long k : row) sides += k;
+  CHECK(sides == 1);
+}
+
 TEST_CASE("the first decision plans, later ones shift and replan above the threshold") {
   CeiParams p;
   p.perception_noise = false;

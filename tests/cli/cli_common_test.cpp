@@ -291,9 +291,9 @@ TEST_CASE(
       test::message_of<UsageError>([] { check_memory("--x 9", 1e18, "an exabyte", "lower --x"); });
   CHECK(msg.find("--x 9: needs about 1e+06 TB of memory (an exabyte), more than the ") == 0);
   CHECK(msg.find(" of this machine; lower --x") != std::string::npos);
-  CHECK(format_memory(memory_limit_bytes()).find('B') != std::string::npos);
-  CHECK(format_memory(2.5e9) == "2.5 GB");
-  CHECK(format_memory(3e6) == "3 MB");
+  CHECK(format_bytes(memory_limit_bytes()).find('B') != std::string::npos);
+  CHECK(format_bytes(2.5e9) == "2.5 GB");
+  CHECK(format_bytes(3e6) == "3 MB");
 }
 
 TEST_CASE("OutputFolder: commit moves the staged set into place, a failure leaves the folder as it was") {

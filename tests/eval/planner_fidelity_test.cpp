@@ -49,6 +49,24 @@ TEST_CASE("scenario_outcomes: counts per scenario in order of appearance") {
   CHECK(o[1].salsas == 0);
 }
 
+TEST_CASE("ScenarioOutcomes::add_episode: one episode's counts, switches capped at 3") {
+  ScenarioOutcomes o;
+  o.add_episode("timeout", {5, 2}, {3, 1}, {1, 0});
+  CHECK(o.episodes == 1);
+  CHECK(o.timeouts == 1);
+  CHECK(o.salsas == 1);                                  // both switched >= 2 times
+  CHECK(o.switches == std::array<long, 4>{0, 0, 1, 1});  // 5 counts as 3+
+  CHECK(o.replans == 4);
+  CHECK(o.solves == 6);
+  CHECK(o.solver_failures == 1);
+  o.add_episode("out_of_bounds", {2, 1}, {0, 0}, {0, 0});
+  CHECK(o.out_of_bounds == 1);
+  CHECK(o.salsas == 1);  // one pedestrian switched once: no salsa
+  CHECK_THROWS_WITH_AS(o.add_episode("lost", {0, 0}, {0, 0}, {0, 0}), "unknown end_state 'lost'",
+                       std::invalid_argument);
+  CHECK(o.episodes == 2);  // the refused episode is not counted
+}
+
 TEST_CASE("scenario_outcomes: a missing column or a bad count is refused naming the file") {
   CHECK_THROWS_WITH_AS(scenario_outcomes(CsvTable::parse("episode,scenario\n0,a\n", "x.csv")),
                        doctest::Contains("x.csv: no column end_state"), std::runtime_error);

@@ -55,6 +55,8 @@ struct SqpOptions {
   bool is_valid(std::string* error) const;
 };
 
+struct ReplanShadow;
+
 // The replanning optimisation (MODEL 3.4).
 struct PlannerOptions {
   PlannerAlgorithm algorithm = PlannerAlgorithm::sqp;  // [-] replan solver; sqp: 45x faster than LD_SLSQP and
@@ -66,6 +68,8 @@ struct PlannerOptions {
   double max_time_ms = 0.0;            // [ms] wall limit per replan; 0: none
   SqpOptions sqp;                      // used when algorithm == sqp (ftol/xtol are NLopt's)
   IpoptOptions ipopt;                  // used when algorithm == ipopt
+  ReplanShadow* shadow = nullptr;      // diagnostics only (bench-fidelity): also solve every replan with
+                                       // another backend and tally both outcomes (cei_planner.hpp)
 
   bool is_valid(std::string* error) const;
 };

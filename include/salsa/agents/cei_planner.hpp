@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -75,6 +77,40 @@ struct ReplanSummary {
     return termination == ReplanTermination::converged || termination == ReplanTermination::accepted;
   }
 };
+
+// A diagnostic of bench-fidelity (issue 11 item 4): with PlannerOptions::shadow
+// set, every replan() first solves the same problem from the same warm start
+// with `algorithm` (the plan it finds is thrown away), then solves it as usual,
+// and tallies the two outcomes. It answers "on the problems the reference
+// backend meets, how often does the other one fail where it succeeds?". Safe
+// to share between threads.
+struct ReplanShadow {
+  PlannerAlgorithm algorithm = PlannerAlgorithm::ipopt;  // the shadow backend
+
+  std::mutex mutex;
+  long solves = 0;          // [-] replans seen
+  long both_ok = 0;         // [-] both succeeded (ReplanSummary::success)
+  long main_only = 0;       // [-] the backend in use succeeded, the shadow failed
+  long shadow_only = 0;     // [-] the shadow succeeded, the backend in use failed
+  long neither = 0;         // [-] both failed
+  long main_cheaper = 0;    // [-] both succeeded, the main plan's cost is > 1 % below the shadow's
+  long shadow_cheaper = 0;  // [-] both succeeded, the shadow plan's cost is > 1 % below the main's
+  std::map<std::string, long> main_failures;    // shadow_only cases by the main backend's report
+  std::map<std::string, long> shadow_failures;  // main_only cases by the shadow's report
+  // When both succeed: sides[a][b] counts the main plan on side a and the
+  // shadow's on side b (0 left, 1 none, 2 right), the side as MODEL 4 names it
+  // from the mean x of the plan's N planning points against the start x.
+  long sides[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+
+  // Adds one replan: each backend's summary and, when it succeeded, the mean
+  // lateral offset [m] of its plan's planning points from the start.
+  void add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
+           double shadow_offset_m, double strategy_threshold_m);
+};
+
+// The first words of a replan report that name how it ended, e.g. "SQP
+// stalled" or "infeasible" (the keys of ReplanShadow's failure maps).
+std::string failure_kind(const ReplanSummary& summary);
 
 // Solves the replan from `warm_start` (the current action plan; rows 0, R, 2R,
 // ... start the solver). On success writes each u_i R times into `plan`; on

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "salsa/eval/csv.hpp"
@@ -24,6 +25,12 @@ struct ScenarioOutcomes {
   long replans = 0;                          // replans of both pedestrians (first plans excluded)
   long solves = 0;                           // replans + each pedestrian's first plan
   long solver_failures = 0;
+
+  // Counts one episode: its end state by its episodes.csv name and, per
+  // pedestrian, its side switches, replans and solver failures. Throws
+  // std::invalid_argument for an unknown end state.
+  void add_episode(std::string_view end_state, std::array<long, 2> side_switches,
+                   std::array<long, 2> replan_counts, std::array<long, 2> failures);
 };
 
 // Groups the rows of a simulate episodes.csv by scenario, in order of first

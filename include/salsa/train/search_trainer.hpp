@@ -62,8 +62,6 @@ SearchTrainerOptions search_trainer_options(const TrainerConfig& config);
 double resolved_sigma(const SearchTrainerOptions& options, Eigen::Index num_params, int d);
 // The seed init_params gets: options.init_seed, or the one REINFORCE derives from the run seed.
 std::uint64_t search_init_seed(const SearchTrainerOptions& options, std::uint64_t seed);
-// "152 GB", "44 MB" (feasibility messages).
-std::string format_bytes(double bytes);
 
 // Where a strategy starts: what its factory gets besides the config.
 struct StrategyStart {
