@@ -10,7 +10,12 @@ is first smoothed by a moving average over the rows of the last EPISODES
 training episodes (default: 1/50 of the longest run; 0: none), so that a
 trainer with one row per candidate and one with a row per 20-episode batch are
 smoothed alike, then interpolated onto a common grid up to the shortest seed's end. Writes
-DIR/figures/learning_curves.svg and .png. Run it with the interpreter
+DIR/figures/learning_curves.svg and .png. When salsa-bench wrote them, it also
+draws DIR/aggregate.csv's performance profiles (fraction of runs above each
+success threshold and below each risk threshold, Wilson 95 % band) as
+figures/performance_profiles.svg|png, and DIR/aggregate_curves.csv's IQM
+curves with their bootstrap band against env steps and wall seconds as
+figures/learning_curves_ci.svg|png. Run it with the interpreter
 scripts/find_python.sh prints.
 """
 import csv
@@ -81,6 +86,87 @@ def band(curves, xkey, ykey, window):
     return grid, q25, q50, q75, len(xs)
 
 
+def read_rows(path):
+    """The rows of a CSV as dicts; None when the file is absent."""
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def num(text):
+    return float(text) if text != "" else np.nan
+
+
+def save(fig, d, stem):
+    os.makedirs(os.path.join(d, "figures"), exist_ok=True)
+    for ext in ("svg", "png"):
+        out = os.path.join(d, "figures", f"{stem}.{ext}")
+        fig.savefig(out, dpi=150)
+        print(f"wrote {out}")
+
+
+def plot_profiles(d):
+    """figures/performance_profiles: fraction of runs above each success / below each risk threshold."""
+    rows = read_rows(os.path.join(d, "aggregate.csv"))
+    if not rows:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    panels = [(0, "success_rate", "profile_above", "evaluation success rate threshold tau",
+               "fraction of runs with success > tau"),
+              (1, "max_norm_risk", "profile_below", "normalised max risk threshold tau",
+               "fraction of runs with risk < tau")]
+    trainers = list(dict.fromkeys(r["trainer"] for r in rows))
+    for i, trainer in enumerate(trainers):
+        for a, metric, stat, xlabel, ylabel in panels:
+            pts = [r for r in rows if r["trainer"] == trainer and r["metric"] == metric and r["statistic"] == stat]
+            if not pts:
+                continue
+            x = np.array([num(r["threshold"]) for r in pts])
+            y, lo, hi = (np.array([num(r[c]) for r in pts]) for c in ("estimate", "lower", "upper"))
+            ax = axes[a]
+            ax.fill_between(x, lo, hi, color=f"C{i % 10}", alpha=0.15, lw=0, step="post")
+            ax.step(x, y, where="post", color=f"C{i % 10}", lw=1.6,
+                    label=f"{trainer} ({pts[0]['runs']} runs)" if a == 0 else None)
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.set_ylim(-0.02, 1.02)
+    axes[0].legend(loc="best", fontsize=8)
+    fig.suptitle("salsa-bench performance profiles (Wilson 95 % band)")
+    fig.tight_layout()
+    save(fig, d, "performance_profiles")
+
+
+def plot_curve_bands(d):
+    """figures/learning_curves_ci: IQM across seeds and its bootstrap band, vs env steps and wall seconds."""
+    rows = read_rows(os.path.join(d, "aggregate_curves.csv"))
+    if not rows:
+        return
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharey="row")
+    cells = {("env_steps", "mean_return"): (0, 0), ("wall_s", "mean_return"): (0, 1),
+             ("env_steps", "success_rate"): (1, 0), ("wall_s", "success_rate"): (1, 1)}
+    trainers = list(dict.fromkeys(r["trainer"] for r in rows))
+    for i, trainer in enumerate(trainers):
+        for (axis, metric), (r, c) in cells.items():
+            pts = [x for x in rows if x["trainer"] == trainer and x["axis"] == axis and x["metric"] == metric]
+            if not pts:
+                continue
+            x = np.array([num(p["x"]) for p in pts])
+            y, lo, hi = (np.array([num(p[k]) for p in pts]) for k in ("iqm", "lower", "upper"))
+            ax = axes[r][c]
+            ax.fill_between(x, lo, hi, color=f"C{i % 10}", alpha=0.2, lw=0)
+            ax.plot(x, y, color=f"C{i % 10}", lw=1.6, label=trainer if (r, c) == (0, 0) else None)
+    axes[0][0].set_ylabel("mean return per batch / generation [-]")
+    axes[1][0].set_ylabel("success rate per batch / generation [-]")
+    axes[1][0].set_xlabel("environment steps")
+    axes[1][1].set_xlabel("training wall time [s]")
+    axes[1][0].set_ylim(-0.05, 1.05)
+    axes[0][0].legend(loc="best", fontsize=8)
+    fig.suptitle("salsa-bench learning curves: IQM across seeds and its 95 % bootstrap band")
+    fig.tight_layout()
+    save(fig, d, "learning_curves_ci")
+
+
 def main():
     args = sys.argv[1:]
     window = None
@@ -136,11 +222,9 @@ def main():
     fig.suptitle(f"salsa-bench learning curves: median and interquartile band across seeds "
                  f"(moving average over {window:g} training episodes)")
     fig.tight_layout()
-    os.makedirs(os.path.join(d, "figures"), exist_ok=True)
-    for ext in ("svg", "png"):
-        out = os.path.join(d, "figures", f"learning_curves.{ext}")
-        fig.savefig(out, dpi=150)
-        print(f"wrote {out}")
+    save(fig, d, "learning_curves")
+    plot_profiles(d)
+    plot_curve_bands(d)
 
 
 if __name__ == "__main__":

@@ -1,14 +1,17 @@
 // salsa-bench: the trainer comparison on the risk-averse reward (DESIGN). For
 // every trainer and seed it runs `salsa train` at the same episode budget and
 // evaluates the final policy with the MODEL 7 protocol (`salsa evaluate`, mean
-// action), both in-process; then writes curves.csv, final.csv, summary.md and
-// (scripts/plot_bench.py) figures/learning_curves.svg|png. docs/sweeps.md.
+// action), both in-process; then writes curves.csv, final.csv, summary.md, the
+// statistics over seeds (aggregate.csv, aggregate_curves.csv: bench_aggregate.hpp)
+// and (scripts/plot_bench.py) figures/learning_curves.svg|png,
+// learning_curves_ci.svg|png and performance_profiles.svg|png. docs/sweeps.md.
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <map>
 #include <sstream>
 
+#include "bench_aggregate.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
@@ -34,6 +37,7 @@ struct BenchArgs {
   std::uint64_t eval_seed = 1;
   int threads = 0;
   bool force = false, traces = false, plot = true;
+  BootstrapOptions bootstrap;         // the intervals of aggregate.csv
   std::vector<std::string> command;   // the exact command line
   std::vector<std::string> failures;  // runs that failed (message), reported in summary.md
 };
@@ -161,6 +165,8 @@ void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
                     "20'; repeatable; applied all, search, name, label (a later value wins)", cxxopts::value<std::string>())
       ("eval-episodes", "evaluation episodes of the final policy (MODEL 7: 200)", cxxopts::value<int>()->default_value("200"))
       ("eval-seed", "evaluation seed (the same evaluation worlds for every run)", cxxopts::value<std::uint64_t>()->default_value("1"))
+      ("bootstrap-resamples", "resamples of every bootstrap interval of aggregate.csv (>= 10)", cxxopts::value<int>()->default_value("2000"))
+      ("bootstrap-seed", "seed of the bootstrap resamples", cxxopts::value<std::uint64_t>()->default_value("1"))
       ("threads", "OpenMP threads (0: all cores)", cxxopts::value<int>()->default_value("0"))
       ("out", "output folder (created)", cxxopts::value<std::string>()->default_value("results/bench"))
       ("force", "rerun runs whose outputs exist (otherwise they are reused)")
@@ -233,6 +239,9 @@ BenchArgs read_bench_args(const cxxopts::ParseResult& args, const std::vector<st
   b.force = args.count("force") > 0;
   b.traces = args.count("traces") > 0;
   b.plot = args.count("no-plot") == 0;
+  b.bootstrap.resamples = args["bootstrap-resamples"].as<int>();
+  b.bootstrap.seed = args["bootstrap-seed"].as<std::uint64_t>();
+  if (std::string error; !b.bootstrap.is_valid(&error)) throw UsageError("--bootstrap-resamples: " + error);
   resolve_trainer_options(b, args, train_args, registry);
   return b;
 }
@@ -347,8 +356,8 @@ std::string summary_table(const BenchArgs& b, const std::vector<BenchRun>& runs)
   return md;
 }
 
-// summary.md: the table, the definitions and the exact commands.
-void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
+// summary.md: the table, the definitions, the statistics over seeds and the exact commands.
+void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs, const std::string& intervals) {
   std::string md =
       "# Trainer comparison (salsa-bench)\n\nCommand:\n\n    " + shell_join(b.command) + "\n\n" +
       summary_table(b, runs) + "\nMedian [q25, q75] across seeds. Per run: success rate = fraction of the " +
@@ -360,8 +369,10 @@ void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
       "of them (the risk-averse agent of MODEL 7); episodes to 95 % success = `episodes` "
       "of the first curve.csv row (one batch or generation) with success_rate >= 0.95 (medians "
       "over the seeds that reached it); train wall s, env steps and episodes/s from the last curve.csv row. "
-      "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n"
-      "Training commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its run.json "
+      "Per-run numbers: final.csv; learning curves: curves.csv, figures/learning_curves.svg.\n\n" +
+      intervals +
+      "\nTraining commands (each run adds --seed S --threads T --out runs/<trainer>/seed-S/train; its "
+      "run.json "
       "holds the exact train and evaluate commands):\n\n";
   for (const TrainerSpec& t : b.trainers) md += "    salsa train " + shell_join(train_args_of(t)) + "\n";
   if (!b.failures.empty()) {
@@ -371,11 +382,28 @@ void write_summary(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   write_text(b.out / "summary.md", md);
 }
 
-// Writes curves.csv, final.csv and summary.md from the finished runs.
+// The finished runs grouped by trainer, in --trainers order (trainers without a run left out).
+std::vector<TrainerRuns> runs_by_trainer(const BenchArgs& b, const std::vector<BenchRun>& runs) {
+  std::vector<TrainerRuns> out;
+  for (const TrainerSpec& t : b.trainers) {
+    TrainerRuns g;
+    g.label = t.label;
+    for (const BenchRun& r : runs) {
+      if (r.trainer != &t) continue;
+      g.metrics.push_back(r.outcome.metrics);
+      g.paper.push_back(meets_paper_result(r.outcome.metrics));
+      g.curve_files.push_back(r.dir / "train" / "curve.csv");
+    }
+    if (!g.metrics.empty()) out.push_back(std::move(g));
+  }
+  return out;
+}
+
+// Writes curves.csv, final.csv, aggregate.csv, aggregate_curves.csv and summary.md from the finished runs.
 void write_outputs(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   write_curves(b.out / "curves.csv", runs);
   write_final(b.out / "final.csv", runs);
-  write_summary(b, runs);
+  write_summary(b, runs, write_aggregates(b.out, runs_by_trainer(b, runs), b.bootstrap));
 }
 
 // Draws the figures with scripts/plot_bench.py; a warning when it cannot.

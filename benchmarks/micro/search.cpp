@@ -60,11 +60,12 @@ Row measure(const std::string& trainer, const std::string& space, int k, double 
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise;
   Eigen::MatrixXf theta(run.policy().num_params(), s.population());
+  Eigen::MatrixXd z;
   std::vector<double> ms;
   const auto start = std::chrono::steady_clock::now();
   for (long g = 0; g <= max_generations && !s.stop(); ++g) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Eigen::MatrixXd z = s.ask();
+    s.ask_into(z);  // as SearchTrainer::step: one buffer for every generation
     if (theta.cols() != z.cols()) theta.resize(theta.rows(), z.cols());
     run.space().to_params(z, theta);
     Eigen::VectorXd f(z.cols());
@@ -110,6 +111,8 @@ int main(int argc, char** argv) {
   const int k = 10;  // salsa train's --eval-episodes default
   const std::vector<std::pair<std::string, std::string>> configs = {{"sep-cmaes", "full"},
                                                                     {"openai-es", "full"},
+                                                                    {"ars", "full"},
+                                                                    {"snes", "full"},
                                                                     {"nlopt:LN_SBPLX", "full"},
                                                                     {"nlopt:GN_ESCH", "full"},
                                                                     {"nlopt:LN_BOBYQA", "subspace:200"},

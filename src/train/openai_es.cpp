@@ -14,7 +14,7 @@
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
 #include "salsa/core/validate.hpp"
-#include "salsa/core/normal.hpp"
+#include "salsa/rl/seeding.hpp"
 
 namespace salsa {
 
@@ -39,6 +39,7 @@ bool OpenAiEsOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GT(OpenAiEsOptions, adam_epsilon, 0.0);
   SALSA_OPTION_GE(OpenAiEsOptions, max_evaluations, 0);
   SALSA_OPTION_GE(OpenAiEsOptions, max_generations, 0);
+  SALSA_OPTION_GE(OpenAiEsOptions, noise_table_size, 0);
   if (std::isnan(target_fitness))
     return detail::option_fails(error, "OpenAiEsOptions::target_fitness", target_fitness, "a number or -inf");
   return true;
@@ -83,6 +84,11 @@ OpenAiEs::OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options)
     throw std::invalid_argument("OpenAiEs: x0 has a non-finite entry; pass finite initial parameters");
   const int n = static_cast<int>(theta_.size());
   population_ = options_.population == 0 ? default_openai_es_population(n) : options_.population;
+  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
+    throw std::invalid_argument(
+        "OpenAiEs: OpenAiEsOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
+        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
+  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0x7AB1E5EEDULL));
   adam_m_ = Eigen::VectorXd::Zero(n);
   adam_v_ = Eigen::VectorXd::Zero(n);
   progress_.best_x = theta_;
@@ -91,19 +97,25 @@ OpenAiEs::OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options)
 // ---- 4. ask ----------------------------------------------------------------
 
 Eigen::MatrixXd OpenAiEs::ask() {
+  Eigen::MatrixXd candidates;
+  ask_into(candidates);
+  return candidates;
+}
+
+void OpenAiEs::ask_into(Eigen::MatrixXd& candidates) {
   if (stop()) search_detail::throw_stopped("OpenAiEs", stop_reason_);
   const Eigen::Index n = theta_.size(), pairs = population_ / 2;
   if (!pending_) {
-    if (noise_.rows() != n || noise_.cols() != pairs) noise_.resize(n, pairs);
-    draw_standard_normals(noise_.data(), noise_.size(), rng_);  // eps_k, column by column
+    offsets_.resize(static_cast<std::size_t>(pairs));
+    for (long& o : offsets_) o = table_->draw_offset(rng_, n);  // eps_k, pair by pair
     pending_ = true;
   }
-  Eigen::MatrixXd candidates(n, population_);
+  candidates.resize(n, population_);
   for (Eigen::Index k = 0; k < pairs; ++k) {
-    candidates.col(2 * k) = theta_ + options_.sigma * noise_.col(k);
-    candidates.col(2 * k + 1) = theta_ - options_.sigma * noise_.col(k);
+    const auto eps = table_->window(offsets_[static_cast<std::size_t>(k)], n);
+    candidates.col(2 * k) = theta_ + options_.sigma * eps.cast<double>();
+    candidates.col(2 * k + 1) = theta_ - options_.sigma * eps.cast<double>();
   }
-  return candidates;
 }
 
 // ---- 5. tell: gradient estimate and Adam step -------------------------------
@@ -111,16 +123,21 @@ Eigen::MatrixXd OpenAiEs::ask() {
 void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
   if (!pending_) throw std::logic_error("OpenAiEs::tell: no pending ask(); call ask() first");
   search_detail::check_fitness("OpenAiEs", fitness, population_);
-  const Eigen::Index pairs = population_ / 2;
-  // 1. best candidate, rebuilt from its noise column and sign.
+  const Eigen::Index n = theta_.size(), pairs = population_ / 2;
+  // 1. best candidate, rebuilt from its noise window and sign.
   const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, options_.sigma);
   if (k_best >= 0)
-    progress_.best_x = theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.sigma * noise_.col(k_best / 2);
+    progress_.best_x =
+        theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.sigma *
+                     table_->window(offsets_[static_cast<std::size_t>(k_best / 2)], n).cast<double>();
   // 2. search gradient of the utility: g = 1/N sum_k (u_k+ - u_k-) eps_k (starter code).
   const Eigen::VectorXd u = centred_rank_utilities(fitness);
   Eigen::VectorXd pair_weight(pairs);
   for (Eigen::Index k = 0; k < pairs; ++k) pair_weight(k) = u(2 * k) - u(2 * k + 1);
-  const Eigen::VectorXd ascent = noise_ * pair_weight / static_cast<double>(population_);
+  Eigen::VectorXd ascent = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index k = 0; k < pairs; ++k)
+    ascent += pair_weight(k) * table_->window(offsets_[static_cast<std::size_t>(k)], n).cast<double>();
+  ascent /= static_cast<double>(population_);
   // 3. Adam on the loss gradient -g + weight_decay theta.
   const Eigen::VectorXd grad = -ascent + options_.weight_decay * theta_;
   last_gradient_norm_ = grad.norm();
@@ -166,6 +183,7 @@ std::string OpenAiEs::options_fingerprint() const {
   fingerprint_plain(f, "max_generations", o.max_generations);
   fingerprint(f, "target_fitness", o.target_fitness);
   fingerprint_plain(f, "seed", o.seed);
+  fingerprint_plain(f, "noise_table_size", table_->size());
   return f.str();
 }
 
@@ -178,7 +196,7 @@ void OpenAiEs::write_state(std::ostream& out) const {
   put_matrix(out, adam_v_);
   put(out, adam_steps_);
   put(out, pending_);
-  if (pending_) put_matrix(out, noise_);  // the noise is state only while an ask() is pending
+  if (pending_) put_longs(out, offsets_);  // the offsets are state only while an ask() is pending
   put(out, last_gradient_norm_);
   put_progress(out, progress_);
   put<std::int32_t>(out, static_cast<std::int32_t>(termination_));
@@ -202,9 +220,11 @@ void OpenAiEs::read_fields(std::istream& in) {
   adam_steps_ = get<long>(in, "adam_steps");
   pending_ = get<bool>(in, "pending");
   if (pending_) {
-    noise_ = get_matrix<Eigen::MatrixXd>(in, "noise");
-    if (noise_.rows() != theta_.size() || noise_.cols() != population_ / 2)
-      throw std::runtime_error("search state corrupt: pending noise has the wrong shape");
+    offsets_ = get_longs(in, "noise offsets");
+    if (offsets_.size() != static_cast<std::size_t>(population_ / 2) ||
+        std::any_of(offsets_.begin(), offsets_.end(),
+                    [&](long o) { return o < 0 || o > table_->size() - theta_.size(); }))
+      throw std::runtime_error("search state corrupt: pending noise offsets have the wrong count or range");
   }
   last_gradient_norm_ = get<double>(in, "last_gradient_norm");
   progress_ = get_progress(in);

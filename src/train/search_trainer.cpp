@@ -53,6 +53,10 @@ SearchTrainerOptions search_trainer_options(const TrainerConfig& c) {
   o.population = static_cast<int>(c.integer("population", o.population));
   o.sigma = c.real("sigma", o.sigma);
   o.max_memory_mb = c.real("max-memory-mb", o.max_memory_mb);
+  const std::string obs_norm = c.text("obs-norm", "off");
+  if (obs_norm != "off" && obs_norm != "on")
+    throw std::invalid_argument("--obs-norm must be 'on' or 'off', not '" + obs_norm + "'");
+  o.obs_norm = obs_norm == "on";
   o.init_seed = search_init_seed(o, c.seed);
   return o;
 }
@@ -130,7 +134,8 @@ SearchTrainer::SearchTrainer(const TrainerConfig& config, SearchStrategyPlugin p
       options_(resolved_options(config_, plugin_)),
       policy_(options_.policy),
       theta0_(init_params<float>(policy_, options_.init_seed)),
-      space_(policy_, theta0_, options_.space) {
+      space_(policy_, theta0_, options_.space),
+      normaliser_(policy_.obs_size()) {
   const int d = space_.dimension();
   const std::string why = search_feasibility(config_, plugin_, d);
   if (!why.empty()) throw std::invalid_argument(why);
@@ -147,7 +152,11 @@ SearchTrainer::SearchTrainer(const TrainerConfig& config, SearchStrategyPlugin p
   layout_.best_label = "best candidate";
 }
 
-PolicyVector SearchTrainer::deployed_params() const { return space_.to_params(strategy_->mean()); }
+PolicyVector SearchTrainer::deployed_params() const {
+  PolicyVector theta = space_.to_params(strategy_->mean());
+  if (options_.obs_norm && normaliser_.count() > 0.0) normaliser_.fold(policy_, theta);
+  return theta;
+}
 
 long SearchTrainer::next_step_episodes(const TrainState&, long) const {
   return static_cast<long>(strategy_->population()) * options_.eval_episodes;
@@ -187,6 +196,17 @@ Eigen::VectorXd fitness_of(const RolloutBatch& batch) {
   return f;
 }
 
+// Adds every step the batch's trajectories saw, in slot order (the same at any thread count).
+void update_normaliser(ObservationNormaliser& normaliser, const RolloutBatch& batch) {
+  std::vector<const Eigen::MatrixXf*> observations;
+  std::vector<int> steps;
+  for (const Trajectory& t : batch.trajectories) {
+    observations.push_back(&t.observations);
+    steps.push_back(t.steps);
+  }
+  normaliser.add_all(observations, steps);
+}
+
 // Seconds since t0.
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -204,14 +224,18 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
   RolloutOptions rollout;
   rollout.actions = ActionMode::mean;  // fitness of the deployed (mean-action) policy
   rollout.threads = threads;
-  // Ask, map z -> theta, roll out every candidate on the same specs, tell.
+  rollout.keep_trajectories = options_.obs_norm;  // their observations update the statistics
+  // Ask, map z -> theta (the statistics folded in), roll out every candidate on the same specs, tell.
   const auto s0 = std::chrono::steady_clock::now();
-  const Eigen::MatrixXd z = strategy_->ask();
-  Eigen::MatrixXf theta(policy_.num_params(), z.cols());
-  space_.to_params(z, theta);
+  strategy_->ask_into(z_);  // the buffers are reused: no 44 MB of fresh pages per generation
+  if (theta_.rows() != policy_.num_params() || theta_.cols() != z_.cols())
+    theta_.resize(policy_.num_params(), z_.cols());
+  space_.to_params(z_, theta_);
+  if (options_.obs_norm && normaliser_.count() > 0.0)
+    for (Eigen::Index c = 0; c < theta_.cols(); ++c) normaliser_.fold(policy_, theta_.col(c));
   out.overhead_wall_s += seconds_since(s0);
   const RolloutBatch batch = run_rollouts(
-      policy_, theta, env, generation_specs(options_, config_.seed, state.episodes), rollout, on_episode);
+      policy_, theta_, env, generation_specs(options_, config_.seed, state.episodes), rollout, on_episode);
   out.rollout_wall_s = batch.run.wall_s;
   out.threads_used = batch.run.threads_used;
   const auto s1 = std::chrono::steady_clock::now();
@@ -225,6 +249,7 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
     return out;
   }
   strategy_->tell(fitness);
+  if (options_.obs_norm) update_normaliser(normaliser_, batch);
   out.overhead_wall_s += seconds_since(s1);
   const SearchLogRow& told = strategy_->log().back();
   out.means = batch_means(batch);
@@ -250,6 +275,7 @@ void SearchTrainer::describe(nlohmann::json& config) const {
                        {{"none_episodes", o.curriculum.none_episodes},
                         {"stationary_episodes", o.curriculum.stationary_episodes}}}};
   if (o.space.kind == SearchSpaceKind::subspace) j["projection_seed"] = o.space.projection_seed;
+  if (o.obs_norm) j["obs_norm"] = "on";  // absent when off: config.json of earlier runs unchanged
   if (plugin_.describe) plugin_.describe(config_, start_, j);
   config["run"]["search"] = j;
   config["search_space"] = space_.describe();
@@ -261,6 +287,7 @@ void SearchTrainer::write_state(std::ostream& out) const {
   put<std::uint64_t>(out, static_cast<std::uint64_t>(space_.dimension()));
   put<std::uint64_t>(out, static_cast<std::uint64_t>(policy_.num_params()));
   put_string(out, strategy_->save_state());
+  if (options_.obs_norm) normaliser_.write(out);  // absent when off: the layout of earlier runs unchanged
 }
 
 void SearchTrainer::read_state(std::istream& in, const std::string& source, const TrainState& state) {
@@ -275,6 +302,7 @@ void SearchTrainer::read_state(std::istream& in, const std::string& source, cons
                              " (d = " + std::to_string(space_.dimension()) + ", " +
                              std::to_string(policy_.num_params()) + " parameters)");
   const std::string bytes = get_string(in, "strategy state");
+  if (options_.obs_norm) normaliser_.read(in);
   if (in.peek() != std::char_traits<char>::eof())
     throw std::runtime_error("'" + source + "' is corrupt: bytes after the search state");
   if (state.steps == 0 && bytes.empty()) return;
@@ -308,7 +336,10 @@ TrainerEntry search_trainer_entry(std::string name, std::string description,
        "initial step in z units (0: auto, 0.02 per parameter; 0.02 sqrt(n/D) in subspace:D)"},
       {"max-memory-mb", K::real, "4096", "refuse a strategy whose working memory exceeds this"},
       {"max-dense-mb", K::real, "1024",
-       "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)"}};
+       "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)"},
+      {"obs-norm", K::text, "off",
+       "on: normalise observations by the running mean and std of the training steps (ARS V2), frozen for "
+       "evaluation, folded into policy.bin's first layer"}};
   for (TrainerOption& o : own_options) e.options.push_back(std::move(o));
   e.is_valid = [plugin](const TrainerConfig& c) -> std::string {
     try {

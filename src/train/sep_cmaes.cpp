@@ -16,7 +16,7 @@
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
 #include "salsa/core/validate.hpp"
-#include "salsa/core/normal.hpp"
+#include "salsa/rl/seeding.hpp"
 
 namespace salsa {
 
@@ -47,6 +47,7 @@ bool SepCmaesOptions::is_valid(std::string* error) const {
   SALSA_OPTION_GE(SepCmaesOptions, tol_x_up, 0.0);
   SALSA_OPTION_GE(SepCmaesOptions, tol_condition, 0.0);
   SALSA_OPTION_GE(SepCmaesOptions, ipop_restarts, 0);
+  SALSA_OPTION_GE(SepCmaesOptions, noise_table_size, 0);
   if (ipop_restarts > 0) SALSA_OPTION_GT(SepCmaesOptions, ipop_factor, 1.0);
   return true;
 }
@@ -70,6 +71,11 @@ SepCmaEs::SepCmaEs(const Eigen::VectorXd& x0, const SepCmaesOptions& options)
   if (!x0_.allFinite())
     throw std::invalid_argument("SepCmaEs: x0 has a non-finite entry; pass a finite initial mean");
   const int n = static_cast<int>(x0_.size());
+  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
+    throw std::invalid_argument(
+        "SepCmaEs: SepCmaesOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
+        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
+  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0x7AB1E5EEDULL));
   progress_.best_x = x0_;
   start_run(options_.population == 0 ? default_cma_population(n) : options_.population);
 }
@@ -84,7 +90,7 @@ void SepCmaEs::start_run(int lambda) {
   path_sigma_ = Eigen::VectorXd::Zero(n);
   run_generation_ = 0;
   history_ = CmaFitnessHistory{};
-  noise_.resize(0, 0);
+  offsets_.clear();
   sample_scale_.resize(0);
   pending_ = false;
 }
@@ -92,29 +98,39 @@ void SepCmaEs::start_run(int lambda) {
 // ---- 3. ask ----------------------------------------------------------------
 
 Eigen::MatrixXd SepCmaEs::ask() {
+  Eigen::MatrixXd candidates;
+  ask_into(candidates);
+  return candidates;
+}
+
+void SepCmaEs::ask_into(Eigen::MatrixXd& candidates) {
   if (stop()) search_detail::throw_stopped("SepCmaEs", stop_reason_);
   if (!pending_) {
-    const Eigen::Index n = x0_.size();
-    if (noise_.rows() != n || noise_.cols() != params_.lambda) noise_.resize(n, params_.lambda);
-    draw_standard_normals(noise_.data(), noise_.size(), rng_);  // z ~ N(0, I), column by column
+    offsets_.resize(static_cast<std::size_t>(params_.lambda));
+    for (long& o : offsets_) o = table_->draw_offset(rng_, x0_.size());  // z_k ~ N(0, I), one offset each
     sample_scale_ = variances_.cwiseSqrt();
     pending_ = true;
   }
-  // x_k = m + sigma sqrt(c) .* z_k, recomputed from the stored noise.
-  return ((sigma_ * sample_scale_).asDiagonal() * noise_).colwise() + mean_;
+  // x_k = m + sigma sqrt(c) .* z_k, recomputed from the table.
+  const Eigen::VectorXd scale = sigma_ * sample_scale_;
+  candidates.resize(x0_.size(), params_.lambda);
+  for (int k = 0; k < params_.lambda; ++k)
+    candidates.col(k) = mean_ + scale.cwiseProduct(noise(k).cast<double>());
 }
 
 // ---- 4. tell and the update ------------------------------------------------
 
 void SepCmaEs::tell(const Eigen::VectorXd& fitness) {
   if (!pending_) throw std::logic_error("SepCmaEs::tell: no pending ask(); call ask() first");
-  search_detail::check_fitness("SepCmaEs", fitness, noise_.cols());
+  search_detail::check_fitness("SepCmaEs", fitness, params_.lambda);
   const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, sigma_);
-  if (k_best >= 0) progress_.best_x = mean_ + sigma_ * sample_scale_.cwiseProduct(noise_.col(k_best));
+  if (k_best >= 0)
+    progress_.best_x =
+        mean_ + sigma_ * sample_scale_.cwiseProduct(noise(static_cast<int>(k_best)).cast<double>());
 
   const std::vector<int> order = argsort(fitness);
   update_distribution(order);
-  pending_ = false;  // noise_ keeps its buffer: refilling it avoids 44 MB of page faults at n = 1.4e5
+  pending_ = false;
   ++run_generation_;
   Eigen::VectorXd sorted(fitness.size());
   for (Eigen::Index k = 0; k < sorted.size(); ++k) sorted(k) = fitness(order[static_cast<std::size_t>(k)]);
@@ -153,9 +169,9 @@ void SepCmaEs::update_distribution(const std::vector<int>& order) {
   Eigen::VectorXd z_w = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd z2_w = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < p.mu; ++i) {
-    const auto z = noise_.col(order[static_cast<std::size_t>(i)]);
-    z_w += p.weights(i) * z;
-    z2_w += p.weights(i) * z.cwiseAbs2();
+    const auto z = noise(order[static_cast<std::size_t>(i)]).cast<double>().array();
+    z_w.array() += p.weights(i) * z;
+    z2_w.array() += p.weights(i) * z.square();
   }
   const Eigen::VectorXd y_w = sample_scale_.cwiseProduct(z_w);  // sqrt(c) .* z_w
   // 2. mean (c_m = 1).
@@ -232,6 +248,7 @@ std::string SepCmaEs::options_fingerprint() const {
   fingerprint_plain(f, "ipop_restarts", o.ipop_restarts);
   fingerprint(f, "ipop_factor", o.ipop_factor);
   fingerprint_plain(f, "seed", o.seed);
+  fingerprint_plain(f, "noise_table_size", table_->size());
   return f.str();
 }
 
@@ -250,8 +267,8 @@ void SepCmaEs::write_state(std::ostream& out) const {
   put_doubles(out, history_.best);
   put_doubles(out, history_.median);
   put(out, pending_);
-  if (pending_) {  // the noise is state only while an ask() is pending
-    put_matrix(out, noise_);
+  if (pending_) {  // the noise offsets are state only while an ask() is pending
+    put_longs(out, offsets_);
     put_matrix(out, sample_scale_);
   }
   put_progress(out, progress_);
@@ -284,10 +301,12 @@ void SepCmaEs::read_fields(std::istream& in) {
   history_.median = get_doubles(in, "history.median");
   pending_ = get<bool>(in, "pending");
   if (pending_) {
-    noise_ = get_matrix<Eigen::MatrixXd>(in, "noise");
+    offsets_ = get_longs(in, "noise offsets");
     sample_scale_ = get_matrix<Eigen::VectorXd>(in, "sample scale");
-    if (noise_.rows() != x0_.size() || noise_.cols() != params_.lambda || sample_scale_.size() != x0_.size())
-      throw std::runtime_error("search state corrupt: pending noise has the wrong shape");
+    if (offsets_.size() != static_cast<std::size_t>(params_.lambda) || sample_scale_.size() != x0_.size() ||
+        std::any_of(offsets_.begin(), offsets_.end(),
+                    [&](long o) { return o < 0 || o > table_->size() - x0_.size(); }))
+      throw std::runtime_error("search state corrupt: pending noise has the wrong count, range or shape");
   }
   progress_ = get_progress(in);
   const auto restarts = get<std::uint64_t>(in, "restarts");

@@ -88,6 +88,20 @@ inline std::vector<double> get_doubles(std::istream& in, const char* field) {
   if (!in) throw std::runtime_error(std::string("search state truncated while reading ") + field);
   return v;
 }
+// Writes a std::vector<long> as int64 values (noise-table offsets).
+inline void put_longs(std::ostream& out, const std::vector<long>& v) {
+  put<std::uint64_t>(out, v.size());
+  for (long x : v) put<std::int64_t>(out, x);
+}
+// Reads a std::vector<long> written by put_longs.
+inline std::vector<long> get_longs(std::istream& in, const char* field) {
+  const auto size = get<std::uint64_t>(in, field);
+  if (size > (std::uint64_t{1} << 32))
+    throw std::runtime_error(std::string("search state corrupt: implausible length of ") + field);
+  std::vector<long> v(size);
+  for (long& x : v) x = static_cast<long>(get<std::int64_t>(in, field));
+  return v;
+}
 // Writes the generator's full state (its standard text form).
 inline void put_rng(std::ostream& out, const std::mt19937_64& rng) {
   std::ostringstream text;

@@ -8,7 +8,9 @@
 
 #include "salsa/train/cmaes.hpp"
 #include "salsa/train/nlopt_search.hpp"
+#include "salsa/train/ars.hpp"
 #include "salsa/train/openai_es.hpp"
+#include "salsa/train/snes.hpp"
 #include "salsa/train/reinforce.hpp"
 #include "salsa/train/sep_cmaes.hpp"
 
@@ -161,6 +163,8 @@ TrainerRegistry builtin_trainers() {
   r.add(cmaes_trainer_entry());
   r.add(sep_cmaes_trainer_entry());
   r.add(openai_es_trainer_entry());
+  r.add(ars_trainer_entry());
+  r.add(snes_trainer_entry());
   r.add(nlopt_trainer_entry());
   return r;
 }

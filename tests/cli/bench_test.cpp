@@ -77,6 +77,36 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
   INFO(reinforce_line);
   CHECK(reinforce_line.find(" | " + std::to_string(reinforce_paper) + "/2 | ") != std::string::npos);
   CHECK(summary.find("| paper's result |") != std::string::npos);
+  // The statistics over seeds: aggregate.csv, aggregate_curves.csv and the interval section.
+  const CsvTable agg = CsvTable::read(dir / "out" / "aggregate.csv");
+  CHECK(agg.columns() == std::vector<std::string>{"trainer", "other", "metric", "statistic", "threshold",
+                                                  "estimate", "lower", "upper", "runs"});
+  std::size_t iqm_rows = 0, poi_rows = 0, paper_rows = 0;
+  for (std::size_t i = 0; i < agg.row_count(); ++i) {
+    const std::string stat = agg.column("statistic")[i];
+    iqm_rows += stat == "iqm";
+    poi_rows += stat == "probability_of_improvement";
+    if (stat == "fraction" && agg.column("trainer")[i] == "reinforce") {
+      ++paper_rows;
+      CHECK(*agg.numeric_column("estimate")[i] == doctest::Approx(reinforce_paper / 2.0));
+    }
+  }
+  CHECK(iqm_rows == 4);  // 2 trainers x (success, risk)
+  CHECK(poi_rows == 4);  // 2 ordered pairs x 2 metrics
+  CHECK(paper_rows == 1);
+  // P(A > B) and P(B > A) in success add up to 1.
+  const auto est = agg.numeric_column("estimate");
+  double poi_sum = 0.0;
+  for (std::size_t i = 0; i < agg.row_count(); ++i)
+    if (agg.column("statistic")[i] == "probability_of_improvement" &&
+        agg.column("metric")[i] == "success_rate")
+      poi_sum += *est[i];
+  CHECK(poi_sum == doctest::Approx(1.0));
+  const CsvTable bands = CsvTable::read(dir / "out" / "aggregate_curves.csv");
+  CHECK(bands.row_count() == 2 * 2 * 2 * 50);  // trainers x axes x metrics x grid points
+  CHECK(summary.find("## Interval estimates over seeds") != std::string::npos);
+  CHECK(summary.find("2000 resamples, seed 1") != std::string::npos);
+  CHECK(summary.find("| reinforce | openai-es@layers:head |") != std::string::npos);
 }
 
 TEST_CASE("salsa-bench: bad input is refused before any run") {
@@ -84,14 +114,17 @@ TEST_CASE("salsa-bench: bad input is refused before any run") {
   const std::string out = "--out '" + (dir / "out").string() + "' ";
   auto r = run_bench(out + "--trainers reinforce,ppo", dir);
   CHECK(r.exit_code == 2);
-  CHECK(r.err.find("'ppo' is not a trainer; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH") !=
-        std::string::npos);
+  CHECK(r.err.find("'ppo' is not a trainer; valid: reinforce, cmaes, sep-cmaes, openai-es, ars, snes, "
+                   "nlopt:GN_ESCH") != std::string::npos);
   r = run_bench(out + "--trainers reinforce --train-arg 'cmaes=--population 4'", dir);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("'cmaes' is none of --trainers") != std::string::npos);
   r = run_bench(out + "--trainers reinforce --train-arg 'all=--learning-rate 1'", dir);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("'learning-rate' is not a salsa train option") != std::string::npos);
+  r = run_bench(out + "--trainers reinforce --bootstrap-resamples 5", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("BootstrapOptions::resamples") != std::string::npos);
   r = run_bench(out + "--trainers reinforce --seeds 0", dir);
   CHECK(r.exit_code == 2);
   r = run_bench(out + "--trainers cmaes@", dir);

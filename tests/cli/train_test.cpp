@@ -271,7 +271,7 @@ TEST_CASE("search trainers refuse bad input with one line, exit 2 and no files")
   const fs::path dir = test::scratch_dir("train_search_bad");
   const std::pair<std::string, std::string> cases[] = {
       {"--trainer ppo",
-       "--trainer 'ppo': unknown; valid: reinforce, cmaes, sep-cmaes, openai-es, nlopt:GN_ESCH"},
+       "--trainer 'ppo': unknown; valid: reinforce, cmaes, sep-cmaes, openai-es, ars, snes, nlopt:GN_ESCH"},
       {"--trainer nlopt:LD_MMA", "--trainer 'nlopt:LD_MMA': unknown"},
       {"--trainer cmaes --space bogus", "--space 'bogus': unknown; valid: full, layers:LIST"},
       {"--trainer cmaes --space layers:3", "layer 3 does not exist; the network 13-[16,16]-2"},

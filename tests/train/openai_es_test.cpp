@@ -146,10 +146,12 @@ TEST_CASE("OpenAiEs reaches the sphere optimum (|theta| <= 0.01) in n = 2, 5, 10
 
 TEST_CASE("OpenAiEs follows the Rosenbrock valley: f(theta) <= 1e-4 (n = 2), 1e-3 (n = 5)") {
   // A fixed learning rate makes theta jitter in the curved valley: 1e-4 at n = 5
-  // takes ~1.7e7 evaluations. Measured (seed 1): 4488, 84432 evaluations.
+  // takes ~1.7e7 evaluations. Measured (seed 1, noise-table perturbations): 7912, 203880
+  // evaluations; the spread over seeds is wide (n = 2, seeds 1-8: 2968 to 7912; n = 5, seeds
+  // 1-4: 11232 to 757680), so the limits pin seed 1's run only.
   const int dims[] = {2, 5};
   const double targets[] = {1e-4, 1e-3};
-  const long limits[] = {6000, 110000};
+  const long limits[] = {10000, 260000};
   for (int c = 0; c < 2; ++c) {
     OpenAiEsOptions o;
     o.weight_decay = 0.0;
@@ -213,4 +215,30 @@ TEST_CASE("OpenAiEs: same seed, same run, resume is bit-identical") {
   o.seed = 3;
   OpenAiEs d(Eigen::VectorXd::Zero(5), o);
   CHECK_THROWS_WITH_AS(d.load_state(between), doctest::Contains("same options"), std::runtime_error);
+}
+
+TEST_CASE("OpenAiEs: eps_k is the noise-table window at the k-th offset, drawn once per pair") {
+  OpenAiEsOptions o;
+  o.population = 6;
+  o.sigma = 0.1;
+  o.noise_table_size = 50;
+  const Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(7, -1.0, 1.0);
+  OpenAiEs s(x0, o);
+  CHECK(s.noise_table().size() == 50);
+  const Eigen::MatrixXd X = s.ask();
+  REQUIRE(s.noise_offsets().size() == 3);
+  std::mt19937_64 rng(o.seed);
+  for (int k = 0; k < 3; ++k) {
+    const long offset = s.noise_offsets()[static_cast<std::size_t>(k)];
+    CHECK(offset == static_cast<long>(rng() % 44));  // 50 - 7 + 1 windows
+    const Eigen::VectorXd eps = s.noise_table().window(offset, 7).cast<double>();
+    CHECK((X.col(2 * k) - (x0 + 0.1 * eps)).norm() == 0.0);
+    CHECK((X.col(2 * k + 1) - (x0 - 0.1 * eps)).norm() == 0.0);
+  }
+  o.noise_table_size = 6;
+  CHECK_THROWS_WITH_AS(OpenAiEs(x0, o), doctest::Contains("noise_table_size = 6 is below n = 7"),
+                       std::invalid_argument);
+  o.noise_table_size = -1;
+  CHECK_THROWS_WITH_AS(OpenAiEs(x0, o), doctest::Contains("OpenAiEsOptions::noise_table_size"),
+                       std::invalid_argument);
 }

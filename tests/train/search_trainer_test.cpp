@@ -205,10 +205,11 @@ TEST_CASE(
 }
 
 TEST_CASE("1 and 2 threads give identical runs") {
-  for (const char* trainer : {"sep-cmaes", "nlopt:LN_SBPLX"}) {
+  for (const char* trainer : {"sep-cmaes", "nlopt:LN_SBPLX", "ars", "snes", "openai-es"}) {
     CAPTURE(trainer);
     TrainerConfig o = tiny(trainer, 24);
     o.values["space"] = "subspace:6";
+    if (std::string(trainer) == "ars" || std::string(trainer) == "openai-es") o.values["obs-norm"] = "on";
     auto a = make(o, 9), b = make(o, 9);
     TrainState sa, sb;
     train(*a, training_env_params(), 1, sa);
@@ -219,14 +220,17 @@ TEST_CASE("1 and 2 threads give identical runs") {
 }
 
 TEST_CASE("resume through the state file continues bit for bit (every strategy family)") {
-  const std::pair<const char*, const char*> cases[] = {{"sep-cmaes", "full"},
-                                                       {"openai-es", "layers:head"},
-                                                       {"cmaes", "subspace:5"},
-                                                       {"nlopt:LN_SBPLX", "subspace:3"}};
-  for (const auto& [trainer, space] : cases) {
-    CAPTURE(trainer);
+  const std::pair<const char*, const char*> cases[] = {
+      {"sep-cmaes", "full"},    {"openai-es", "layers:head"},
+      {"cmaes", "subspace:5"},  {"nlopt:LN_SBPLX", "subspace:3"},
+      {"ars", "full"},          {"snes", "full"},
+      {"ars+obs-norm", "full"}, {"sep-cmaes+obs-norm", "layers:head"}};
+  for (const auto& [name, space] : cases) {
+    CAPTURE(name);
+    const std::string label = name, trainer = label.substr(0, label.find('+'));
     TrainerConfig o = tiny(trainer, 24);
     o.values["space"] = space;
+    if (label.find("+obs-norm") != std::string::npos) o.values["obs-norm"] = "on";
     auto straight = make(o, 4);
     TrainState ss;
     train(*straight, training_env_params(), 1, ss);
@@ -236,7 +240,7 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
     auto first = make(half, 4);
     TrainState fs1;
     train(*first, training_env_params(), 2, fs1);
-    const std::string path = scratch_file(std::string("state_") + std::to_string(o.trainer.size()) + ".bin");
+    const std::string path = scratch_file("state_" + std::to_string(label.size()) + ".bin");
     save_train_state(path, *first, fs1);
     auto second = make(o, 4);
     TrainState fs2 = load_train_state(path, *second);
@@ -301,4 +305,29 @@ TEST_CASE("reward scale: TERM=FACTOR items scale the MODEL 6 weights, errors lis
         std::string::npos);
   CHECK(message("collision=inf").find("not a finite number") != std::string::npos);
   CHECK(message("finish=1,finish=2").find("term 'finish' is given twice") != std::string::npos);
+}
+
+TEST_CASE("--obs-norm: statistics of every training step, folded into the deployed first layer") {
+  TrainerConfig o = tiny("ars", 24);
+  o.values["obs-norm"] = "on";
+  auto run = make(o, 3);
+  CHECK(run->normaliser().count() == 0.0);
+  TrainState state;
+  train(*run, training_env_params(), 2, state);
+  CHECK(run->normaliser().count() == static_cast<double>(state.env_steps));
+  CHECK((run->normaliser().variance().array() > 0.0).any());
+  PolicyVector expected = run->space().to_params(run->strategy().mean());
+  run->normaliser().fold(run->policy(), expected);
+  CHECK(run->deployed_params() == expected);
+  CHECK(run->deployed_params() != run->space().to_params(run->strategy().mean()));
+  nlohmann::json config;
+  run->describe(config);
+  CHECK(config["run"]["search"]["obs_norm"] == "on");
+  // Off (the default): no key, the plain mean deployed.
+  auto plain = make(tiny("ars", 24), 3);
+  nlohmann::json plain_config;
+  plain->describe(plain_config);
+  CHECK_FALSE(plain_config["run"]["search"].contains("obs_norm"));
+  o.values["obs-norm"] = "yes";
+  CHECK(entry_of("ars").is_valid(o).find("--obs-norm must be 'on' or 'off', not 'yes'") != std::string::npos);
 }

@@ -181,7 +181,7 @@ TEST_CASE("SepCmaEs works at the policy size n = 1.4e5") {
   SepCmaEs s(Eigen::VectorXd::Constant(n, 0.1), o);
   CHECK(s.population() == 39);
   const double f0 = sphere(s.mean());
-  for (int g = 0; g < 2; ++g) {  // ~0.3 s per generation, mostly sampling 5.5e6 normals
+  for (int g = 0; g < 2; ++g) {  // each candidate a window of the noise table
     const Eigen::MatrixXd X = s.ask();
     REQUIRE(X.rows() == n);
     REQUIRE(X.cols() == 39);
@@ -241,4 +241,24 @@ TEST_CASE("SepCmaEs IPOP doubles the population after a convergence stop") {
   CHECK(s.restarts() == 1);
   CHECK(s.population() == 2 * lambda0);
   CHECK(s.stop());
+}
+
+TEST_CASE("SepCmaEs: z_k is the noise-table window at the k-th offset") {
+  SepCmaesOptions o;
+  o.population = 5;
+  o.sigma0 = 0.2;
+  o.noise_table_size = 40;
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(4, 0.5);
+  SepCmaEs s(x0, o);
+  const Eigen::MatrixXd X = s.ask();
+  REQUIRE(s.noise_offsets().size() == 5);
+  std::mt19937_64 rng(o.seed);
+  for (int k = 0; k < 5; ++k) {
+    const long offset = s.noise_offsets()[static_cast<std::size_t>(k)];
+    CHECK(offset == static_cast<long>(rng() % 37));  // 40 - 4 + 1 windows
+    CHECK((X.col(k) - (x0 + 0.2 * s.noise_table().window(offset, 4).cast<double>())).norm() < 1e-15);
+  }
+  o.noise_table_size = 3;
+  CHECK_THROWS_WITH_AS(SepCmaEs(x0, o), doctest::Contains("noise_table_size = 3 is below n = 4"),
+                       std::invalid_argument);
 }

@@ -24,12 +24,14 @@ TrainerOption option_named(const TrainerRegistry& r, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("builtin_trainers: reinforce, cmaes, sep-cmaes, openai-es, then the nlopt family by prefix") {
+TEST_CASE(
+    "builtin_trainers: reinforce, cmaes, sep-cmaes, openai-es, ars, snes, then the nlopt family by prefix") {
   const TrainerRegistry r = builtin_trainers();
   const std::vector<std::string> names = r.names();
-  REQUIRE(names.size() == 11);
-  CHECK(std::vector<std::string>(names.begin(), names.begin() + 5) ==
-        std::vector<std::string>{"reinforce", "cmaes", "sep-cmaes", "openai-es", "nlopt:GN_ESCH"});
+  REQUIRE(names.size() == 13);
+  CHECK(std::vector<std::string>(names.begin(), names.begin() + 7) ==
+        std::vector<std::string>{"reinforce", "cmaes", "sep-cmaes", "openai-es", "ars", "snes",
+                                 "nlopt:GN_ESCH"});
   REQUIRE(r.find("nlopt:LN_SBPLX") != nullptr);
   CHECK(r.find("nlopt:LN_SBPLX")->name == "nlopt");
   CHECK(r.find("nlopt:LD_MMA") == nullptr);  // not a member of the family
@@ -72,12 +74,29 @@ TEST_CASE("add extends the registry, refusing a taken name and an entry without 
 TEST_CASE("the option table: each flag once, shared help joined, refusals say where a flag applies") {
   const TrainerRegistry r = builtin_trainers();
   const std::vector<TrainerOption> options = r.options();
-  for (const char* name : {"batch", "lr", "weight-decay", "gamma", "variance-reduction", "baseline-decay",
-                           "max-grad-norm", "entropy-coef", "space", "eval-episodes", "population", "sigma",
-                           "max-memory-mb", "max-dense-mb", "ipop", "box"})
+  for (const char* name : {"batch",
+                           "lr",
+                           "weight-decay",
+                           "gamma",
+                           "variance-reduction",
+                           "baseline-decay",
+                           "max-grad-norm",
+                           "entropy-coef",
+                           "space",
+                           "eval-episodes",
+                           "population",
+                           "sigma",
+                           "max-memory-mb",
+                           "max-dense-mb",
+                           "obs-norm",
+                           "ipop",
+                           "box",
+                           "step-size",
+                           "top-directions",
+                           "eta-sigma"})
     CHECK(std::count_if(options.begin(), options.end(),
                         [&](const TrainerOption& o) { return o.name == name; }) == 1);
-  CHECK(options.size() == 16);
+  CHECK(options.size() == 20);
   const TrainerOption lr = option_named(r, "lr");
   CHECK(lr.help.find("reinforce: AdamW learning rate") != std::string::npos);
   CHECK(lr.help.find("; openai-es: Adam step size (default 0.01)") != std::string::npos);
@@ -87,7 +106,10 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
   CHECK(r.where_option_applies("ipop") == "--trainer cmaes and sep-cmaes only");
   CHECK(r.where_option_applies("box") == "--trainer nlopt:... only");
   CHECK(r.where_option_applies("space") ==
-        "the search trainers only (cmaes, sep-cmaes, openai-es, nlopt:...)");
+        "the search trainers only (cmaes, sep-cmaes, openai-es, ars, snes, nlopt:...)");
+  CHECK(r.where_option_applies("obs-norm") ==
+        "the search trainers only (cmaes, sep-cmaes, openai-es, ars, snes, nlopt:...)");
+  CHECK(r.where_option_applies("top-directions") == "--trainer ars only");
 }
 
 TEST_CASE("option values: given ones win, defaults fill the rest, the config parses numbers strictly") {

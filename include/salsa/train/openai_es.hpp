@@ -3,7 +3,8 @@
 // arXiv:1703.03864 (2017), as in their evolution-strategies-starter code:
 // antithetic (mirrored) Gaussian perturbations, centred-rank fitness shaping, Adam
 // (Kingma & Ba 2015) on the search gradient, L2 weight decay. sigma is fixed.
-// Cost per generation O(n lambda); memory O(n lambda / 2) for the pending noise.
+// eps_k is a window of the shared noise table (noise_table.hpp, Salimans et al.
+// sec. 2.1): a pair is one offset. Cost per generation O(n lambda); memory the table.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,7 +12,9 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
+#include "salsa/train/noise_table.hpp"
 #include "salsa/train/search_strategy.hpp"
 
 namespace salsa {
@@ -35,7 +38,9 @@ struct OpenAiEsOptions {
   long max_generations = 0;  // [-] stop after this many generations; 0: no limit
   double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best candidate's
                                                                      // fitness <= this; -inf: never
-  std::uint64_t seed = 1;  // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
+  std::uint64_t seed = 1;     // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
+  long noise_table_size = 0;  // [-] floats in the noise table (seeded by mix_seed(seed)); 0: auto =
+                              // default_noise_table_size(n); else >= n
 
   // Ceres-style validation: false and a message naming OpenAiEsOptions::field, value and rule.
   bool is_valid(std::string* error) const;
@@ -61,8 +66,11 @@ class OpenAiEs final : public SearchStrategy {
   int dimension() const override { return static_cast<int>(theta_.size()); }
   int population() const override { return population_; }
   // n x population, one candidate per column, in mirrored pairs:
-  // column 2k = theta + sigma eps_k, column 2k+1 = theta - sigma eps_k, eps_k ~ N(0, I).
+  // column 2k = theta + sigma eps_k, column 2k+1 = theta - sigma eps_k, eps_k ~ N(0, I) the
+  // noise-table window at offset k of the generation (noise_offsets()).
   Eigen::MatrixXd ask() override;
+  // ask() written into `out` (no allocation when it has the shape already).
+  void ask_into(Eigen::MatrixXd& out) override;
   void tell(const Eigen::VectorXd& fitness) override;
   bool stop() const override { return termination_ != SearchTermination::running; }
   SearchTermination termination() const override { return termination_; }
@@ -78,6 +86,10 @@ class OpenAiEs final : public SearchStrategy {
   const OpenAiEsOptions& options() const { return options_; }
   // Norm of the last gradient handed to Adam (-g + weight_decay theta); NaN before the first tell.
   double last_gradient_norm() const { return last_gradient_norm_; }
+  // The noise table the perturbations are windows of.
+  const NoiseTable& noise_table() const { return *table_; }
+  // The table offsets of the pending (or last) ask(), one per pair.
+  const std::vector<long>& noise_offsets() const { return offsets_; }
 
  private:
   // The body of read_state(), on a copy.
@@ -86,14 +98,15 @@ class OpenAiEs final : public SearchStrategy {
   std::string options_fingerprint() const;
 
   OpenAiEsOptions options_;
-  int population_ = 0;      // [-] resolved population (even)
-  std::mt19937_64 rng_;     // the only random source
-  Eigen::VectorXd theta_;   // (n) current parameters
-  Eigen::VectorXd adam_m_;  // (n) Adam first moment
-  Eigen::VectorXd adam_v_;  // (n) Adam second moment
-  long adam_steps_ = 0;     // [-] Adam step counter t
-  Eigen::MatrixXd noise_;   // (n x population/2) eps of the pending ask()
-  bool pending_ = false;    // an ask() awaits its tell()
+  int population_ = 0;         // [-] resolved population (even)
+  std::mt19937_64 rng_;        // the only random source
+  Eigen::VectorXd theta_;      // (n) current parameters
+  Eigen::VectorXd adam_m_;     // (n) Adam first moment
+  Eigen::VectorXd adam_v_;     // (n) Adam second moment
+  long adam_steps_ = 0;        // [-] Adam step counter t
+  SharedNoiseTable table_;     // the noise table, shared by copies
+  std::vector<long> offsets_;  // (population/2) table offsets of eps_k of the pending ask()
+  bool pending_ = false;       // an ask() awaits its tell()
   double last_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
   SearchProgress progress_;
   SearchTermination termination_ = SearchTermination::running;

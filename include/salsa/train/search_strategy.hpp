@@ -96,6 +96,10 @@ class SearchStrategy {
   // matrix. Calling ask() again before tell() returns the same pending candidates.
   // Throws std::logic_error once stop() is true.
   virtual Eigen::MatrixXd ask() = 0;
+  // ask() into `out` (resized when its shape differs): the same candidates, so a
+  // caller that keeps `out` between generations allocates no n x population
+  // matrix per generation (44 MB at the policy's n). The default moves ask() in.
+  virtual void ask_into(Eigen::MatrixXd& out) { out = ask(); }
   // The fitness (to MINIMISE) of each column of the last ask(), in column order.
   // Throws std::invalid_argument when fitness.size() != columns of that ask() or a
   // value is NaN (+/-inf are accepted), std::logic_error when no ask() is pending.

@@ -26,6 +26,7 @@
 #include "salsa/rl/episode_record.hpp"
 #include "salsa/rl/robot_env.hpp"
 #include "salsa/train/curriculum.hpp"
+#include "salsa/train/obs_normaliser.hpp"
 #include "salsa/train/search_space.hpp"
 #include "salsa/train/search_strategy.hpp"
 #include "salsa/train/trainer.hpp"
@@ -48,7 +49,9 @@ struct SearchTrainerOptions {
                        // 1000; 0: auto = 0.02 per parameter (0.02 sqrt(n/d) in subspace:d)
   double max_memory_mb = 4096.0;  // [MB] refuse a strategy whose working memory exceeds this
   std::uint64_t init_seed =
-      0;  // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
+      0;                  // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
+  bool obs_norm = false;  // [-] --obs-norm on: the policy sees observations normalised by the running mean
+                          // and std of the training steps (ARS V2; obs_normaliser.hpp)
 
   // Ceres-style validation: false and a message naming the field, value and rule.
   bool is_valid(std::string* error) const;
@@ -118,7 +121,7 @@ class SearchTrainer final : public Trainer {
   std::uint64_t seed() const override { return config_.seed; }
   TrainBudget budget() const override { return {options_.episodes, options_.env_steps}; }
   const Policy& policy() const override { return policy_; }
-  // theta of the strategy's mean().
+  // theta of the strategy's mean() (with --obs-norm: the statistics folded into the first layer).
   PolicyVector deployed_params() const override;
   long next_step_episodes(const TrainState& state, long remaining) const override;
   // A stopped strategy: trainer_stopped, or trainer_failed for solver_failure.
@@ -144,6 +147,8 @@ class SearchTrainer final : public Trainer {
   // The strategy, for callers that drive ask/tell themselves (bench-search);
   // the trainer then no longer continues a TrainState.
   SearchStrategy& strategy() { return *strategy_; }
+  // The observation statistics (identity unless options().obs_norm).
+  const ObservationNormaliser& normaliser() const { return normaliser_; }
 
  private:
   TrainerConfig config_;                      // as given
@@ -154,7 +159,10 @@ class SearchTrainer final : public Trainer {
   SearchSpace space_;                         // z -> theta
   StrategyStart start_;                       // where the strategy started
   std::unique_ptr<SearchStrategy> strategy_;  // the ask/tell strategy
-  CurveLayout layout_;  // counter "generation"; best_return, best_ever_return, sigma, grad_norm
+  CurveLayout layout_;                // counter "generation"; best_return, best_ever_return, sigma, grad_norm
+  ObservationNormaliser normaliser_;  // --obs-norm statistics, updated after each generation
+  Eigen::MatrixXd z_;                 // (d x population) the generation's candidates, kept between steps
+  Eigen::MatrixXf theta_;             // (n x population) their parameters, kept between steps
 };
 
 }  // namespace salsa

@@ -4,6 +4,7 @@
 // Hansen (2016, Table 1) are multiplied by (n + 2) / 3, everything else is as in
 // CmaEs. Sampling and update cost O(n lambda) time, O(n lambda) memory (the pending
 // population); no eigendecomposition. Meant for the policy's ~1.4e5 parameters.
+// z_k is a window of the shared noise table (noise_table.hpp): a candidate is one offset.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "salsa/train/cmaes.hpp"
+#include "salsa/train/noise_table.hpp"
 #include "salsa/train/search_strategy.hpp"
 
 namespace salsa {
@@ -46,6 +48,8 @@ struct SepCmaesOptions {
   double ipop_factor = 2.0;  // [-] population multiplier per IPOP restart (Auger & Hansen 2005); checked when
                              // ipop_restarts > 0
   std::uint64_t seed = 1;    // [-] seed of the std::mt19937_64; every value (0 too) is a fixed seed
+  long noise_table_size = 0;  // [-] floats in the noise table (seeded by mix_seed(seed)); 0: auto =
+                              // default_noise_table_size(n); else >= n
 
   // Ceres-style validation: false and a message naming SepCmaesOptions::field, value and rule.
   bool is_valid(std::string* error) const;
@@ -67,6 +71,8 @@ class SepCmaEs final : public SearchStrategy {
   int population() const override { return params_.lambda; }
   // n x lambda, one candidate per column: mean + sigma * sqrt(diag C) .* z, z ~ N(0, I).
   Eigen::MatrixXd ask() override;
+  // ask() written into `out` (no allocation when it has the shape already).
+  void ask_into(Eigen::MatrixXd& out) override;
   void tell(const Eigen::VectorXd& fitness) override;
   bool stop() const override { return termination_ != SearchTermination::running; }
   SearchTermination termination() const override { return termination_; }
@@ -87,6 +93,10 @@ class SepCmaEs final : public SearchStrategy {
   int restarts() const { return static_cast<int>(restart_causes_.size()); }
   // The convergence criterion that triggered each restart, in order.
   const std::vector<SearchTermination>& restart_causes() const { return restart_causes_; }
+  // The noise table the z_k are windows of.
+  const NoiseTable& noise_table() const { return *table_; }
+  // The table offsets of the pending (or last) ask(), one per candidate.
+  const std::vector<long>& noise_offsets() const { return offsets_; }
 
  private:
   // Resets the distribution to (x0, sigma0, I) with population lambda.
@@ -101,19 +111,25 @@ class SepCmaEs final : public SearchStrategy {
   void read_fields(std::istream& in);
   // Fingerprint of options_ for the state header.
   std::string options_fingerprint() const;
+  // z_k of the pending ask(): the table window at offsets_[k].
+  Eigen::Map<const Eigen::VectorXf> noise(int k) const {
+    return table_->window(offsets_[static_cast<std::size_t>(k)], x0_.size());
+  }
 
   SepCmaesOptions options_;
-  Eigen::VectorXd x0_;            // (n) initial mean, also the IPOP restart point
-  CmaParameters params_;          // resolved parameters of the current run
-  std::mt19937_64 rng_;           // the only random source
-  Eigen::VectorXd mean_;          // (n) distribution mean m
-  double sigma_ = 0.0;            // [-] step size
-  Eigen::VectorXd variances_;     // (n) diagonal of C
-  Eigen::VectorXd path_c_;        // (n) evolution path p_c
-  Eigen::VectorXd path_sigma_;    // (n) conjugate evolution path p_sigma
-  long run_generation_ = 0;       // [-] generations of the current run
-  CmaFitnessHistory history_;     // fitness history of the current run
-  Eigen::MatrixXd noise_;         // (n x lambda) z of the pending ask(); x = m + sigma sqrt(c) .* z
+  Eigen::VectorXd x0_;          // (n) initial mean, also the IPOP restart point
+  CmaParameters params_;        // resolved parameters of the current run
+  std::mt19937_64 rng_;         // the only random source
+  Eigen::VectorXd mean_;        // (n) distribution mean m
+  double sigma_ = 0.0;          // [-] step size
+  Eigen::VectorXd variances_;   // (n) diagonal of C
+  Eigen::VectorXd path_c_;      // (n) evolution path p_c
+  Eigen::VectorXd path_sigma_;  // (n) conjugate evolution path p_sigma
+  long run_generation_ = 0;     // [-] generations of the current run
+  CmaFitnessHistory history_;   // fitness history of the current run
+  SharedNoiseTable table_;      // the noise table, shared by copies
+  std::vector<long>
+      offsets_;  // (lambda) table offsets of z_k of the pending ask(); x = m + sigma sqrt(c) .* z
   Eigen::VectorXd sample_scale_;  // (n) sqrt(c) used by the pending ask()
   bool pending_ = false;          // an ask() awaits its tell()
   SearchProgress progress_;
