@@ -125,7 +125,7 @@ def plot_profiles(d):
             x = np.array([num(r["threshold"]) for r in pts])
             y, lo, hi = (np.array([num(r[c]) for r in pts]) for c in ("estimate", "lower", "upper"))
             ax = axes[a]
-            ax.fill_between(x, lo, hi, color=f"C{i % 10}", alpha=0.15, lw=0, step="post")
+            ax.fill_between(x, lo, hi, color=f"C{i % 10}", alpha=0.08, lw=0, step="post")
             ax.step(x, y, where="post", color=f"C{i % 10}", lw=1.6,
                     label=f"{trainer} ({pts[0]['runs']} runs)" if a == 0 else None)
             ax.set_xlabel(xlabel)

@@ -97,24 +97,26 @@ std::string pairs(CsvWriter& out, const std::vector<TrainerRuns>& trainers, cons
       if (i == j) continue;
       std::string cells, apart;
       for (const Metric& m : kMetrics) {
-        const std::vector<double> x = finite_values(trainers[i], m.field), y = finite_values(trainers[j], m.field);
+        const std::vector<double> x = finite_values(trainers[i], m.field),
+                                  y = finite_values(trainers[j], m.field);
         IntervalEstimate p;
         if (!x.empty() && !y.empty()) p = probability_of_improvement_interval(x, y, m.higher_is_better, o);
-        put_row(out, trainers[i].label, trainers[j].label, m.name, "probability_of_improvement", nan, p.estimate,
-                p.lower, p.upper, p.runs);
+        put_row(out, trainers[i].label, trainers[j].label, m.name, "probability_of_improvement", nan,
+                p.estimate, p.lower, p.upper, p.runs);
         cells += " | " + interval_text(p);
         if (std::isfinite(p.estimate) && (p.lower > 0.5 || p.upper < 0.5))
           apart += std::string(apart.empty() ? "" : ", ") + (m.higher_is_better ? "success" : "risk");
       }
       if (i < j)
-        md += "| " + trainers[i].label + " | " + trainers[j].label + cells + " | " + (apart.empty() ? "no" : apart) +
-              " |\n";
+        md += "| " + trainers[i].label + " | " + trainers[j].label + cells + " | " +
+              (apart.empty() ? "no" : apart) + " |\n";
     }
   return md;
 }
 
 // aggregate_curves.csv: the IQM band of each trainer's training curves on 50-point grids.
-void write_curve_bands(const fs::path& path, const std::vector<TrainerRuns>& trainers, const BootstrapOptions& o) {
+void write_curve_bands(const fs::path& path, const std::vector<TrainerRuns>& trainers,
+                       const BootstrapOptions& o) {
   CsvWriter out(path, {"trainer", "axis", "x", "metric", "iqm", "lower", "upper", "runs"});
   for (const TrainerRuns& t : trainers) {
     std::vector<CsvTable> tables;
@@ -154,24 +156,27 @@ std::vector<double> risk_thresholds() { return linear_grid(0.0, 1.5, 31); }
 
 std::string write_aggregates(const fs::path& dir, const std::vector<TrainerRuns>& trainers,
                              const BootstrapOptions& options) {
-  CsvWriter out(dir / "aggregate.csv",
-                {"trainer", "other", "metric", "statistic", "threshold", "estimate", "lower", "upper", "runs"});
+  CsvWriter out(dir / "aggregate.csv", {"trainer", "other", "metric", "statistic", "threshold", "estimate",
+                                        "lower", "upper", "runs"});
   const std::string table = per_trainer(out, trainers, options);
   const std::string pair_table = pairs(out, trainers, options);
   out.commit();
   write_curve_bands(dir / "aggregate_curves.csv", trainers, options);
   const int percent = static_cast<int>(std::lround(100 * options.confidence));
-  return "## Interval estimates over seeds\n\n" + table +
-         "\nPoint estimate [" + std::to_string(percent) + " % interval] over the seeds (Agarwal et al. 2021). "
+  return "## Interval estimates over seeds\n\n" + table + "\nPoint estimate [" + std::to_string(percent) +
+         " % interval] over the seeds (Agarwal et al. 2021). "
          "IQM = interquartile mean (mean of the runs with floor(n/4) cut from each end); IQM and median "
          "intervals: percentile stratified bootstrap over the runs (one stratum, " +
          std::to_string(options.resamples) + " resamples, seed " + std::to_string(options.seed) +
          "); success = the evaluation success rate, risk = the median normalised max risk of the evaluation "
          "(lower is better). Paper's result k/n with the Wilson 95 % interval; success > 0.9 and risk < 1: "
-         "the fraction of runs above / below that threshold (a point of the performance profile, Wilson 95 %; "
+         "the fraction of runs above / below that threshold (a point of the performance profile, Wilson 95 "
+         "%; "
          "every threshold in aggregate.csv and figures/performance_profiles.svg).\n\n"
-         "### Probability of improvement\n\n" + pair_table +
-         "\nP(A > B) = the probability that a run of A beats a run of B (ties 1/2), with its bootstrap interval "
+         "### Probability of improvement\n\n" +
+         pair_table +
+         "\nP(A > B) = the probability that a run of A beats a run of B (ties 1/2), with its bootstrap "
+         "interval "
          "(A's and B's runs resampled); 'told apart' names the metrics whose interval excludes 0.5. Where it "
          "says 'no', these seeds cannot tell the two trainers apart.\n\n"
          "Learning curves with IQM bands against env steps and wall seconds: aggregate_curves.csv, "

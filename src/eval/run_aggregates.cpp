@@ -16,7 +16,8 @@ namespace {
 
 // Throws unless the sample is non-empty and finite.
 void check_sample(std::span<const double> values, const char* who) {
-  if (values.empty()) throw std::invalid_argument(std::string(who) + ": the sample is empty; pass at least one run");
+  if (values.empty())
+    throw std::invalid_argument(std::string(who) + ": the sample is empty; pass at least one run");
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]))
       throw std::invalid_argument(std::string(who) + ": value " + std::to_string(i) + " is not finite (" +
@@ -36,7 +37,8 @@ void resample(const std::vector<double>& from, std::mt19937_64& rng, std::vector
 }
 
 // The percentile interval of `boot` around `estimate`.
-IntervalEstimate percentile_interval(double estimate, const std::vector<double>& boot, double confidence, int runs) {
+IntervalEstimate percentile_interval(double estimate, const std::vector<double>& boot, double confidence,
+                                     int runs) {
   IntervalEstimate out;
   out.estimate = estimate;
   out.lower = quantile(boot, 0.5 * (1.0 - confidence));
@@ -64,10 +66,11 @@ double interquartile_mean(std::span<const double> values) {
   return sum / static_cast<double>(sorted.size() - 2 * cut);
 }
 
-IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& strata, const RunStatistic& statistic,
-                                      const BootstrapOptions& options) {
+IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& strata,
+                                      const RunStatistic& statistic, const BootstrapOptions& options) {
   check_options(options, "stratified_bootstrap");
-  if (strata.empty()) throw std::invalid_argument("stratified_bootstrap: no stratum; pass at least one task's runs");
+  if (strata.empty())
+    throw std::invalid_argument("stratified_bootstrap: no stratum; pass at least one task's runs");
   std::vector<double> pooled;
   for (const std::vector<double>& s : strata) {
     check_sample(s, "stratified_bootstrap");
@@ -85,14 +88,17 @@ IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& st
 }
 
 IntervalEstimate iqm_interval(const std::vector<double>& runs, const BootstrapOptions& options) {
-  return stratified_bootstrap({runs}, [](std::span<const double> v) { return interquartile_mean(v); }, options);
+  return stratified_bootstrap(
+      {runs}, [](std::span<const double> v) { return interquartile_mean(v); }, options);
 }
 
 IntervalEstimate median_interval(const std::vector<double>& runs, const BootstrapOptions& options) {
-  return stratified_bootstrap({runs}, [](std::span<const double> v) { return median(v); }, options);
+  return stratified_bootstrap(
+      {runs}, [](std::span<const double> v) { return median(v); }, options);
 }
 
-double probability_of_improvement(std::span<const double> x, std::span<const double> y, bool higher_is_better) {
+double probability_of_improvement(std::span<const double> x, std::span<const double> y,
+                                  bool higher_is_better) {
   check_sample(x, "probability_of_improvement");
   check_sample(y, "probability_of_improvement");
   double wins = 0.0;
@@ -104,8 +110,9 @@ double probability_of_improvement(std::span<const double> x, std::span<const dou
   return wins / (static_cast<double>(x.size()) * static_cast<double>(y.size()));
 }
 
-IntervalEstimate probability_of_improvement_interval(const std::vector<double>& x, const std::vector<double>& y,
-                                                     bool higher_is_better, const BootstrapOptions& options) {
+IntervalEstimate probability_of_improvement_interval(const std::vector<double>& x,
+                                                     const std::vector<double>& y, bool higher_is_better,
+                                                     const BootstrapOptions& options) {
   check_options(options, "probability_of_improvement_interval");
   const double estimate = probability_of_improvement(x, y, higher_is_better);
   std::mt19937_64 rng(options.seed);
@@ -120,8 +127,8 @@ IntervalEstimate probability_of_improvement_interval(const std::vector<double>& 
   return percentile_interval(estimate, boot, options.confidence, static_cast<int>(x.size() + y.size()));
 }
 
-std::vector<ProfilePoint> performance_profile(std::span<const double> values, std::span<const double> thresholds,
-                                              bool above) {
+std::vector<ProfilePoint> performance_profile(std::span<const double> values,
+                                              std::span<const double> thresholds, bool above) {
   check_sample(values, "performance_profile");
   std::vector<ProfilePoint> out;
   for (double tau : thresholds) {
@@ -136,7 +143,8 @@ std::vector<ProfilePoint> performance_profile(std::span<const double> values, st
   return out;
 }
 
-std::vector<IntervalEstimate> aggregate_curves(const std::vector<RunCurve>& runs, std::span<const double> grid,
+std::vector<IntervalEstimate> aggregate_curves(const std::vector<RunCurve>& runs,
+                                               std::span<const double> grid,
                                                const BootstrapOptions& options) {
   check_options(options, "aggregate_curves");
   for (std::size_t r = 0; r < runs.size(); ++r) {

@@ -47,20 +47,23 @@ Ars::Ars(const Eigen::VectorXd& x0, const ArsOptions& options)
     : options_(options), rng_(options.seed), theta_(x0) {
   std::string error;
   if (!options_.is_valid(&error)) throw std::invalid_argument("Ars: " + error);
-  if (theta_.size() < 1) throw std::invalid_argument("Ars: x0 is empty; pass the initial parameters (n >= 1)");
+  if (theta_.size() < 1)
+    throw std::invalid_argument("Ars: x0 is empty; pass the initial parameters (n >= 1)");
   if (!theta_.allFinite())
     throw std::invalid_argument("Ars: x0 has a non-finite entry; pass finite initial parameters");
   const long n = theta_.size();
   if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument("Ars: ArsOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-                                " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
+    throw std::invalid_argument(
+        "Ars: ArsOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
+        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
   population_ =
       options_.population == 0 ? default_openai_es_population(static_cast<int>(n)) : options_.population;
   const int directions = population_ / 2;
   top_ = options_.top_directions == 0 ? std::max(1, directions / 2) : options_.top_directions;
   if (top_ > directions)
-    throw std::invalid_argument("Ars: ArsOptions::top_directions = " + std::to_string(top_) + " exceeds the " +
-                                std::to_string(directions) + " directions; pass at most population / 2");
+    throw std::invalid_argument("Ars: ArsOptions::top_directions = " + std::to_string(top_) +
+                                " exceeds the " + std::to_string(directions) +
+                                " directions; pass at most population / 2");
   table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0xA125EEDULL));
   progress_.best_x = theta_;
 }
@@ -112,8 +115,9 @@ void Ars::tell(const Eigen::VectorXd& fitness) {
   const long n = theta_.size();
   const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, options_.noise);
   if (k_best >= 0)
-    progress_.best_x = theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.noise *
-                                    table_->window(offsets_[static_cast<std::size_t>(k_best / 2)], n).cast<double>();
+    progress_.best_x =
+        theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.noise *
+                     table_->window(offsets_[static_cast<std::size_t>(k_best / 2)], n).cast<double>();
   const Eigen::VectorXd r = finite_returns(fitness);
   last_return_std_ = 0.0;
   if (r.size() > 0) {
@@ -136,7 +140,8 @@ void Ars::tell(const Eigen::VectorXd& fitness) {
       Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
       for (int i = 0; i < top_; ++i) {
         const int k = order[static_cast<std::size_t>(i)];
-        step += (r(2 * k) - r(2 * k + 1)) * table_->window(offsets_[static_cast<std::size_t>(k)], n).cast<double>();
+        step += (r(2 * k) - r(2 * k + 1)) *
+                table_->window(offsets_[static_cast<std::size_t>(k)], n).cast<double>();
       }
       theta_ += options_.step_size / (top_ * last_return_std_) * step;
     }
@@ -255,7 +260,9 @@ TrainerEntry ars_trainer_entry() {
     j["noise"] = s.sigma;
   };
   return search_trainer_entry(
-      "ars", "Augmented Random Search (Mania et al. 2018): top-b directions, step / reward std (V1-t; V2-t with --obs-norm)",
+      "ars",
+      "Augmented Random Search (Mania et al. 2018): top-b directions, step / reward std (V1-t; V2-t with "
+      "--obs-norm)",
       {{"step-size", OptionKind::real, "", "ars: step size alpha (default 0.02)"},
        {"top-directions", OptionKind::integer, "",
         "ars: b, directions in the step (default 0: N / 2 with N = population / 2; N: V1/V2 without -t)"}},

@@ -51,7 +51,8 @@ Eigen::VectorXd nes_utilities(const Eigen::VectorXd& fitness) {
   for (std::size_t first = 0; first < order.size();) {  // tie groups share their mean utility
     std::size_t last = first + 1;
     while (last < order.size() && fitness(order[last]) == fitness(order[first])) ++last;
-    const double mean = by_rank.segment(static_cast<Eigen::Index>(first), static_cast<Eigen::Index>(last - first)).mean();
+    const double mean =
+        by_rank.segment(static_cast<Eigen::Index>(first), static_cast<Eigen::Index>(last - first)).mean();
     for (std::size_t j = first; j < last; ++j) u(order[j]) = mean;
     first = last;
   }
@@ -65,11 +66,13 @@ Snes::Snes(const Eigen::VectorXd& x0, const SnesOptions& options)
   std::string error;
   if (!options_.is_valid(&error)) throw std::invalid_argument("Snes: " + error);
   if (mu_.size() < 1) throw std::invalid_argument("Snes: x0 is empty; pass the initial mean (n >= 1)");
-  if (!mu_.allFinite()) throw std::invalid_argument("Snes: x0 has a non-finite entry; pass a finite initial mean");
+  if (!mu_.allFinite())
+    throw std::invalid_argument("Snes: x0 has a non-finite entry; pass a finite initial mean");
   const long n = mu_.size();
   if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument("Snes: SnesOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-                                " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
+    throw std::invalid_argument(
+        "Snes: SnesOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
+        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
   population_ = options_.population == 0 ? default_cma_population(static_cast<int>(n)) : options_.population;
   const double dn = static_cast<double>(n);
   eta_sigma_ = options_.eta_sigma > 0.0 ? options_.eta_sigma : (3.0 + std::log(dn)) / (5.0 * std::sqrt(dn));
@@ -96,7 +99,8 @@ void Snes::ask_into(Eigen::MatrixXd& candidates) {
     pending_ = true;
   }
   candidates.resize(mu_.size(), population_);
-  for (int k = 0; k < population_; ++k) candidates.col(k) = mu_ + sigma_.cwiseProduct(noise(k).cast<double>());
+  for (int k = 0; k < population_; ++k)
+    candidates.col(k) = mu_ + sigma_.cwiseProduct(noise(k).cast<double>());
 }
 
 // ---- 4. tell ----------------------------------------------------------------------
@@ -106,7 +110,8 @@ void Snes::tell(const Eigen::VectorXd& fitness) {
   search_detail::check_fitness("Snes", fitness, population_);
   const long n = mu_.size();
   const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, sigma());
-  if (k_best >= 0) progress_.best_x = mu_ + sigma_.cwiseProduct(noise(static_cast<int>(k_best)).cast<double>());
+  if (k_best >= 0)
+    progress_.best_x = mu_ + sigma_.cwiseProduct(noise(static_cast<int>(k_best)).cast<double>());
   // Natural gradients (Wierstra 2014, Algorithm 6): sum u_k s_k and sum u_k (s_k^2 - 1).
   const Eigen::VectorXd u = nes_utilities(fitness);
   Eigen::VectorXd grad_mu = Eigen::VectorXd::Zero(n), grad_sigma = Eigen::VectorXd::Zero(n);
@@ -120,7 +125,8 @@ void Snes::tell(const Eigen::VectorXd& fitness) {
   pending_ = false;
   if (!mu_.allFinite() || !sigma_.allFinite() || (sigma_.array() <= 0.0).any()) {
     termination_ = SearchTermination::solver_failure;
-    stop_reason_ = "mu or sigma became non-finite or zero at generation " + std::to_string(progress_.generations);
+    stop_reason_ =
+        "mu or sigma became non-finite or zero at generation " + std::to_string(progress_.generations);
   } else if (options_.max_evaluations > 0 && progress_.evaluations >= options_.max_evaluations) {
     termination_ = SearchTermination::max_evaluations;
   } else if (options_.max_generations > 0 && progress_.generations >= options_.max_generations) {
@@ -223,7 +229,8 @@ TrainerEntry snes_trainer_entry() {
   };
   return search_trainer_entry(
       "snes", "SNES (Schaul et al. 2011): separable natural-gradient ES, learning rates set by d",
-      {{"eta-sigma", OptionKind::real, "", "snes: sigma learning rate (default 0: (3 + ln d) / (5 sqrt d))"}}, p);
+      {{"eta-sigma", OptionKind::real, "", "snes: sigma learning rate (default 0: (3 + ln d) / (5 sqrt d))"}},
+      p);
 }
 
 }  // namespace salsa

@@ -182,6 +182,8 @@ TEST_CASE("every search family trains, writes the common curve.csv columns and a
       {"cmaes", "--space subspace:5 --ipop 1"},
       {"nlopt:LN_SBPLX", "--space subspace:4"},
       {"nlopt:GN_ESCH", "--space subspace:4 --population 10"},
+      {"ars", "--population 4 --top-directions 1 --step-size 0.05 --obs-norm on"},
+      {"snes", "--population 4 --eta-sigma 0.1"},
   };
   for (const auto& [trainer, extra] : runs) {
     std::string name = trainer;
@@ -209,6 +211,8 @@ TEST_CASE("every search family trains, writes the common curve.csv columns and a
   }
   CHECK(CsvTable::read(dir / "sep-cmaes" / "curve.csv").row_count() == 5);  // 40 / (4 x 2)
   CHECK(CsvTable::read(dir / "nlopt_LN_SBPLX" / "curve.csv").column("sigma")[0].empty());
+  CHECK(test::read_file(dir / "ars" / "config.json").find("\"obs_norm\": \"on\"") != std::string::npos);
+  CHECK(test::read_file(dir / "snes" / "config.json").find("\"eta_sigma\": 0.1") != std::string::npos);
   const auto e =
       test::run_salsa("evaluate --robot policy --policy '" + (dir / "cmaes" / "policy.bin").string() +
                           "' --episodes 2 --no-traces" + out_arg(dir / "e"),
@@ -219,7 +223,8 @@ TEST_CASE("every search family trains, writes the common curve.csv columns and a
 
 TEST_CASE("search --resume after 16 episodes gives the same files as 32 straight, at other thread counts") {
   const fs::path dir = test::scratch_dir("train_search_resume");
-  for (const std::string trainer : {"sep-cmaes --population 4", "nlopt:LN_SBPLX --space subspace:3"}) {
+  for (const std::string trainer : {"sep-cmaes --population 4", "nlopt:LN_SBPLX --space subspace:3",
+                                    "ars --population 4 --obs-norm on", "snes --population 4"}) {
     const std::string run = kSearch + "--trainer " + trainer + " --checkpoint-every 1";
     const auto straight =
         test::run_salsa(run + " --episodes 32 --threads 1" + out_arg(dir / "straight"), dir);

@@ -23,8 +23,8 @@ TEST_CASE("interquartile mean: floor(n / 4) cut from each end of the sorted runs
   CHECK(interquartile_mean(ten) == 1.0);
   CHECK_THROWS_WITH_AS(interquartile_mean(std::vector<double>{}), doctest::Contains("the sample is empty"),
                        std::invalid_argument);
-  CHECK_THROWS_WITH_AS(interquartile_mean(std::vector<double>{1, NAN}), doctest::Contains("value 1 is not finite"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(interquartile_mean(std::vector<double>{1, NAN}),
+                       doctest::Contains("value 1 is not finite"), std::invalid_argument);
 }
 
 TEST_CASE("BootstrapOptions: each rule names its field") {
@@ -63,8 +63,8 @@ TEST_CASE("bootstrap: the resample indices are rng() % size, stratum by stratum"
   o.resamples = 10;
   o.seed = 7;
   const std::vector<std::vector<double>> strata = {{10, 20, 30}, {1, 2}};
-  const IntervalEstimate got =
-      stratified_bootstrap(strata, [](std::span<const double> v) { return v[0] + v[3]; }, o);
+  const IntervalEstimate got = stratified_bootstrap(
+      strata, [](std::span<const double> v) { return v[0] + v[3]; }, o);
   std::mt19937_64 rng(7);
   std::vector<double> expected;
   for (int b = 0; b < 10; ++b) {
@@ -82,9 +82,11 @@ TEST_CASE("bootstrap: the resample indices are rng() % size, stratum by stratum"
   CHECK(got.estimate == 11.0);  // the pooled sample {10, 20, 30, 1, 2}: 10 + 1
   CHECK(got.lower == quantile(expected, 0.025));
   CHECK(got.upper == quantile(expected, 0.975));
-  CHECK_THROWS_WITH_AS(stratified_bootstrap({}, [](std::span<const double>) { return 0.0; }, o),
+  CHECK_THROWS_WITH_AS(stratified_bootstrap(
+                           {}, [](std::span<const double>) { return 0.0; }, o),
                        doctest::Contains("no stratum"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(stratified_bootstrap({{1.0}, {}}, [](std::span<const double>) { return 0.0; }, o),
+  CHECK_THROWS_WITH_AS(stratified_bootstrap(
+                           {{1.0}, {}}, [](std::span<const double>) { return 0.0; }, o),
                        doctest::Contains("the sample is empty"), std::invalid_argument);
 }
 

@@ -68,8 +68,10 @@ TEST_CASE("ArsOptions: each rule names its field") {
   CHECK(error_of(o).find("ArsOptions::noise_table_size") != std::string::npos);
   o = {};
   o.noise_table_size = 3;
-  CHECK_THROWS_WITH_AS(Ars(Eigen::VectorXd::Zero(5), o), doctest::Contains("is below n = 5"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(Ars(Eigen::VectorXd(), ArsOptions{}), doctest::Contains("x0 is empty"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Ars(Eigen::VectorXd::Zero(5), o), doctest::Contains("is below n = 5"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Ars(Eigen::VectorXd(), ArsOptions{}), doctest::Contains("x0 is empty"),
+                       std::invalid_argument);
 }
 
 TEST_CASE("Ars: mirrored columns, b resolved, one step worked by hand") {

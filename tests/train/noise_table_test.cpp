@@ -68,10 +68,11 @@ TEST_CASE("noise table: bad sizes, dimensions and windows are refused with a mes
   CHECK_THROWS_WITH_AS(NoiseTable(0, 1), doctest::Contains("size 0 is not positive"), std::invalid_argument);
   const NoiseTable table(10, 1);
   std::mt19937_64 rng(1);
-  CHECK_THROWS_WITH_AS(table.draw_offset(rng, 11), doctest::Contains("dimension 11 does not fit a table of 10"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(table.draw_offset(rng, 11),
+                       doctest::Contains("dimension 11 does not fit a table of 10"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(table.draw_offset(rng, 0), doctest::Contains("dimension 0"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(table.window(8, 3), doctest::Contains("[8, 11) leaves a table of 10"), std::out_of_range);
+  CHECK_THROWS_WITH_AS(table.window(8, 3), doctest::Contains("[8, 11) leaves a table of 10"),
+                       std::out_of_range);
   CHECK_THROWS_WITH_AS(table.window(-1, 3), doctest::Contains("leaves a table"), std::out_of_range);
 }
 

@@ -48,7 +48,8 @@ TEST_CASE("the fold gives the network on normalised observations") {
   PolicyVector folded = theta;
   s.fold(policy, folded);
   const Eigen::VectorXf x = obs.col(7);
-  const Eigen::VectorXf normalised = ((x.cast<double>() - s.mean()).array() / s.scale().array()).cast<float>();
+  const Eigen::VectorXf normalised =
+      ((x.cast<double>() - s.mean()).array() / s.scale().array()).cast<float>();
   PolicyWorkspace<float> w(policy, 1);
   Eigen::VectorXf direct(2), via_fold(2);
   mean_action<float>(policy, theta, normalised, w, direct);
@@ -59,8 +60,8 @@ TEST_CASE("the fold gives the network on normalised observations") {
   const LayerSlices& first = policy.hidden().front();
   const Eigen::Index end = first.bias + first.out;
   CHECK(folded.tail(theta.size() - end) == theta.tail(theta.size() - end));
-  CHECK_THROWS_WITH_AS(ObservationNormaliser(5).fold(policy, folded), doctest::Contains("do not fit the network"),
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(ObservationNormaliser(5).fold(policy, folded),
+                       doctest::Contains("do not fit the network"), std::invalid_argument);
 }
 
 TEST_CASE("observation statistics: state bytes round-trip exactly, a wrong size is refused") {

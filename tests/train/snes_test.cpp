@@ -90,7 +90,8 @@ TEST_CASE("SnesOptions: each rule names its field") {
   CHECK(error_of(o).find("SnesOptions::noise_table_size") != std::string::npos);
   o = {};
   o.noise_table_size = 2;
-  CHECK_THROWS_WITH_AS(Snes(Eigen::VectorXd::Zero(3), o), doctest::Contains("is below n = 3"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Snes(Eigen::VectorXd::Zero(3), o), doctest::Contains("is below n = 3"),
+                       std::invalid_argument);
 }
 
 TEST_CASE("Snes: defaults of Wierstra 2014 Table 1, one update worked by hand") {
@@ -100,7 +101,8 @@ TEST_CASE("Snes: defaults of Wierstra 2014 Table 1, one update worked by hand") 
   o.noise_table_size = 32;
   Snes s(Eigen::VectorXd::Constant(3, 1.0), o);
   CHECK(s.eta_sigma() == doctest::Approx((3.0 + std::log(3.0)) / (5.0 * std::sqrt(3.0))));
-  CHECK(Snes(Eigen::VectorXd::Zero(100)).population() == 4 + static_cast<int>(std::floor(3 * std::log(100.0))));
+  CHECK(Snes(Eigen::VectorXd::Zero(100)).population() ==
+        4 + static_cast<int>(std::floor(3 * std::log(100.0))));
   const Eigen::MatrixXd X = s.ask();
   Eigen::VectorXd f(4);
   f << 3.0, 1.0, 4.0, 2.0;

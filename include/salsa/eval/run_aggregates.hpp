@@ -21,7 +21,7 @@ namespace salsa {
 
 // Options of every bootstrap interval.
 struct BootstrapOptions {
-  int resamples = 2000;     // [-] bootstrap resamples (rliable's examples: 2000); >= 10
+  int resamples = 2000;      // [-] bootstrap resamples (rliable's examples: 2000); >= 10
   double confidence = 0.95;  // [-] two-sided level of the percentile interval, in (0, 1)
   std::uint64_t seed = 1;    // [-] seed of the std::mt19937_64 that draws the resample indices
 
@@ -52,8 +52,8 @@ double interquartile_mean(std::span<const double> values);
 // / 2 quantiles (statistics.hpp's linear quantile) of the resampled statistics.
 // Strata are the tasks (one here: the risk-averse scenario). Throws
 // std::invalid_argument for invalid options, no stratum, an empty stratum or a non-finite value.
-IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& strata, const RunStatistic& statistic,
-                                      const BootstrapOptions& options);
+IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& strata,
+                                      const RunStatistic& statistic, const BootstrapOptions& options);
 
 // interquartile_mean and median (statistics.hpp) of one trainer's runs, with their intervals (one stratum).
 IntervalEstimate iqm_interval(const std::vector<double>& runs, const BootstrapOptions& options);
@@ -63,11 +63,13 @@ IntervalEstimate median_interval(const std::vector<double>& runs, const Bootstra
 // probability of improvement on one task): (1 / (n m)) sum_i sum_j S(x_i, y_j), S = 1, 1/2, 0 for
 // x_i >, =, < y_j. `higher_is_better` false compares -x and -y (a risk: X better when lower).
 // Throws std::invalid_argument on an empty sample or a non-finite value.
-double probability_of_improvement(std::span<const double> x, std::span<const double> y, bool higher_is_better);
+double probability_of_improvement(std::span<const double> x, std::span<const double> y,
+                                  bool higher_is_better);
 
 // The same with its bootstrap interval: each resample redraws x, then y, from themselves.
-IntervalEstimate probability_of_improvement_interval(const std::vector<double>& x, const std::vector<double>& y,
-                                                     bool higher_is_better, const BootstrapOptions& options);
+IntervalEstimate probability_of_improvement_interval(const std::vector<double>& x,
+                                                     const std::vector<double>& y, bool higher_is_better,
+                                                     const BootstrapOptions& options);
 
 // One point of a performance profile.
 struct ProfilePoint {
@@ -78,8 +80,8 @@ struct ProfilePoint {
 
 // The fraction of runs strictly above (or below) each threshold, with its Wilson interval
 // (proportions.hpp). Throws std::invalid_argument on an empty sample or a non-finite value.
-std::vector<ProfilePoint> performance_profile(std::span<const double> values, std::span<const double> thresholds,
-                                              bool above);
+std::vector<ProfilePoint> performance_profile(std::span<const double> values,
+                                              std::span<const double> thresholds, bool above);
 
 // One run's learning curve: x ascending (env steps or wall seconds), y its value there.
 struct RunCurve {
@@ -92,8 +94,8 @@ struct RunCurve {
 // last point it keeps its final value); a run whose first x is after g is left
 // out (`runs` counts those in); no run in: NaN. Throws std::invalid_argument on
 // a curve whose x and y differ in length, whose x is not ascending, or whose values are not finite.
-std::vector<IntervalEstimate> aggregate_curves(const std::vector<RunCurve>& runs, std::span<const double> grid,
-                                               const BootstrapOptions& options);
+std::vector<IntervalEstimate> aggregate_curves(const std::vector<RunCurve>& runs,
+                                               std::span<const double> grid, const BootstrapOptions& options);
 
 // `count` points evenly from `first` to `last` (both included); count 1: {last}.
 std::vector<double> linear_grid(double first, double last, int count);

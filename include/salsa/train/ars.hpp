@@ -28,16 +28,17 @@ struct TrainerEntry;
 struct ArsOptions {
   int population = 0;  // [-] 2 N candidates per generation, even (each direction in both signs); 0: auto =
                        // max(8, 4 + floor(3 ln n) rounded up to even) as OpenAI-ES
-  int top_directions = 0;  // [-] b, directions used in the step (V1-t/V2-t); 0: auto = max(1, N / 2);
-                           // N: every direction (V1/V2); else 1 .. N
-  double step_size = 0.02;  // [-] alpha (Mania 2018, Table 9: 0.02 on HalfCheetah)
-  double noise = 0.02;      // [-] nu, the perturbation scale in parameter units, <= 1000
+  int top_directions = 0;    // [-] b, directions used in the step (V1-t/V2-t); 0: auto = max(1, N / 2);
+                             // N: every direction (V1/V2); else 1 .. N
+  double step_size = 0.02;   // [-] alpha (Mania 2018, Table 9: 0.02 on HalfCheetah)
+  double noise = 0.02;       // [-] nu, the perturbation scale in parameter units, <= 1000
   long max_evaluations = 0;  // [-] stop after the generation that reaches this many evaluations; 0: no limit
   long max_generations = 0;  // [-] stop after this many generations; 0: no limit
   double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best candidate's
                                                                      // fitness <= this; -inf: never
-  std::uint64_t seed = 1;     // [-] seed of the std::mt19937_64 that draws the offsets
-  long noise_table_size = 0;  // [-] floats in the noise table; 0: auto = default_noise_table_size(n); else >= n
+  std::uint64_t seed = 1;  // [-] seed of the std::mt19937_64 that draws the offsets
+  long noise_table_size =
+      0;  // [-] floats in the noise table; 0: auto = default_noise_table_size(n); else >= n
 
   // Ceres-style validation: false and a message naming ArsOptions::field, value and rule.
   bool is_valid(std::string* error) const;

@@ -32,8 +32,9 @@ struct SnesOptions {
   long max_evaluations = 0;  // [-] stop after the generation that reaches this many evaluations; 0: no limit
   long max_generations = 0;  // [-] stop after this many generations; 0: no limit
   double target_fitness = -std::numeric_limits<double>::infinity();  // [-] stop once the best fitness <= this
-  std::uint64_t seed = 1;     // [-] seed of the std::mt19937_64 that draws the offsets
-  long noise_table_size = 0;  // [-] floats in the noise table; 0: auto = default_noise_table_size(n); else >= n
+  std::uint64_t seed = 1;  // [-] seed of the std::mt19937_64 that draws the offsets
+  long noise_table_size =
+      0;  // [-] floats in the noise table; 0: auto = default_noise_table_size(n); else >= n
 
   // Ceres-style validation: false and a message naming SnesOptions::field, value and rule.
   bool is_valid(std::string* error) const;
