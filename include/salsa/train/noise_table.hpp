@@ -19,7 +19,7 @@
 namespace salsa {
 
 // The default table size for perturbations of dimension n: max(2^20, 32 n)
-// floats (4 MB at small n; 17.6 MB, ~0.1 s to draw, at the policy's n = 137,732).
+// floats (4 MB at small n; 17.6 MB, ~0.2 s to draw, at the policy's n = 137,732).
 long default_noise_table_size(long n);
 
 // An immutable table of N(0, 1) floats (draw_standard_normals, each drawn in double and rounded).
