@@ -8,8 +8,10 @@
 #   bash benchmarks/soak.sh --scenario-episodes 20 --sf-episodes 50 --out /tmp/soak   # a check (100 + 50)
 #
 # Writes OUT/soak.md and OUT/soak.csv (default OUT: results/soak) and prints
-# the table. Exits 1 when a check fails. Long: about 10000 x 9 ms + 5000 x 12 ms
-# of CPU for the full soak; run it on a machine nobody else needs.
+# the table. Exits 1 when a check fails. Long: a scenario episode costs about
+# 0.27 s of CPU with the SQP (268 s for 1000 in results/scenarios/fidelity), so
+# the full soak is about 45 CPU-minutes for the scenarios alone; run it on a
+# machine nobody else needs (a try at load 5 ran 1000 episodes in 603 s).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -27,13 +29,14 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 [ -x "$bin" ] || { echo "soak.sh: $bin is missing; build first (cmake --build build)" >&2; exit 2; }
 [ -x /usr/bin/time ] || { echo "soak.sh: /usr/bin/time is missing (apt-get install time)" >&2; exit 2; }
 PY="$(bash scripts/find_python.sh)"
+command="bash benchmarks/soak.sh --scenario-episodes $scenario_episodes --sf-episodes $sf_episodes --seed $seed"
 mkdir -p "$out"
 
 # run NAME ARGS...: salsa ARGS --out OUT/NAME under /usr/bin/time -v (its report in OUT/NAME.time).
@@ -47,7 +50,7 @@ run() {
 run scenarios simulate --scenario all --episodes "$scenario_episodes"
 run social-forces evaluate --robot social-forces --episodes "$sf_episodes"
 
-"$PY" - "$out" "$((5 * scenario_episodes))" "$sf_episodes" <<'EOF'
+"$PY" - "$out" "$((5 * scenario_episodes))" "$sf_episodes" "$command" <<'EOF'
 import csv, math, re, sys
 out, expected = sys.argv[1], {"scenarios": int(sys.argv[2]), "social-forces": int(sys.argv[3])}
 valid_ends = {"finished", "collision", "out_of_bounds", "timeout"}
@@ -86,7 +89,7 @@ cols = list(rows[0])
 md = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
 md += "".join("| " + " | ".join(str(r[c]) for c in cols) + " |\n" for r in rows)
 with open(f"{out}/soak.md", "w") as f:
-    f.write("# Soak (benchmarks/soak.sh)\n\nEvery end state valid, no NaN or inf in any field of episodes.csv; "
+    f.write("# Soak (benchmarks/soak.sh)\n\nMade by `" + sys.argv[4] + "`.\n\nEvery end state valid, no NaN or inf in any field of episodes.csv; "
             "peak memory from /usr/bin/time -v; solver failures per solve (replans + the first plan, per CEI agent)."
             "\n\n" + md)
 print(md, end="")
