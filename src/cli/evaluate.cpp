@@ -1,5 +1,6 @@
 // `salsa evaluate`: the evaluation protocol of MODEL 7 for one robot.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -12,6 +13,29 @@
 
 namespace salsa::cli {
 
+namespace {
+
+// The file --policy-choice picks: `final` reads --policy as given (the run's
+// policy.bin); `best` reads the policy_best.bin beside it (or in it, a folder).
+// UsageError for another choice or a missing best checkpoint.
+std::string chosen_policy_path(const std::string& policy, const std::string& choice) {
+  if (choice != "final" && choice != "best")
+    throw UsageError("--policy-choice '" + choice +
+                     "': unknown; valid: final (policy.bin), best (policy_best.bin)");
+  if (policy.empty()) return policy;
+  const std::filesystem::path p(policy);
+  const bool folder = std::filesystem::is_directory(p);
+  if (choice == "final") return policy;
+  const std::filesystem::path best = (folder ? p : p.parent_path()) / "policy_best.bin";
+  if (!std::filesystem::exists(best))
+    throw UsageError("--policy-choice best: " + best.string() +
+                     " does not exist; train with --eval-every K (it writes policy_best.bin) or pass "
+                     "--policy-choice final");
+  return best.string();
+}
+
+}  // namespace
+
 // Long because it is the command's script, in the order a reader checks it:
 // options, every refusal before the first write, config.json, the run, the files.
 int run_evaluate(int argc, char** argv) {
@@ -23,6 +47,8 @@ int run_evaluate(int argc, char** argv) {
   options.add_options()
       ("robot", "robot to evaluate: social-forces, policy", cxxopts::value<std::string>()->default_value("social-forces"))
       ("policy", "policy checkpoint (robot policy)", cxxopts::value<std::string>()->default_value(""))
+      ("policy-choice", "which policy of a training run: final (policy.bin) or best (policy_best.bin, the best "
+                        "periodic evaluation of train --eval-every)", cxxopts::value<std::string>()->default_value("final"))
       ("episodes", "evaluation episodes", cxxopts::value<int>()->default_value("200"));
   // clang-format on
   add_episode_output_options(options);
@@ -37,11 +63,14 @@ int run_evaluate(int argc, char** argv) {
   const int episodes = read_positive(args, "episodes");
   const std::vector<int> detail_episodes = read_trace_detail_option(args, episodes);
   RobotOptions robot_options;
-  robot_options.policy_path = args["policy"].as<std::string>();
+  const std::string policy_choice = args["policy-choice"].as<std::string>();
   const std::string robot = args["robot"].as<std::string>();
-  if (!robot_options.policy_path.empty() && robot != "policy")
+  if (!args["policy"].as<std::string>().empty() && robot != "policy")
     throw UsageError("--policy applies to --robot policy only (the " + robot +
                      " robot reads no policy); remove --policy or pass --robot policy");
+  if (args.count("policy-choice") && robot != "policy")
+    throw UsageError("--policy-choice applies to --robot policy only; remove it or pass --robot policy");
+  robot_options.policy_path = chosen_policy_path(args["policy"].as<std::string>(), policy_choice);
   RobotDriver driver;
   try {
     driver = make_robot_driver(robot, robot_options);
@@ -75,6 +104,8 @@ int run_evaluate(int argc, char** argv) {
                            {"offset_y_m", {env.offset_y_m.min, env.offset_y_m.max}},
                            {"build", build_json()}};
   if (!detail_episodes.empty()) config["trace_detail"] = args["trace-detail"].as<std::string>();
+  if (policy_choice != "final")
+    config["policy_choice"] = policy_choice;  // the default's config keeps its bytes
   write_json(stage / "config.json", config);
 
   std::vector<std::vector<TraceRow>> trace_slots;

@@ -52,7 +52,18 @@ struct ReproduceArgs {
   int eval_episodes = kPaperEvalEpisodes;
   std::string hidden = "256,256,256";
   std::string planner = "sqp";
+  std::string policy_choice =
+      "final";  // "final" (policy.bin) or "best" (policy_best.bin, train --eval-every)
 };
+
+// Updates between the periodic evaluations of training when --policy-choice best
+// (fewer when the run has fewer updates, so that there is a best checkpoint).
+constexpr int kBestEvalEvery = 10;
+
+// --eval-every for a training of `episodes` in batches of 20.
+long best_eval_every(long episodes) {
+  return std::clamp(episodes / 20, 1L, static_cast<long>(kBestEvalEvery));
+}
 
 // One robot of the comparison: its label, how it is trained (if at all) and evaluated.
 struct Robot {
@@ -209,6 +220,10 @@ ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
   a.hidden = args["hidden"].as<std::string>();
   a.planner = args["planner"].as<std::string>();
   parse_planner(a.planner);  // validate before any stage runs
+  a.policy_choice = args["policy-choice"].as<std::string>();
+  if (a.policy_choice != "final" && a.policy_choice != "best")
+    throw UsageError("--policy-choice '" + a.policy_choice +
+                     "': unknown; valid: final (policy.bin), best (policy_best.bin)");
   return a;
 }
 
@@ -309,6 +324,12 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
         "pedestrian; threshold ~ U[0.6, 0.9], start offsets ~ U[-0.4, 0.4] m; network 13-["
      << a.hidden << "]-2; seed " << a.common.seed
      << ". The learning rate is 3e-4, not the paper's 1e-3 (docs/training.md).\n"
+     << (a.policy_choice == "best"
+             ? "- Evaluated policy: each training's best checkpoint (`policy_best.bin`: every " +
+                   std::to_string(best_eval_every(a.train_episodes)) +
+                   " updates, 20 mean-action CEI episodes of their own seed stream; the criterion is in "
+                   "`train-*/config.json`), not its final `policy.bin`.\n"
+             : std::string())
      << "- Rewards (MODEL 6): `basic`; `risk-averse` adds -0.1 x the CEI pedestrian's perceived risk per "
         "step.\n"
      << "- Evaluation (MODEL 7): " << a.eval_episodes
@@ -368,7 +389,11 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
       md << fmt("%.2f", p.z) << ", " << format_p_value(p.p_adjusted) << " | ";
     md << "\n";
   }
-  md << "\nThe full tables (medians, IQRs, median differences) are in `stats.md` and `stats.json`.\n\n";
+  md << "\nThe paper's metric, normalised max risk, is the headline and the one its claims are checked on. "
+        "The last three rows are metrics beside it (docs/statistics.md): the max after the first second "
+        "(the start-position floor left out), the mean until the agents pass, and the max as the public "
+        "reference code records it (the risk after the replan on replan steps).\n"
+        "\nThe full tables (medians, IQRs, median differences) are in `stats.md` and `stats.json`.\n\n";
 
   md << "## Figures\n\n";
   if (a.figures) {
@@ -452,6 +477,8 @@ int run_reproduce(int argc, char** argv) {
       ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
       ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
       ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
+      ("policy-choice", "which policy of each training the evaluation uses: final (policy.bin) or best "
+                        "(policy_best.bin: training evaluates every 10 updates, train --eval-every)", cxxopts::value<std::string>()->default_value("final"))
       ("no-figures", "skip the figures (no Python needed)");
   // clang-format on
   add_common_options(options, "results/paper");
@@ -493,8 +520,13 @@ int run_reproduce(int argc, char** argv) {
                                       threads,
                                       "--out",
                                       dir.string()};
-    runner.stage("train-" + r.label, "salsa " + shell_join(words), stage_key(words),
-                 {dir / "policy.bin", dir / "curve.csv"}, a.train_episodes, [&] {
+    std::vector<fs::path> outputs = {dir / "policy.bin", dir / "curve.csv"};
+    if (a.policy_choice == "best") {
+      words.insert(words.end(), {"--eval-every", std::to_string(best_eval_every(a.train_episodes))});
+      outputs.push_back(dir / "policy_best.bin");
+    }
+    runner.stage("train-" + r.label, "salsa " + shell_join(words), stage_key(words), outputs,
+                 a.train_episodes, [&] {
                    fs::remove_all(dir);  // a stale or partial run: start afresh
                    return run_in_process(run_train, words);
                  });
@@ -509,7 +541,8 @@ int run_reproduce(int argc, char** argv) {
     if (r.reward.empty()) {
       words.insert(words.end(), {"--robot", "social-forces"});
     } else {
-      const fs::path policy = out / ("train-" + r.label) / "policy.bin";
+      const fs::path policy =
+          out / ("train-" + r.label) / (a.policy_choice == "best" ? "policy_best.bin" : "policy.bin");
       words.insert(words.end(), {"--robot", "policy", "--policy", policy.string()});
       inputs = file_digest(policy);
     }

@@ -281,6 +281,10 @@ std::string json_difference(const nlohmann::json& saved, const nlohmann::json& n
       const std::string d = json_difference(saved[key], value, p);
       if (!d.empty()) return d;
     }
+    for (const auto& [key, value] : saved.items())  // an option on in the saved run, at its default now
+      if (!now.contains(key))
+        return (path.empty() ? key : path + "." + key) + " is " + value.dump() +
+               " in the saved run but absent (off) now";
     return "";
   }
   if (saved == now) return "";
@@ -331,11 +335,14 @@ void write_curve(const std::filesystem::path& path, const CurveLayout& layout,
 }
 
 // Writes train_state.bin (for --resume), then policy.bin (for evaluate: the
-// deployed parameters), then curve.csv.
+// deployed parameters), policy_best.bin (when the trainer selected a best
+// checkpoint: REINFORCE with --eval-every), then curve.csv.
 void write_checkpoint(const TrainArgs& a, const Trainer& trainer, const TrainState& state) {
   const std::filesystem::path& out = a.common.out;
   save_train_state((out / "train_state.bin").string(), trainer, state);
   save_policy((out / "policy.bin").string(), trainer.policy(), trainer.deployed_params());
+  if (const std::optional<PolicyVector> best = trainer.best_params())
+    save_policy((out / "policy_best.bin").string(), trainer.policy(), *best);
   write_curve(out / "curve.csv", trainer.layout(), state.log, a.wall_time);
 }
 
@@ -516,8 +523,9 @@ int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& co
     throw std::runtime_error(summary.message + "; " + (a.common.out / "policy.bin").string() +
                              " keeps the last good checkpoint (" + counter + " " +
                              std::to_string(state.steps) + ")");
-  std::printf("%s\nwrote %s\n", summary.brief_report().c_str(),
-              (a.common.out / "policy.bin").string().c_str());
+  std::printf("%s\nwrote %s%s\n", summary.brief_report().c_str(),
+              (a.common.out / "policy.bin").string().c_str(),
+              trainer.best_params() ? (" and " + (a.common.out / "policy_best.bin").string()).c_str() : "");
   if (summary.termination == TrainTermination::stop_requested)
     return report_interrupt(a, trainer, state, summary.steps, folder);
   return 0;

@@ -28,11 +28,22 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 const std::vector<ComparedMetric>& compared_metrics() {
   static const std::vector<ComparedMetric> m = {
-      {"max_norm_risk_0", "normalised max risk", "-"},     {"steer_input_0", "CEI steering input", "s"},
-      {"sidestep_input_0", "CEI sidestepping input", "s"}, {"robot_finish_s", "robot time to finish", "s"},
+      {"max_norm_risk_0", "normalised max risk", "-"},
+      {"steer_input_0", "CEI steering input", "s"},
+      {"sidestep_input_0", "CEI sidestepping input", "s"},
+      {"robot_finish_s", "robot time to finish", "s"},
       {"min_distance", "minimum distance", "m"},
+      // Beside the paper's metric (docs/statistics.md); absent from files of before them: no values.
+      {"max_norm_risk_after_1s_0", "normalised max risk after the first second", "-"},
+      {"mean_norm_risk_until_pass_0", "mean normalised risk until the agents pass", "-"},
+      {"max_norm_risk_recorded_0", "normalised max risk as the reference code records it", "-"},
   };
   return m;
+}
+
+bool is_beside_paper(const std::string& column) {
+  return column == "max_norm_risk_after_1s_0" || column == "mean_norm_risk_until_pass_0" ||
+         column == "max_norm_risk_recorded_0";
 }
 
 namespace {
@@ -87,6 +98,10 @@ EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, cons
   }
   for (const ComparedMetric& m : compared_metrics()) {
     std::vector<double> v;
+    if (is_beside_paper(m.column) && !table.has_column(m.column)) {  // an episodes.csv of before them
+      s.values.push_back(std::move(v));
+      continue;
+    }
     for (const auto& x : table.numeric_column(m.column))
       if (x) v.push_back(*x);
     if (m.column == "max_norm_risk_0")

@@ -30,6 +30,9 @@ const std::vector<std::pair<std::string, Getter>>& metric_getters() {
       {"duration_s", [](const EpisodeRecord& r) { return r.duration_s; }},
       {"return", [](const EpisodeRecord& r) { return r.rewards ? r.rewards->total() : kNotApplicable; }},
       {"wall_s", [](const EpisodeRecord& r) { return r.wall_s; }},
+      {"max_norm_risk_after_1s_0", cei([](const CeiMetrics& m) { return m.max_norm_risk_after_1s; })},
+      {"mean_norm_risk_until_pass_0", cei([](const CeiMetrics& m) { return m.mean_norm_risk_until_pass(); })},
+      {"max_norm_risk_recorded_0", cei([](const CeiMetrics& m) { return m.max_norm_risk_recorded; })},
   };
   return g;
 }

@@ -21,6 +21,17 @@ CsvField rounded(float v) {
   return CsvField(std::round(static_cast<double>(v) * 1e5) / 1e5);
 }
 
+// The three metrics beside the paper's of one agent (empty when it is no CEI agent or one does not apply).
+void append_extra_cei(std::vector<CsvField>& row, const std::optional<CeiMetrics>& m) {
+  if (!m) {
+    row.insert(row.end(), 3, CsvField(std::nullopt));
+    return;
+  }
+  row.push_back(number_or_empty(m->max_norm_risk_after_1s));
+  row.push_back(number_or_empty(m->mean_norm_risk_until_pass()));
+  row.emplace_back(m->max_norm_risk_recorded);
+}
+
 void append_cei(std::vector<CsvField>& row, const std::optional<CeiMetrics>& m) {
   if (!m) {
     row.insert(row.end(), 6, CsvField(std::nullopt));
@@ -85,6 +96,10 @@ const std::vector<std::string>& episode_columns() {
     // clang-format on
     const std::vector<std::string> terms = reward_columns();
     c.insert(c.end(), terms.begin(), terms.end());
+    for (const char* agent : {"_0", "_1"})  // beside the paper's metric (docs/statistics.md), at the end
+      for (const char* name :
+           {"max_norm_risk_after_1s", "mean_norm_risk_until_pass", "max_norm_risk_recorded"})
+        c.push_back(name + std::string(agent));
     return c;
   }();
   return columns;
@@ -128,6 +143,8 @@ void write_episodes_csv(const std::filesystem::path& path, const std::vector<Epi
     } else {
       row.insert(row.end(), 1 + kRewardTermCount, CsvField(std::nullopt));  // return, reward_*
     }
+    append_extra_cei(row, r.cei[0]);
+    append_extra_cei(row, r.cei[1]);
     out.write_row(row);
   }
   out.commit();

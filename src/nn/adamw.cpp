@@ -63,6 +63,11 @@ AdamW<S>::AdamW(const AdamWOptions& options, AdamWState<S> state)
 
 template <typename S>
 void AdamW<S>::step(VecRef<S> params, ConstVecRef<S> grad) {
+  step(params, grad, options_.lr);
+}
+
+template <typename S>
+void AdamW<S>::step(VecRef<S> params, ConstVecRef<S> grad, double lr) {
   const Eigen::Index n = state_.m.size();
   if (params.size() != n || grad.size() != n) {
     throw std::invalid_argument("AdamW::step: params has " + std::to_string(params.size()) +
@@ -77,7 +82,8 @@ void AdamW<S>::step(VecRef<S> params, ConstVecRef<S> grad) {
         << " (NaN in training: lower AdamWOptions::lr or check the rewards); parameters unchanged";
     throw std::runtime_error(msg.str());
   }
-  const AdamWOptions& o = options_;
+  AdamWOptions o = options_;
+  o.lr = lr;
   state_.steps += 1;
   const double t = static_cast<double>(state_.steps);
   const S step_size = static_cast<S>(o.lr / (1.0 - std::pow(o.beta1, t)));

@@ -34,8 +34,23 @@ void InteractionTracker::observe(const Body& a, const Body& b, bool both_walking
   }
 }
 
-void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, CeiMetrics& m) {
-  m.max_norm_risk = std::max(m.max_norm_risk, state.risk_before.risk / m.threshold);
+double CeiMetrics::mean_norm_risk_until_pass() const {
+  return steps_until_pass > 0 ? norm_risk_sum_until_pass / steps_until_pass : kNotApplicable;
+}
+
+void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, double t_s,
+                         bool passed, CeiMetrics& m) {
+  const double before = state.risk_before.risk / m.threshold;
+  m.max_norm_risk = std::max(m.max_norm_risk, before);
+  if (t_s >= kRiskFloorWindow_s - 1e-9)
+    m.max_norm_risk_after_1s =
+        std::isnan(m.max_norm_risk_after_1s) ? before : std::max(m.max_norm_risk_after_1s, before);
+  if (!passed) {
+    m.norm_risk_sum_until_pass += before;
+    m.steps_until_pass += 1;
+  }
+  const double recorded = (state.replanned ? state.risk_after.risk : state.risk_before.risk) / m.threshold;
+  m.max_norm_risk_recorded = std::max(m.max_norm_risk_recorded, recorded);
   m.steer_input += std::abs(u.u_omega) * dt_s;
   m.sidestep_input += std::abs(u.u_lat) * dt_s;
   m.replans = state.replans;

@@ -152,7 +152,7 @@ PedestrianInput decide_cei_agent(const SidewalkParams& world, EnvState& s, const
     s.step_wall_us.push_back(static_cast<float>(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count()));
   if (!s.tracker.passed) update_plan_side(a.params, a.state);
-  accumulate_cei_step(a.state, u, world.dt_s, a.metrics);
+  accumulate_cei_step(a.state, u, world.dt_s, s.step * world.dt_s, s.tracker.passed, a.metrics);
   return u;
 }
 

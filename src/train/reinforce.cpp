@@ -18,6 +18,7 @@
 
 #include "salsa/core/binary_io.hpp"
 #include "salsa/nn/checkpoint.hpp"
+#include "salsa/rl/parallel.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
 #include "salsa/core/validate.hpp"
@@ -35,6 +36,14 @@ VarianceReduction parse_variance_reduction(std::string_view name) {
   if (name == "running_baseline" || name == "baseline") return VarianceReduction::running_baseline;
   throw std::invalid_argument("unknown variance reduction '" + std::string(name) +
                               "'; valid: batch_normalisation (normalise), running_baseline (baseline)");
+}
+
+std::string_view to_string(LrSchedule s) { return s == LrSchedule::constant ? "constant" : "linear"; }
+
+LrSchedule parse_lr_schedule(std::string_view name) {
+  if (name == "constant") return LrSchedule::constant;
+  if (name == "linear") return LrSchedule::linear;
+  throw std::invalid_argument("--lr-schedule '" + std::string(name) + "': unknown; valid: constant, linear");
 }
 
 AdamWOptions reinforce_adamw_defaults() {
@@ -64,6 +73,9 @@ bool ReinforceOptions::is_valid(std::string* error) const {
     return detail::option_fails(error, "ReinforceOptions::baseline_decay", baseline_decay, "< 1");
   SALSA_OPTION_GE(ReinforceOptions, max_grad_norm, 0.0);
   SALSA_OPTION_GE(ReinforceOptions, entropy_coef, 0.0);
+  SALSA_OPTION_GE(ReinforceOptions, gradient_chunk, 1);
+  SALSA_OPTION_GE(ReinforceOptions, eval_every, 0);
+  SALSA_OPTION_GE(ReinforceOptions, eval_size, 1);
   return true;
 }
 
@@ -80,15 +92,24 @@ Eigen::VectorXd returns_to_go(const Eigen::Ref<const Eigen::VectorXd>& rewards, 
 
 namespace {
 
+// One chunk's share of the gradient: its own workspace, gradient and sums, so
+// that chunks run on any thread and are reduced in chunk order afterwards.
+struct ChunkBuffers {
+  explicit ChunkBuffers(const Policy& policy) : ws(policy), grad(policy.num_params()) {}
+  PolicyWorkspace<float> ws;
+  Eigen::VectorXf grad;    // (num_params) the chunk's gradient
+  float objective = 0.0f;  // [-] the chunk's J
+  double std_sum = 0.0;    // [-] sum of the policy's std over the chunk's columns and actions
+};
+
 // Buffers of the update, reused from batch to batch (they only grow).
 struct UpdateBuffers {
-  explicit UpdateBuffers(const Policy& policy)
-      : ws(policy), grad(policy.num_params()), chunk_grad(policy.num_params()) {}
-  PolicyWorkspace<float> ws;
+  explicit UpdateBuffers(const Policy& policy) : grad(policy.num_params()) {}
   Eigen::MatrixXf obs, actions;      // (13 x steps), (2 x steps) of the whole batch
   Eigen::VectorXd returns;           // (steps) G_t, then A_t
   Eigen::VectorXf weights;           // (steps) A_t / B
-  Eigen::VectorXf grad, chunk_grad;  // (num_params)
+  Eigen::VectorXf grad;              // (num_params) the reduced gradient
+  std::vector<ChunkBuffers> chunks;  // one per gradient chunk of the largest batch so far
   Eigen::Index steps = 0;            // [-] filled columns
 };
 
@@ -97,8 +118,6 @@ struct UpdateResult {
   std::string failure;  // "" when every value is finite; else what is not
   double objective = 0.0, grad_norm = 0.0, mean_std = 0.0;
 };
-
-constexpr Eigen::Index kGradientChunk = 2048;  // [-] columns per policy_gradient call (bounds the workspace)
 
 // Restores Eigen's thread count on scope exit (the update runs on one thread,
 // so its result never depends on how Eigen splits a product; docs/nn.md).
@@ -180,21 +199,31 @@ void compute_weights(const ReinforceOptions& options, int episodes, double& base
 // ---- 4. The gradient of J --------------------------------------------------------
 
 // grad of J = sum_i w_i log pi(a_i | o_i) + (entropy_coef / B) sum_i H_i over the
-// batch, in chunks of kGradientChunk columns (summed in order: deterministic).
+// batch, in chunks of options.gradient_chunk columns. The chunks run on up to
+// `threads` threads (parallel_for), each into its own buffers, and are summed
+// in chunk order afterwards: the bytes are those of a serial loop over the
+// chunks, whatever the thread count.
 UpdateResult compute_gradient(const Policy& policy, const ReinforceOptions& options,
-                              const PolicyVector& params, int episodes, UpdateBuffers& b) {
+                              const PolicyVector& params, int episodes, int threads, UpdateBuffers& b) {
   EigenThreadsGuard one_thread;
   UpdateResult r;
-  b.grad.setZero();
   const float entropy = static_cast<float>(options.entropy_coef / episodes);
+  const Eigen::Index chunk = options.gradient_chunk;
+  const int chunks = static_cast<int>((b.steps + chunk - 1) / chunk);
+  while (static_cast<int>(b.chunks.size()) < chunks) b.chunks.emplace_back(policy);
+  parallel_for(chunks, std::min(resolve_threads(threads), std::max(chunks, 1)), [&](int k) {
+    const Eigen::Index c0 = k * chunk, n = std::min(chunk, b.steps - c0);
+    ChunkBuffers& c = b.chunks[k];
+    c.objective = policy_gradient<float>(policy, params, b.obs.middleCols(c0, n), b.actions.middleCols(c0, n),
+                                         b.weights.segment(c0, n), entropy, c.ws, c.grad);
+    c.std_sum = c.ws.stddev.leftCols(n).cast<double>().sum();
+  });
+  b.grad.setZero();
   double std_sum = 0.0;
-  for (Eigen::Index c0 = 0; c0 < b.steps; c0 += kGradientChunk) {
-    const Eigen::Index n = std::min(kGradientChunk, b.steps - c0);
-    r.objective +=
-        policy_gradient<float>(policy, params, b.obs.middleCols(c0, n), b.actions.middleCols(c0, n),
-                               b.weights.segment(c0, n), entropy, b.ws, b.chunk_grad);
-    std_sum += b.ws.stddev.leftCols(n).cast<double>().sum();
-    b.grad += b.chunk_grad;
+  for (int k = 0; k < chunks; ++k) {  // the fixed-order reduction
+    r.objective += b.chunks[k].objective;
+    std_sum += b.chunks[k].std_sum;
+    b.grad += b.chunks[k].grad;
   }
   r.mean_std = b.steps > 0 ? std_sum / (static_cast<double>(b.steps) * policy.action_size()) : 0.0;
   r.grad_norm = b.grad.cast<double>().norm();
@@ -205,8 +234,8 @@ UpdateResult compute_gradient(const Policy& policy, const ReinforceOptions& opti
 
 // Checks J and the gradient, clips, steps a copy of the optimiser and the
 // parameters, and checks them; fills r.failure instead of committing on a NaN/inf.
-void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuffers& b, PolicyVector& params,
-                     AdamW<float>& optimiser) {
+void step_parameters(const ReinforceOptions& options, double lr, UpdateResult& r, UpdateBuffers& b,
+                     PolicyVector& params, AdamW<float>& optimiser) {
   if (!std::isfinite(r.objective)) {
     r.failure = "the objective J is " + std::to_string(r.objective);
     return;
@@ -220,7 +249,7 @@ void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuf
     b.grad *= static_cast<float>(options.max_grad_norm / r.grad_norm);
   AdamW<float> next = optimiser;
   PolicyVector p = params;
-  next.step(p, b.grad);
+  next.step(p, b.grad, lr);
   const Eigen::Index bad_param = first_non_finite(p);
   if (bad_param >= 0) {
     r.failure = "parameter " + std::to_string(bad_param) + " became " + std::to_string(p(bad_param)) +
@@ -234,15 +263,15 @@ void step_parameters(const ReinforceOptions& options, UpdateResult& r, UpdateBuf
 // 3.-5. for one batch: returns-to-go, weights, gradient, the checked step
 // (params and optimiser change only when every value is finite).
 UpdateResult update_from_batch(const Policy& policy, const ReinforceOptions& options,
-                               const RolloutBatch& batch, double& baseline, UpdateBuffers& b,
-                               PolicyVector& params, AdamW<float>& optimiser) {
+                               const RolloutBatch& batch, int threads, double lr, double& baseline,
+                               UpdateBuffers& b, PolicyVector& params, AdamW<float>& optimiser) {
   UpdateResult r;
   r.failure = gather_batch(batch, options.gamma, b);
   if (!r.failure.empty()) return r;
   const int episodes = static_cast<int>(batch.results.size());
   compute_weights(options, episodes, baseline, b);
-  r = compute_gradient(policy, options, params, episodes, b);
-  step_parameters(options, r, b, params, optimiser);
+  r = compute_gradient(policy, options, params, episodes, threads, b);
+  step_parameters(options, lr, r, b, params, optimiser);
   return r;
 }
 
@@ -275,6 +304,61 @@ ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_
       buffers_(std::make_unique<Buffers>(policy_)) {
   layout_.counter = "update";
   layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
+  if (options_.eval_every > 0)
+    layout_.extra_columns.insert(layout_.extra_columns.end(),
+                                 {"eval_return", "eval_success_rate", "eval_max_norm_risk"});
+}
+
+double ReinforceTrainer::learning_rate(long episodes_done) const {
+  if (options_.lr_schedule == LrSchedule::constant) return options_.adamw.lr;
+  const double left = 1.0 - static_cast<double>(episodes_done) / static_cast<double>(options_.episodes);
+  return options_.adamw.lr * std::max(0.0, left);
+}
+
+std::optional<PolicyVector> ReinforceTrainer::best_params() const {
+  if (best_update_ == 0) return std::nullopt;
+  return best_params_;
+}
+
+std::uint64_t periodic_eval_seed(std::uint64_t seed) { return mix_seed(seed ^ 0xE7A1C0FFEE5EEDULL); }
+
+std::vector<EpisodeSpec> periodic_eval_specs(const ReinforceOptions& options, std::uint64_t seed) {
+  std::vector<EpisodeSpec> specs(options.eval_size);
+  for (int k = 0; k < options.eval_size; ++k)
+    specs[k] = {periodic_eval_seed(seed), k, Opponent::cei, RobotKind::bicycle};
+  return specs;
+}
+
+EnvParams periodic_eval_env(const EnvParams& training) {
+  const EnvParams protocol = evaluation_env_params();
+  EnvParams e = training;
+  e.threshold = protocol.threshold;
+  e.offset_x_m = protocol.offset_x_m;
+  e.offset_y_m = protocol.offset_y_m;
+  e.end_when_robot_finishes = protocol.end_when_robot_finishes;
+  return e;
+}
+
+void ReinforceTrainer::evaluate_periodically(const EnvParams& env, int threads, long update,
+                                             StepResult& out) {
+  const bool due = options_.eval_every > 0 && update % options_.eval_every == 0;
+  if (options_.eval_every > 0 && !due) out.extra.insert(out.extra.end(), 3, kNotApplicable);
+  if (!due) return;
+  RolloutOptions rollout;
+  rollout.actions = ActionMode::mean;
+  rollout.threads = threads;
+  const RolloutBatch batch =
+      run_rollouts(policy_, params_, periodic_eval_env(env), periodic_eval_specs(options_, seed_), rollout);
+  const BatchMeans m = batch_means(batch);
+  out.extra.insert(out.extra.end(), {m.mean_return, m.success_rate, m.mean_max_norm_risk});
+  out.overhead_wall_s += batch.run.wall_s;
+  const bool better = best_update_ == 0 || m.success_rate > best_success_ ||
+                      (m.success_rate == best_success_ && m.mean_return > best_return_);
+  if (!better) return;
+  best_update_ = update;
+  best_success_ = m.success_rate;
+  best_return_ = m.mean_return;
+  best_params_ = params_;
 }
 
 ReinforceTrainer::~ReinforceTrainer() = default;
@@ -301,8 +385,8 @@ StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const Train
   // 3.-5. Returns, weights, gradient, checked step.
   const auto u0 = std::chrono::steady_clock::now();
   double baseline = baseline_;
-  const UpdateResult r =
-      update_from_batch(policy_, options_, batch, baseline, *buffers_, params_, optimiser_);
+  const UpdateResult r = update_from_batch(policy_, options_, batch, threads, learning_rate(state.episodes),
+                                           baseline, *buffers_, params_, optimiser_);
   out.overhead_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
   if (!r.failure.empty()) {
     out.failure = update_label(state.steps + 1) + r.failure + "; training stopped, the state keeps update " +
@@ -314,6 +398,7 @@ StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const Train
   out.extra = {r.grad_norm, r.objective, r.mean_std};
   out.episodes = static_cast<long>(batch.results.size());
   out.env_steps = batch.env_steps;
+  evaluate_periodically(env, threads, state.steps + 1, out);  // not in the budget: episodes, env_steps above
   return out;
 }
 
@@ -344,6 +429,19 @@ void ReinforceTrainer::describe(nlohmann::json& config) const {
                                 {"curriculum",
                                  {{"none_episodes", r.curriculum.none_episodes},
                                   {"stationary_episodes", r.curriculum.stationary_episodes}}}};
+  // The options of issue 12, only when on (the configs of runs without them keep their bytes).
+  nlohmann::json& j = config["run"]["reinforce"];
+  if (r.lr_schedule != LrSchedule::constant)
+    j["lr_schedule"] = {{"kind", to_string(r.lr_schedule)}, {"episodes", r.episodes}};
+  if (r.eval_every > 0)
+    j["eval"] = {{"every_updates", r.eval_every},
+                 {"episodes", r.eval_size},
+                 {"seed", periodic_eval_seed(seed_)},
+                 {"actions", "mean"},
+                 {"opponent", "cei"},
+                 {"randomisation", "MODEL 7 evaluation (theta ~ U[0.6, 0.7], offsets ~ U[-0.1, 0.1] m)"},
+                 {"best_checkpoint", "policy_best.bin"},
+                 {"criterion", kBestCheckpointCriterion}};
 }
 
 // ---- 8. The trainer's part of the state file -------------------------------------------
@@ -382,6 +480,12 @@ void ReinforceTrainer::write_state(std::ostream& out) const {
   w.write_f64(baseline_);
   write_policy(out, policy_, params_);
   write_adamw(out, optimiser_);
+  if (options_.eval_every == 0) return;  // the bytes of runs without periodic evaluation are unchanged
+  BinaryWriter best(out);
+  best.write_u64(static_cast<std::uint64_t>(best_update_));
+  best.write_f64(best_success_);
+  best.write_f64(best_return_);
+  if (best_update_ > 0) write_policy(out, policy_, best_params_);
 }
 
 void ReinforceTrainer::read_state(std::istream& in, const std::string& source, const TrainState&) {
@@ -400,11 +504,31 @@ void ReinforceTrainer::read_state(std::istream& in, const std::string& source, c
     throw std::runtime_error("'" + source + "' is corrupt: the optimiser holds " +
                              std::to_string(optimiser.state().m.size()) + " moments for " +
                              std::to_string(ckpt.params.size()) + " parameters");
+  long best_update = 0;
+  double best_success = kNotApplicable, best_return = kNotApplicable;
+  PolicyVector best_params;
   BinaryReader tail(in, source);
+  if (options_.eval_every > 0) {
+    best_update = static_cast<long>(tail.read_u64("REINFORCE best checkpoint"));
+    best_success = tail.read_f64("REINFORCE best checkpoint");
+    best_return = tail.read_f64("REINFORCE best checkpoint");
+    if (best_update > 0) best_params = read_policy<float>(in, source).params;
+    if (best_params.size() != (best_update > 0 ? ckpt.params.size() : 0))
+      throw std::runtime_error("'" + source + "' is corrupt: the best checkpoint holds " +
+                               std::to_string(best_params.size()) + " parameters");
+  } else if (in.peek() != std::char_traits<char>::eof()) {
+    throw std::runtime_error("'" + source +
+                             "' holds a best checkpoint: the run was made with --eval-every; pass the "
+                             "options of the original run");
+  }
   tail.expect_end();
   baseline_ = baseline;
   params_ = std::move(ckpt.params);
   optimiser_ = std::move(optimiser);
+  best_update_ = best_update;
+  best_success_ = best_success;
+  best_return_ = best_return;
+  best_params_ = std::move(best_params);
 }
 
 // ---- 9. The registry entry ---------------------------------------------------------------
@@ -424,6 +548,9 @@ ReinforceOptions reinforce_options(const TrainerConfig& c) {
   r.baseline_decay = c.real("baseline-decay", r.baseline_decay);
   r.max_grad_norm = c.real("max-grad-norm", r.max_grad_norm);
   r.entropy_coef = c.real("entropy-coef", r.entropy_coef);
+  if (c.has("lr-schedule")) r.lr_schedule = parse_lr_schedule(c.text("lr-schedule", ""));
+  r.eval_every = static_cast<int>(c.integer("eval-every", r.eval_every));
+  r.eval_size = static_cast<int>(c.integer("eval-size", r.eval_size));
   r.init_seed = reinforce_init_seed(r, c.seed);
   return r;
 }
@@ -444,7 +571,14 @@ TrainerEntry reinforce_trainer_entry() {
        "reinforce: normalise (batch return normalisation) or baseline (running average)"},
       {"baseline-decay", K::real, "0.9", "reinforce: running baseline: b <- decay b + (1 - decay) mean G"},
       {"max-grad-norm", K::real, "0", "reinforce: clip the gradient to this L2 norm (0: no clipping)"},
-      {"entropy-coef", K::real, "0", "reinforce: weight of the per-step entropy bonus"}};
+      {"entropy-coef", K::real, "0", "reinforce: weight of the per-step entropy bonus"},
+      {"lr-schedule", K::text, "constant",
+       "reinforce: learning rate: constant, or linear (decays to 0 over --episodes)"},
+      {"eval-every", K::integer, "0",
+       "reinforce: every K updates, evaluate the policy (mean action, --eval-size CEI episodes of their own "
+       "seed stream, not in the budget; curve.csv's eval_* columns) and keep the best as policy_best.bin "
+       "(0: off)"},
+      {"eval-size", K::integer, "20", "reinforce: episodes of each --eval-every evaluation"}};
   e.is_valid = [](const TrainerConfig& c) -> std::string {
     try {
       std::string error;

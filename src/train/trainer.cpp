@@ -63,6 +63,8 @@ std::string Trainer::stop_reason(TrainTermination&) const { return ""; }
 
 double Trainer::best_return() const { return kNotApplicable; }
 
+std::optional<PolicyVector> Trainer::best_params() const { return std::nullopt; }
+
 std::string Trainer::termination_name(TrainTermination t) const { return std::string(to_string(t)); }
 
 // ---- 2. The checks before a step ----------------------------------------------

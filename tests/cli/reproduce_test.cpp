@@ -116,9 +116,32 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
       {"--train-episodes 0", "--train-episodes 0: must be a positive number"},
       {"--eval-episodes -2", "--eval-episodes -2: must be a positive number"},
       {"--planner newton", "--planner 'newton': unknown"},
+      {"--policy-choice worst", "--policy-choice 'worst': unknown; valid: final (policy.bin), best"},
   };
   for (const auto& [args, expected] : cases) {
     test::check_refused("reproduce " + args + " --out '" + (dir / "o").string() + "'", expected, dir);
     CHECK_FALSE(fs::exists(dir / "o" / "stages.json"));
   }
+}
+
+TEST_CASE("reproduce --policy-choice best: training evaluates periodically, evaluate reads policy_best.bin") {
+  const fs::path dir = test::scratch_dir("reproduce_best");
+  const fs::path out = dir / "paper";
+  const auto r = test::run_salsa(
+      "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
+      "--no-figures --policy-choice best --out '" +
+          out.string() + "'",
+      dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  for (const char* agent : {"basic", "risk-averse"}) {
+    INFO(agent);
+    CHECK(fs::exists(out / ("train-" + std::string(agent)) / "policy_best.bin"));
+    const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
+    CHECK(config.find("policy_best.bin") != std::string::npos);
+  }
+  CHECK(r.err.find("--eval-every 2") != std::string::npos);  // 2 updates of 20 episodes
+  const std::string report = test::read_file(out / "report.md");
+  CHECK(report.find("best checkpoint (`policy_best.bin`: every 2 updates") != std::string::npos);
+  CHECK(report.find("normalised max risk after the first second") != std::string::npos);
 }

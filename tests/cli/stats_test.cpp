@@ -85,6 +85,13 @@ TEST_CASE("stats: Kruskal-Wallis and Dunn of three evaluations match the values 
   CHECK(steer["kruskal_wallis"]["message"].get<std::string>().find("equal") != std::string::npos);
   // robot_finish_s is empty in the first row of each: 2 applicable values per robot.
   CHECK(j["metrics"][3]["robots"][0]["count"] == 2);
+  // The three metrics beside the paper's follow; these hand-made files lack their columns: no values.
+  REQUIRE(j["metrics"].size() == 8);
+  CHECK(j["metrics"][5]["column"] == "max_norm_risk_after_1s_0");
+  CHECK(j["metrics"][6]["column"] == "mean_norm_risk_until_pass_0");
+  CHECK(j["metrics"][7]["column"] == "max_norm_risk_recorded_0");
+  CHECK(j["metrics"][7]["robots"][0]["count"] == 0);
+  CHECK(j["metrics"][7]["robots"][0]["median"].is_null());
   const std::string md = test::read_file(dir / "out" / "stats.md");
   CHECK(md.find("Kruskal-Wallis H(2) = 7.20") != std::string::npos);
   CHECK(md.find("| a vs b | -1.34 |") != std::string::npos);

@@ -81,6 +81,73 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and
         std::string::npos);
 }
 
+TEST_CASE("--eval-every and --lr-schedule linear: eval columns, policy_best.bin, a byte-exact --resume") {
+  const fs::path dir = test::scratch_dir("train_eval");
+  const std::string options = "--batch 10 --eval-every 1 --eval-size 2 --lr-schedule linear ";
+  const std::string run = kTiny + "--episodes 40 " + options;
+  const auto straight = test::run_salsa(run + "--threads 1" + out_arg(dir / "straight"), dir);
+  INFO(straight.err);
+  REQUIRE(straight.exit_code == 0);
+  CHECK(straight.out.find("policy_best.bin") != std::string::npos);
+  const CsvTable t = CsvTable::read(dir / "straight" / "curve.csv");
+  REQUIRE(t.row_count() == 4);
+  CHECK(t.columns().back() == "eval_max_norm_risk");
+  CHECK_FALSE(t.column("eval_return")[0].empty());
+  CHECK(t.column("episodes")[3] == "40");  // the evaluation episodes are not in the budget
+  const std::string config = test::read_file(dir / "straight" / "config.json");
+  for (const char* key :
+       {"\"criterion\": \"highest eval_success_rate", "\"best_checkpoint\": \"policy_best.bin\"",
+        "\"every_updates\": 1", "\"kind\": \"linear\""})
+    CHECK(config.find(key) != std::string::npos);
+  // Stopped after the first update by the env-step budget (outside the run block), then resumed.
+  const auto first = test::run_salsa(run + "--threads 2 --budget-env-steps 1" + out_arg(dir / "split"), dir);
+  REQUIRE(first.exit_code == 0);
+  REQUIRE(CsvTable::read(dir / "split" / "curve.csv").row_count() == 1);
+  const auto second = test::run_salsa(run + "--threads 2 --resume" + out_arg(dir / "split"), dir);
+  INFO(second.err);
+  REQUIRE(second.exit_code == 0);
+  for (const char* f : {"policy.bin", "policy_best.bin", "curve.csv"})
+    CHECK(test::read_file(dir / "split" / f) == test::read_file(dir / "straight" / f));
+  // The schedule's horizon and the evaluation belong to the run: --resume refuses to change or drop them.
+  const auto longer =
+      test::run_salsa(kTiny + "--episodes 60 " + options + "--resume" + out_arg(dir / "split"), dir);
+  CHECK(longer.exit_code == 2);
+  CHECK(longer.err.find("option reinforce.lr_schedule.episodes is 40 in the saved run but 60 now") !=
+        std::string::npos);
+  const auto dropped = test::run_salsa(
+      kTiny + "--episodes 40 --batch 10 --lr-schedule linear --eval-size 2 --resume" + out_arg(dir / "split"),
+      dir);
+  CHECK(dropped.exit_code == 2);
+  CHECK(dropped.err.find("option reinforce.eval is") != std::string::npos);
+  CHECK(dropped.err.find("in the saved run but absent (off) now") != std::string::npos);
+  // evaluate --policy-choice best reads policy_best.bin beside the given policy (or in the given folder).
+  for (const std::string& given : {(dir / "straight" / "policy.bin").string(), (dir / "straight").string()}) {
+    const auto e = test::run_salsa("evaluate --robot policy --policy '" + given +
+                                       "' --policy-choice best --episodes 1 --no-traces" + out_arg(dir / "e"),
+                                   dir);
+    INFO(e.err);
+    REQUIRE(e.exit_code == 0);
+    const std::string econfig = test::read_file(dir / "e" / "config.json");
+    CHECK(econfig.find("policy_best.bin") != std::string::npos);
+    CHECK(econfig.find("\"policy_choice\": \"best\"") != std::string::npos);
+    fs::remove_all(dir / "e");
+  }
+}
+
+TEST_CASE("evaluate --policy-choice: a missing best checkpoint and a bad choice are refused with the fix") {
+  const fs::path dir = test::scratch_dir("train_policy_choice");
+  REQUIRE(test::run_salsa(kTiny + "--episodes 10 --batch 10" + out_arg(dir / "run"), dir).exit_code == 0);
+  CHECK_FALSE(fs::exists(dir / "run" / "policy_best.bin"));  // no --eval-every: no best checkpoint
+  const std::string policy = " --robot policy --policy '" + (dir / "run" / "policy.bin").string() + "'";
+  test::check_refused("evaluate" + policy + " --policy-choice best" + out_arg(dir / "e"),
+                      "policy_best.bin does not exist; train with --eval-every K", dir);
+  test::check_refused("evaluate" + policy + " --policy-choice worst" + out_arg(dir / "e"),
+                      "--policy-choice 'worst': unknown; valid: final (policy.bin), best", dir);
+  test::check_refused("evaluate --robot social-forces --policy-choice best" + out_arg(dir / "e"),
+                      "--policy-choice applies to --robot policy only", dir);
+  CHECK_FALSE(fs::exists(dir / "e"));
+}
+
 TEST_CASE("SIGINT writes a checkpoint between updates, it equals a straight run to the same episode") {
   const fs::path dir = test::scratch_dir("train_sigint");
   const fs::path out = dir / "o";
@@ -140,6 +207,10 @@ TEST_CASE("train refuses bad input with one line, exit 2 and no files") {
       {"--gamma 2", "ReinforceOptions::gamma = 2"},
       {"--lr -1", "AdamWOptions::lr = -1"},
       {"--variance-reduction pca", "unknown variance reduction 'pca'"},
+      {"--lr-schedule cosine", "--lr-schedule 'cosine': unknown; valid: constant, linear"},
+      {"--eval-every -1", "ReinforceOptions::eval_every = -1"},
+      {"--eval-size 0", "ReinforceOptions::eval_size = 0"},
+      {"--eval-every x", "--eval-every 'x': expected an integer"},
       {"--checkpoint-every 0", "--checkpoint-every 0: must be >= 1"},
       {"--planner newton", "--planner 'newton': unknown"},
       {"--threads -1", "--threads -1: must be >= 0"},

@@ -50,15 +50,18 @@ std::vector<EvaluationSample> three_robots(const fs::path& root) {
 
 }  // namespace
 
-TEST_CASE("compared_metrics: the five MODEL 7 metrics with their columns and units") {
+TEST_CASE("compared_metrics: the five MODEL 7 metrics, then the three beside the paper's") {
   std::vector<std::string> columns, units;
   for (const ComparedMetric& m : compared_metrics()) {
     columns.push_back(m.column);
     units.push_back(m.unit);
   }
   CHECK(columns == std::vector<std::string>{"max_norm_risk_0", "steer_input_0", "sidestep_input_0",
-                                            "robot_finish_s", "min_distance"});
-  CHECK(units == std::vector<std::string>{"-", "s", "s", "s", "m"});
+                                            "robot_finish_s", "min_distance", "max_norm_risk_after_1s_0",
+                                            "mean_norm_risk_until_pass_0", "max_norm_risk_recorded_0"});
+  CHECK(units == std::vector<std::string>{"-", "s", "s", "s", "m", "-", "-", "-"});
+  CHECK(is_beside_paper("max_norm_risk_recorded_0"));
+  CHECK_FALSE(is_beside_paper("max_norm_risk_0"));
 }
 
 TEST_CASE("read_evaluation: end states, threshold count and applicable values in row order") {
@@ -73,11 +76,29 @@ TEST_CASE("read_evaluation: end states, threshold count and applicable values in
   CHECK(s[0].threshold_reached == 2);  // the two 1.0s; 0.9 is below
   CHECK(s[1].threshold_reached == 1);
   CHECK(s[2].threshold_reached == 0);
-  REQUIRE(s[0].values.size() == 5);
+  REQUIRE(s[0].values.size() == 8);
+  CHECK(s[0].values[5].empty());  // a file without the columns beside the paper's: no values
+  CHECK(s[0].values[7].empty());
   CHECK(s[0].values[0] == std::vector<double>{1.0, 1.0, 0.9});
   CHECK(s[0].values[3] == std::vector<double>{12.0, 12.5});  // empty = not applicable
   CHECK(s[2].values[1] == std::vector<double>{0.0, 0.0});
   CHECK(s[2].values[4] == std::vector<double>{1.5, 1.4, 1.6});
+}
+
+TEST_CASE("read_evaluation: the metrics beside the paper's are read from their columns when present") {
+  const fs::path dir = test::fresh_dir("evaluation_comparison/beside");
+  std::ofstream(dir / "episodes.csv")
+      << "episode,end_state,max_norm_risk_0,steer_input_0,sidestep_input_0,robot_finish_s,min_distance,"
+         "max_norm_risk_after_1s_0,mean_norm_risk_until_pass_0,max_norm_risk_recorded_0\n"
+         "0,finished,1.0,0.3,0.1,12.0,0.9,0.7,0.4,0.98\n"
+         "1,finished,0.8,0.3,0.1,12.0,0.9,,0.5,0.8\n";
+  const EvaluationSample s = read_evaluation(dir, "A");
+  REQUIRE(s.values.size() == 8);
+  CHECK(s.values[5] == std::vector<double>{0.7});  // empty: an episode shorter than 1 s
+  CHECK(s.values[6] == std::vector<double>{0.4, 0.5});
+  CHECK(s.values[7] == std::vector<double>{0.98, 0.8});
+  const EvaluationComparison c = compare_evaluations({s});
+  CHECK(c.metric("mean_norm_risk_until_pass_0").median[0] == doctest::Approx(0.45));
 }
 
 TEST_CASE("read_evaluation: errors name the file, and the line and column of a bad value") {
@@ -110,7 +131,7 @@ TEST_CASE("read_evaluation: errors name the file, and the line and column of a b
 TEST_CASE("compare_evaluations: per-robot medians and IQR of each column, NaN for no value") {
   const EvaluationComparison c =
       compare_evaluations(three_robots(test::fresh_dir("evaluation_comparison/medians")));
-  REQUIRE(c.metrics.size() == 5);
+  REQUIRE(c.metrics.size() == 8);
   const MetricComparison& risk = c.metric("max_norm_risk_0");
   CHECK(risk.count == std::vector<int>{3, 3, 3});
   CHECK(risk.median == std::vector<double>{1.0, 0.6, 0.3});

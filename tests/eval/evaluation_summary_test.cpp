@@ -70,10 +70,41 @@ TEST_CASE("summarise_evaluation: the metrics of MODEL 7, in episodes.csv's order
   const EvaluationSummary s = summarise_evaluation(five_episodes());
   std::vector<std::string> names;
   for (const MetricSummary& m : s.metrics) names.push_back(m.name);
-  CHECK(names == std::vector<std::string>{"max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0",
-                                          "solver_failures_0", "switches_0", "min_distance",
-                                          "lateral_distance_at_pass", "lateral_difference_at_pass",
-                                          "robot_finish_s", "duration_s", "return", "wall_s"});
+  CHECK(names == std::vector<std::string>{
+                     "max_norm_risk_0", "steer_input_0", "sidestep_input_0", "replans_0", "solver_failures_0",
+                     "switches_0", "min_distance", "lateral_distance_at_pass", "lateral_difference_at_pass",
+                     "robot_finish_s", "duration_s", "return", "wall_s", "max_norm_risk_after_1s_0",
+                     "mean_norm_risk_until_pass_0", "max_norm_risk_recorded_0"});
+}
+
+TEST_CASE("summarise_evaluation: the metrics beside the paper's, from each episode's CEI metrics") {
+  // Three CEI episodes; the mean until the pass is sum / steps (0.9 / 3 = 0.3, 2.0 / 4 = 0.5, 0.4 / 1),
+  // the episode shorter than 1 s has no max after 1 s (left out: 2 episodes, median of 0.6 and 0.7).
+  std::vector<EpisodeRecord> v;
+  const double after_1s[] = {0.6, 0.7, kNotApplicable};
+  const double sums[] = {0.9, 2.0, 0.4};
+  const int steps[] = {3, 4, 1};
+  const double recorded[] = {0.95, 1.1, 0.5};
+  for (int k = 0; k < 3; ++k) {
+    EpisodeRecord r = cei_episode(EndState::finished, 1.0, 0.0, 0);
+    r.cei[0]->max_norm_risk_after_1s = after_1s[k];
+    r.cei[0]->norm_risk_sum_until_pass = sums[k];
+    r.cei[0]->steps_until_pass = steps[k];
+    r.cei[0]->max_norm_risk_recorded = recorded[k];
+    v.push_back(r);
+  }
+  const EvaluationSummary s = summarise_evaluation(v);
+  const auto get = [&](const std::string& name) {
+    for (const MetricSummary& m : s.metrics)
+      if (m.name == name) return m;
+    FAIL("no metric " << name);
+    return MetricSummary{};
+  };
+  CHECK(get("max_norm_risk_after_1s_0").count == 2);
+  CHECK(get("max_norm_risk_after_1s_0").median == doctest::Approx(0.65));
+  CHECK(get("mean_norm_risk_until_pass_0").count == 3);
+  CHECK(get("mean_norm_risk_until_pass_0").median == doctest::Approx(0.4));  // of 0.3, 0.5, 0.4
+  CHECK(get("max_norm_risk_recorded_0").median == doctest::Approx(0.95));
 }
 
 TEST_CASE("summarise_evaluation: median and quartiles over the episodes where a metric applies") {
@@ -138,5 +169,5 @@ TEST_CASE("EvaluationSummary::markdown: one row per metric, empty cells where no
   CHECK(md.find("| lateral_distance_at_pass | 0 | | | |\n") != std::string::npos);
   int rows = 0;
   for (char ch : md) rows += ch == '\n';
-  CHECK(rows == 2 + 13);
+  CHECK(rows == 2 + 16);  // 13 MODEL 7 metrics, then the 3 beside the paper's
 }

@@ -37,6 +37,10 @@ EpisodeRecord robot_record() {
   m.threshold = 0.625;
   m.replans = 3;
   m.switches = 1;
+  m.max_norm_risk_after_1s = 0.75;
+  m.norm_risk_sum_until_pass = 1.5;
+  m.steps_until_pass = 4;
+  m.max_norm_risk_recorded = 0.875;
   r.cei[0] = m;
   r.min_distance_m = 1.25;
   r.robot_finish_s = 7.5;
@@ -102,13 +106,19 @@ TEST_CASE("result files: episodes.csv has DESIGN's columns, then return and one 
                                              "reward_out_of_bounds",
                                              "reward_finish",
                                              "reward_timeout",
-                                             "reward_perceived_risk"};
+                                             "reward_perceived_risk",
+                                             "max_norm_risk_after_1s_0",
+                                             "mean_norm_risk_until_pass_0",
+                                             "max_norm_risk_recorded_0",
+                                             "max_norm_risk_after_1s_1",
+                                             "mean_norm_risk_until_pass_1",
+                                             "max_norm_risk_recorded_1"};
   CHECK(episode_columns() == expected);
   const std::vector<std::string> rewards = reward_columns();
   REQUIRE(rewards.size() == reward_terms().size());
   for (std::size_t k = 0; k < rewards.size(); ++k)
     CHECK(rewards[k] == "reward_" + std::string(reward_terms()[k].name));
-  CHECK(std::equal(rewards.begin(), rewards.end(), episode_columns().end() - kRewardTermCount));
+  CHECK(std::equal(rewards.begin(), rewards.end(), episode_columns().end() - 6 - kRewardTermCount));
 }
 
 TEST_CASE("result files: an episode row carries the return and every term in its column") {
@@ -140,6 +150,11 @@ TEST_CASE("result files: an episode row carries the return and every term in its
     CHECK(column[0] == 0.5 * (k + 1));
     CHECK_FALSE(column[1].has_value());  // not a robot episode
   }
+  // The metrics beside the paper's: the last columns, empty where no CEI agent is.
+  CHECK(t.column("max_norm_risk_after_1s_0") == std::vector<std::string>{"0.75", ""});
+  CHECK(t.column("mean_norm_risk_until_pass_0")[0] == "0.375");  // 1.5 / 4
+  CHECK(t.column("max_norm_risk_recorded_0")[0] == "0.875");
+  CHECK(t.column("max_norm_risk_recorded_1")[0] == "");
   write_episodes_csv(path, {robot_record()}, {.wall_time = false});
   CHECK(CsvTable::read(path).column("wall_s")[0] == "");
 }

@@ -85,6 +85,9 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
       {[](ReinforceOptions& o) { o.policy.obs_size = 5; }, "ReinforceOptions::policy"},
       {[](ReinforceOptions& o) { o.policy.init_std = -1; }, "PolicyOptions::init_std"},
       {[](ReinforceOptions& o) { o.curriculum.none_episodes = -1; }, "CurriculumOptions::none_episodes"},
+      {[](ReinforceOptions& o) { o.gradient_chunk = 0; }, "ReinforceOptions::gradient_chunk"},
+      {[](ReinforceOptions& o) { o.eval_every = -1; }, "ReinforceOptions::eval_every"},
+      {[](ReinforceOptions& o) { o.eval_size = 0; }, "ReinforceOptions::eval_size"},
   };
   for (const auto& [breaks, field] : rules) {
     ReinforceOptions o;
@@ -96,6 +99,14 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
   CHECK(parse_variance_reduction("baseline") == VarianceReduction::running_baseline);
   CHECK(parse_variance_reduction("batch_normalisation") == VarianceReduction::batch_normalisation);
   CHECK_THROWS_WITH_AS(parse_variance_reduction("pca"), doctest::Contains("valid: batch_normalisation"),
+                       std::invalid_argument);
+  // The options of issue 12 are off by default.
+  CHECK(d.lr_schedule == LrSchedule::constant);
+  CHECK(d.eval_every == 0);
+  CHECK(d.gradient_chunk == 2048);
+  CHECK(parse_lr_schedule("linear") == LrSchedule::linear);
+  CHECK(to_string(LrSchedule::constant) == "constant");
+  CHECK_THROWS_WITH_AS(parse_lr_schedule("cosine"), doctest::Contains("valid: constant, linear"),
                        std::invalid_argument);
 }
 
@@ -141,44 +152,167 @@ TEST_CASE("training is bitwise identical on 1 and 2 threads") {
   CHECK(a.params() != ReinforceTrainer(o, 3).params());
 }
 
-TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted run") {
-  for (const VarianceReduction vr :
-       {VarianceReduction::batch_normalisation, VarianceReduction::running_baseline}) {
-    ReinforceOptions o = tiny_options(40);
-    o.variance_reduction = vr;
-    o.max_grad_norm = 0.5;
-    o.entropy_coef = 0.01;
-    ReinforceTrainer straight(o, 4);
-    TrainState ss;
-    train(straight, training_env_params(), 0, ss);
-    ReinforceTrainer part(o, 4);
-    TrainState ps;
-    TrainHooks hooks;
-    hooks.stop_requested = [&ps] { return ps.steps == 2; };
-    const TrainSummary s1 = train(part, training_env_params(), 0, ps, hooks);
-    CHECK(s1.termination == TrainTermination::stop_requested);
-    CHECK(ps.episodes == 20);
-    const std::string path = scratch_file("state.bin");
-    save_train_state(path, part, ps);
-    ReinforceTrainer resumed(o, 4);
-    TrainState rs = load_train_state(path, resumed);
-    CHECK(rs.episodes == 20);
-    CHECK(rs.log.size() == 2);
-    CHECK(resumed.params() == part.params());
-    train(resumed, training_env_params(), 0, rs);
-    INFO(to_string(vr));
-    CHECK(resumed.params() == straight.params());
-    CHECK(resumed.optimiser().v == straight.optimiser().v);
-    CHECK(resumed.optimiser().steps == 4);
-    CHECK(rs.env_steps == ss.env_steps);
-    if (vr == VarianceReduction::running_baseline) CHECK(resumed.baseline() == straight.baseline());
-    REQUIRE(rs.log.size() == 4);
-    for (std::size_t i = 0; i < 4; ++i) {
-      CHECK(grad_norm(rs.log[i]) == grad_norm(ss.log[i]));
-      CHECK(rs.log[i].means.mean_rewards.input_change == ss.log[i].means.mean_rewards.input_change);
-      CHECK(rs.log[i].step == static_cast<long>(i + 1));
-    }
+TEST_CASE("the parallel update: policy bytes identical on 1 and 2 threads with several gradient chunks") {
+  ReinforceOptions o = tiny_options(30);
+  o.gradient_chunk = 64;  // batches of 10 episodes of 50-250 steps: 8 chunks and more per update
+  ReinforceTrainer a(o, 7), b(o, 7);
+  TrainState sa, sb;
+  train(a, training_env_params(), 1, sa);
+  const TrainSummary sum = train(b, training_env_params(), 2, sb);
+  CHECK(sum.threads_used == 2);
+  REQUIRE(sa.log.size() == 3);
+  CHECK(sa.env_steps / 3 > 4 * o.gradient_chunk);  // several chunks per update, so the threads share work
+  const std::string pa = scratch_file("threads1.bin"), pb = scratch_file("threads2.bin");
+  save_policy(pa, a.policy(), a.params());
+  save_policy(pb, b.policy(), b.params());
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(bytes(pa) == bytes(pb));
+  CHECK(a.optimiser().v == b.optimiser().v);
+  for (std::size_t i = 0; i < sa.log.size(); ++i) CHECK(grad_norm(sa.log[i]) == grad_norm(sb.log[i]));
+  // The chunk is part of the arithmetic (the order of the sums): another chunk moves the last bits only.
+  ReinforceOptions whole = o;
+  whole.gradient_chunk = 1 << 20;
+  ReinforceTrainer c(whole, 7);
+  TrainState sc;
+  train(c, training_env_params(), 2, sc);
+  CHECK(grad_norm(sc.log[0]) == doctest::Approx(grad_norm(sa.log[0])).epsilon(1e-4));
+}
+
+TEST_CASE("the linear learning-rate schedule decays lr from the first update to 0 at the budget") {
+  ReinforceOptions o = tiny_options(40);
+  o.lr_schedule = LrSchedule::linear;
+  const ReinforceTrainer lin(o, 8);
+  CHECK(lin.learning_rate(0) == o.adamw.lr);
+  CHECK(lin.learning_rate(10) == doctest::Approx(0.75 * o.adamw.lr));
+  CHECK(lin.learning_rate(30) == doctest::Approx(0.25 * o.adamw.lr));
+  CHECK(lin.learning_rate(40) == 0.0);
+  const ReinforceTrainer constant(tiny_options(40), 8);
+  CHECK(constant.learning_rate(30) == o.adamw.lr);
+  // The first update is the constant schedule's (factor 1); the second is not.
+  ReinforceTrainer a(o, 8), b(tiny_options(40), 8);
+  TrainState sa, sb;
+  TrainHooks one;
+  one.stop_requested = [&sa] { return sa.steps == 1; };
+  train(a, training_env_params(), 0, sa, one);
+  TrainHooks one_b;
+  one_b.stop_requested = [&sb] { return sb.steps == 1; };
+  train(b, training_env_params(), 0, sb, one_b);
+  CHECK(a.params() == b.params());
+  train(a, training_env_params(), 0, sa);
+  train(b, training_env_params(), 0, sb);
+  CHECK(a.params() != b.params());
+  // AdamW's step with an explicit lr equals a step with those options.
+  AdamWOptions half = o.adamw;
+  half.lr = 0.5 * o.adamw.lr;
+  AdamW<float> x(o.adamw, 3), y(half, 3);
+  Eigen::VectorXf px = Eigen::VectorXf::Constant(3, 1.0f), py = px;
+  const Eigen::VectorXf g = Eigen::VectorXf::LinSpaced(3, -1.0f, 2.0f);
+  x.step(px, g, half.lr);
+  y.step(py, g);
+  CHECK(px == py);
+}
+
+TEST_CASE(
+    "periodic evaluation: every K updates, mean-action episodes of their own stream, not in the budget") {
+  ReinforceOptions o = tiny_options(40);
+  o.eval_every = 2;
+  o.eval_size = 3;
+  ReinforceTrainer t(o, 9);
+  CHECK(t.layout().extra_columns == std::vector<std::string>{"grad_norm", "objective", "mean_std",
+                                                             "eval_return", "eval_success_rate",
+                                                             "eval_max_norm_risk"});
+  CHECK(ReinforceTrainer(tiny_options(40), 9).layout().extra_columns.size() == 3);  // off: unchanged
+  CHECK_FALSE(t.best_params());
+  std::vector<PolicyVector> params_after;
+  TrainHooks hooks;
+  hooks.on_step = [&](const TrainState&) { params_after.push_back(t.params()); };
+  TrainState s;
+  train(t, training_env_params(), 0, s, hooks);
+  REQUIRE(s.log.size() == 4);
+  CHECK(s.episodes == 40);  // the 2 x 3 evaluation episodes are not counted
+  for (std::size_t i = 0; i < 4; ++i) {
+    INFO("update " << i + 1);
+    CHECK(std::isnan(s.log[i].extra[3]) == (i % 2 == 0));  // rows 2 and 4 only
   }
+  // Each evaluation is the mean-action run of periodic_eval_specs on periodic_eval_env, checked by hand.
+  const std::vector<EpisodeSpec> specs = periodic_eval_specs(o, 9);
+  REQUIRE(specs.size() == 3);
+  CHECK(specs[0].run_seed == periodic_eval_seed(9));
+  CHECK(specs[0].run_seed != 9);
+  CHECK(specs[2].index == 2);
+  CHECK(specs[2].opponent == Opponent::cei);
+  const EnvParams env = periodic_eval_env(training_env_params());
+  CHECK(env.threshold.max == evaluation_env_params().threshold.max);
+  CHECK_FALSE(env.end_when_robot_finishes);
+  RolloutOptions mean;
+  mean.actions = ActionMode::mean;
+  for (std::size_t i : {1u, 3u}) {
+    const BatchMeans m = batch_means(run_rollouts(t.policy(), params_after[i], env, specs, mean));
+    CHECK(s.log[i].extra[3] == m.mean_return);
+    CHECK(s.log[i].extra[4] == m.success_rate);
+  }
+  // The best: higher success, then higher return; its parameters are those after its update.
+  const bool second_better =
+      s.log[3].extra[4] > s.log[1].extra[4] ||
+      (s.log[3].extra[4] == s.log[1].extra[4] && s.log[3].extra[3] > s.log[1].extra[3]);
+  const std::size_t best = second_better ? 3 : 1;
+  CHECK(t.best_update() == static_cast<long>(best + 1));
+  CHECK(t.best_eval_return() == s.log[best].extra[3]);
+  REQUIRE(t.best_params());
+  CHECK(*t.best_params() == params_after[best]);
+}
+
+TEST_CASE("stop, save, load, continue: the same parameters as an uninterrupted run") {
+  for (const bool issue12 : {false, true})
+    for (const VarianceReduction vr :
+         {VarianceReduction::batch_normalisation, VarianceReduction::running_baseline}) {
+      ReinforceOptions o = tiny_options(40);
+      o.variance_reduction = vr;
+      o.max_grad_norm = 0.5;
+      o.entropy_coef = 0.01;
+      if (issue12) {  // the linear schedule and the periodic evaluation with its best checkpoint
+        o.lr_schedule = LrSchedule::linear;
+        o.eval_every = 1;
+        o.eval_size = 2;
+        o.gradient_chunk = 100;
+      }
+      ReinforceTrainer straight(o, 4);
+      TrainState ss;
+      train(straight, training_env_params(), 0, ss);
+      ReinforceTrainer part(o, 4);
+      TrainState ps;
+      TrainHooks hooks;
+      hooks.stop_requested = [&ps] { return ps.steps == 2; };
+      const TrainSummary s1 = train(part, training_env_params(), 0, ps, hooks);
+      CHECK(s1.termination == TrainTermination::stop_requested);
+      CHECK(ps.episodes == 20);
+      const std::string path = scratch_file("state.bin");
+      save_train_state(path, part, ps);
+      ReinforceTrainer resumed(o, 4);
+      TrainState rs = load_train_state(path, resumed);
+      CHECK(rs.episodes == 20);
+      CHECK(rs.log.size() == 2);
+      CHECK(resumed.params() == part.params());
+      train(resumed, training_env_params(), 0, rs);
+      INFO(to_string(vr));
+      CHECK(resumed.params() == straight.params());
+      CHECK(resumed.optimiser().v == straight.optimiser().v);
+      CHECK(resumed.optimiser().steps == 4);
+      CHECK(rs.env_steps == ss.env_steps);
+      if (vr == VarianceReduction::running_baseline) CHECK(resumed.baseline() == straight.baseline());
+      CHECK(resumed.best_update() == straight.best_update());
+      CHECK(resumed.best_params() == straight.best_params());
+      if (issue12) CHECK(resumed.best_update() > 0);
+      REQUIRE(rs.log.size() == 4);
+      for (std::size_t i = 0; i < 4; ++i) {
+        CHECK(grad_norm(rs.log[i]) == grad_norm(ss.log[i]));
+        CHECK(rs.log[i].means.mean_rewards.input_change == ss.log[i].means.mean_rewards.input_change);
+        CHECK(rs.log[i].step == static_cast<long>(i + 1));
+      }
+    }
 }
 
 TEST_CASE("an absurd learning rate stops training with a message naming the update, the state stays good") {
@@ -257,4 +391,15 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   const std::string bad = scratch_file("bad.bin");
   std::ofstream(bad, std::ios::binary) << flipped;
   CHECK_THROWS_WITH_AS(load_train_state(bad, fresh), doctest::Contains("checksum"), std::runtime_error);
+  // A run with periodic evaluation: its state holds the best checkpoint, which a trainer without refuses.
+  ReinforceOptions eval = o;
+  eval.eval_every = 1;
+  ReinforceTrainer evaluating(eval, 7);
+  const std::string eval_path = scratch_file("eval.bin");
+  save_train_state(eval_path, evaluating, TrainState{});
+  CHECK_THROWS_WITH_AS(load_train_state(eval_path, fresh), doctest::Contains("holds a best checkpoint"),
+                       std::runtime_error);
+  ReinforceTrainer evaluating_too(eval, 7);
+  CHECK_THROWS_WITH_AS(load_train_state(path, evaluating_too), doctest::Contains("trainer columns"),
+                       std::runtime_error);  // 3 columns in the log, 6 with the evaluation's
 }

@@ -72,17 +72,19 @@ TEST_CASE("add extends the registry, refusing a taken name and an entry without 
 TEST_CASE("the option table: each flag once, shared help joined, refusals say where a flag applies") {
   const TrainerRegistry r = builtin_trainers();
   const std::vector<TrainerOption> options = r.options();
-  for (const char* name : {"batch", "lr", "weight-decay", "gamma", "variance-reduction", "baseline-decay",
-                           "max-grad-norm", "entropy-coef", "space", "eval-episodes", "population", "sigma",
-                           "max-memory-mb", "max-dense-mb", "ipop", "box"})
+  for (const char* name :
+       {"batch", "lr", "weight-decay", "gamma", "variance-reduction", "baseline-decay", "max-grad-norm",
+        "entropy-coef", "lr-schedule", "eval-every", "eval-size", "space", "eval-episodes", "population",
+        "sigma", "max-memory-mb", "max-dense-mb", "ipop", "box"})
     CHECK(std::count_if(options.begin(), options.end(),
                         [&](const TrainerOption& o) { return o.name == name; }) == 1);
-  CHECK(options.size() == 16);
+  CHECK(options.size() == 19);
   const TrainerOption lr = option_named(r, "lr");
   CHECK(lr.help.find("reinforce: AdamW learning rate") != std::string::npos);
   CHECK(lr.help.find("; openai-es: Adam step size (default 0.01)") != std::string::npos);
   CHECK(option_named(r, "eval-episodes").default_text == "10");
   CHECK(r.where_option_applies("batch") == "--trainer reinforce only");
+  CHECK(r.where_option_applies("eval-every") == "--trainer reinforce only");
   CHECK(r.where_option_applies("lr") == "--trainer reinforce and openai-es only");
   CHECK(r.where_option_applies("ipop") == "--trainer cmaes and sep-cmaes only");
   CHECK(r.where_option_applies("box") == "--trainer nlopt:... only");

@@ -22,8 +22,14 @@ struct ComparedMetric {
 };
 
 // The metrics of MODEL 7 that `salsa stats` compares: normalised max risk,
-// CEI steering and sidestepping input, robot time to finish, minimum distance.
+// CEI steering and sidestepping input, robot time to finish, minimum distance;
+// then the three beside the paper's (docs/statistics.md): the max after the
+// first second, the mean until the agents pass, the reference code's recording.
 const std::vector<ComparedMetric>& compared_metrics();
+
+// True for the columns of the three metrics beside the paper's (an
+// episodes.csv written before them lacks them: read_evaluation gives no values).
+bool is_beside_paper(const std::string& column);
 
 // One evaluation read back from its episodes.csv.
 struct EvaluationSample {

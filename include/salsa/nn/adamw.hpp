@@ -58,6 +58,9 @@ class AdamW {
   // One update of `params` in place; throws std::invalid_argument for a size
   // mismatch and std::runtime_error for a non-finite gradient (params untouched).
   void step(VecRef<S> params, ConstVecRef<S> grad);
+  // The same step with learning rate `lr` in place of options().lr (a schedule); step(p, g) is step(p, g,
+  // options().lr).
+  void step(VecRef<S> params, ConstVecRef<S> grad, double lr);
 
   // The options.
   const AdamWOptions& options() const { return options_; }

@@ -26,7 +26,19 @@ struct CeiMetrics {
   int replans = 0;              // [-] replans after the first plan
   int solver_failures = 0;      // [-] failed solves
   int switches = 0;             // [-] strategy switches until the agents pass
+  // Beside the paper's metric (docs/statistics.md, "Metrics beside the paper's"):
+  double max_norm_risk_after_1s =
+      kNotApplicable;  // [-] max of risk_before / theta over the steps at t >= 1 s; NaN: a shorter episode
+  double norm_risk_sum_until_pass = 0.0;  // [-] sum of risk_before / theta over the steps before the pass
+  int steps_until_pass = 0;               // [-] steps decided before the agents pass (all, if they never do)
+  double max_norm_risk_recorded =
+      0.0;  // [-] max of the reference code's recording / theta: risk_after on replan steps, else risk_before
+
+  // Mean of risk_before / theta over the steps before the agents pass; NaN: no step.
+  double mean_norm_risk_until_pass() const;
 };
+
+inline constexpr double kRiskFloorWindow_s = 1.0;  // [s] the first second, left out of max_norm_risk_after_1s
 
 // Per-term reward totals of an episode (MODEL 6; an ablation reads these): one
 // slot per entry of reward_terms() (rl/reward_terms.hpp), which drives the operators.
@@ -84,7 +96,9 @@ struct InteractionTracker {
   void observe(const Body& agent0, const Body& agent1, bool both_walking);
 };
 
-// Adds one CEI step to its metrics.
-void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, CeiMetrics& m);
+// Adds one CEI step to its metrics: the step decided at time t_s (step index
+// times dt_s), `passed` whether the agents had passed before it (MODEL 4).
+void accumulate_cei_step(const CeiState& state, const PedestrianInput& u, double dt_s, double t_s,
+                         bool passed, CeiMetrics& m);
 
 }  // namespace salsa

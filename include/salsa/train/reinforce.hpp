@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,17 @@ std::string_view to_string(VarianceReduction v);
 // std::invalid_argument listing the valid names.
 VarianceReduction parse_variance_reduction(std::string_view name);
 
+// How the learning rate changes over the run.
+enum class LrSchedule {
+  constant,  // adamw.lr at every update
+  linear,    // adamw.lr * (1 - E / episodes) at the update that starts at episode E (SB3's linear schedule)
+};
+
+// "constant" / "linear".
+std::string_view to_string(LrSchedule s);
+// Parses to_string's names; throws std::invalid_argument listing the valid names.
+LrSchedule parse_lr_schedule(std::string_view name);
+
 // AdamW as REINFORCE uses it: lr 3e-4 (MODEL 7: 1e-3, docs/training.md), PyTorch's other defaults, ascent.
 AdamWOptions reinforce_adamw_defaults();
 
@@ -64,6 +76,12 @@ struct ReinforceOptions {
   double max_grad_norm = 0.0;       // [-] clip the gradient to this L2 norm; 0: no clipping
   double entropy_coef = 0.0;        // [-] weight of the per-step entropy bonus, >= 0
   std::uint64_t init_seed = 0;      // [-] seed of init_params; 0: derived from the run seed
+  LrSchedule lr_schedule = LrSchedule::constant;  // [-] constant, or linear decay to 0 over `episodes`
+  int eval_every = 0;  // [-] updates between periodic evaluations (and best-checkpoint selection); 0: none
+  int eval_size = 20;  // [-] mean-action CEI episodes of each periodic evaluation (own seed stream, not in
+                       // the training budget; MODEL 7's evaluation randomisation)
+  long gradient_chunk = 2048;  // [-] batch columns per policy_gradient call: the unit the update's threads
+                               // share and the order of its sums (the bytes depend on it, not on threads)
 
   // Ceres-style validation: false and a message naming field, value and rule.
   bool is_valid(std::string* error) const;
@@ -107,6 +125,14 @@ class ReinforceTrainer final : public Trainer {
   const AdamWState<float>& optimiser() const { return optimiser_.state(); }
   // running_baseline: b; NaN before the first batch.
   double baseline() const { return baseline_; }
+  // eval_every > 0: the parameters of the best periodic evaluation so far (nullopt before the first).
+  std::optional<PolicyVector> best_params() const override;
+  // The update of the best evaluation (0: none yet), its success rate and mean return.
+  long best_update() const { return best_update_; }
+  double best_eval_success() const { return best_success_; }
+  double best_eval_return() const { return best_return_; }
+  // The learning rate of the update that starts at episode `episodes_done` (the schedule).
+  double learning_rate(long episodes_done) const;
 
  private:
   struct Buffers;                     // the update's buffers, reused from batch to batch
@@ -118,7 +144,26 @@ class ReinforceTrainer final : public Trainer {
   AdamW<float> optimiser_;            // AdamW and its state
   double baseline_ = kNotApplicable;  // [-] running_baseline: b; NaN before the first batch
   std::unique_ptr<Buffers> buffers_;  // see Buffers
+  PolicyVector best_params_;          // (num_params) eval_every > 0: the best evaluation's parameters
+  long best_update_ = 0;              // [-] its update; 0: no evaluation yet
+  double best_success_ = kNotApplicable, best_return_ = kNotApplicable;  // [-] its eval success, mean return
+
+  // Runs the periodic evaluation of the current parameters; fills the eval columns and the best.
+  void evaluate_periodically(const EnvParams& env, int threads, long update, StepResult& out);
 };
+
+// The periodic evaluation's episodes: eval_size mean-action CEI episodes of
+// their own seed stream (periodic_eval_seed), the same at every evaluation.
+std::vector<EpisodeSpec> periodic_eval_specs(const ReinforceOptions& options, std::uint64_t seed);
+// The seed of that stream, derived from the run seed (never the run seed itself).
+std::uint64_t periodic_eval_seed(std::uint64_t seed);
+// The environment of the periodic evaluation: the run's (reward, planner, world)
+// with MODEL 7's evaluation randomisation and both agents played to the end.
+EnvParams periodic_eval_env(const EnvParams& training);
+// The best-checkpoint criterion as config.json states it.
+inline constexpr const char* kBestCheckpointCriterion =
+    "highest eval_success_rate (robot finished, no collision), then highest eval_return; the earliest "
+    "update on a tie";
 
 // The REINFORCE options of a config (--batch, --lr, --gamma, ...); throws
 // std::invalid_argument for an unreadable value (not for an invalid one: is_valid).

@@ -14,6 +14,7 @@
 #include <functional>
 #include <istream>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -163,6 +164,9 @@ class Trainer {
                           const std::function<void(int)>& on_episode) = 0;
   // The best return the trainer has seen (search: the best candidate's mean); NaN: none.
   virtual double best_return() const;
+  // The parameters of a selected best checkpoint (policy_best.bin), when the
+  // trainer selects one (REINFORCE with --eval-every); default: nullopt.
+  virtual std::optional<PolicyVector> best_params() const;
   // The summary's name of a termination (default: to_string(t)).
   virtual std::string termination_name(TrainTermination t) const;
 
