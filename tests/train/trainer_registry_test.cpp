@@ -74,11 +74,29 @@ TEST_CASE("add extends the registry, refusing a taken name and an entry without 
 TEST_CASE("the option table: each flag once, shared help joined, refusals say where a flag applies") {
   const TrainerRegistry r = builtin_trainers();
   const std::vector<TrainerOption> options = r.options();
-  for (const char* name :
-       {"batch", "lr", "weight-decay", "gamma", "variance-reduction", "baseline-decay", "max-grad-norm",
-        "entropy-coef", "lr-schedule", "eval-every", "eval-size", "space", "eval-episodes", "population",
-        "sigma", "max-memory-mb", "max-dense-mb", "obs-norm", "ipop", "box", "step-size", "top-directions",
-        "eta-sigma"})
+  for (const char* name : {"batch",
+                           "lr",
+                           "weight-decay",
+                           "gamma",
+                           "variance-reduction",
+                           "baseline-decay",
+                           "max-grad-norm",
+                           "entropy-coef",
+                           "lr-schedule",
+                           "eval-every",
+                           "eval-size",
+                           "space",
+                           "eval-episodes",
+                           "population",
+                           "sigma",
+                           "max-memory-mb",
+                           "max-dense-mb",
+                           "obs-norm",
+                           "ipop",
+                           "box",
+                           "step-size",
+                           "top-directions",
+                           "eta-sigma"})
     CHECK(std::count_if(options.begin(), options.end(),
                         [&](const TrainerOption& o) { return o.name == name; }) == 1);
   CHECK(options.size() == 23);
