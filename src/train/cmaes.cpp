@@ -240,8 +240,7 @@ void CmaEs::tell(const Eigen::VectorXd& fitness) {
   }
   termination_ = check_budget();
   if (termination_ != SearchTermination::running) {
-    stop_reason_ = std::string(to_string(termination_)) + " after " + std::to_string(progress_.evaluations) +
-                   " evaluations";
+    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
     return;
   }
   const SearchTermination converged = check_convergence(fitness);
@@ -289,13 +288,8 @@ void CmaEs::update_distribution(const std::vector<int>& order) {
 // ---- 6. stopping (Hansen 2016, Appendix B.3) -------------------------------
 
 SearchTermination CmaEs::check_budget() const {
-  if (options_.max_evaluations > 0 && progress_.evaluations >= options_.max_evaluations)
-    return SearchTermination::max_evaluations;
-  if (options_.max_generations > 0 && progress_.generations >= options_.max_generations)
-    return SearchTermination::max_generations;
-  if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness))
-    return SearchTermination::target_fitness;
-  return SearchTermination::running;
+  return search_detail::budget_termination(progress_, options_.max_evaluations, options_.max_generations,
+                                           options_.target_fitness);
 }
 
 SearchTermination CmaEs::check_convergence(const Eigen::VectorXd& fitness) const {

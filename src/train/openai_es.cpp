@@ -154,16 +154,12 @@ void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
   if (!theta_.allFinite()) {
     termination_ = SearchTermination::solver_failure;
     stop_reason_ = "theta became non-finite at generation " + std::to_string(progress_.generations);
-  } else if (options_.max_evaluations > 0 && progress_.evaluations >= options_.max_evaluations) {
-    termination_ = SearchTermination::max_evaluations;
-  } else if (options_.max_generations > 0 && progress_.generations >= options_.max_generations) {
-    termination_ = SearchTermination::max_generations;
-  } else if (search_detail::reached_target(progress_.best_fitness, options_.target_fitness)) {
-    termination_ = SearchTermination::target_fitness;
+  } else {
+    termination_ = search_detail::budget_termination(progress_, options_.max_evaluations,
+                                                     options_.max_generations, options_.target_fitness);
   }
   if (stop() && stop_reason_.empty())
-    stop_reason_ = std::string(to_string(termination_)) + " after " + std::to_string(progress_.evaluations) +
-                   " evaluations";
+    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
 }
 
 // ---- 6. state (de)serialisation --------------------------------------------

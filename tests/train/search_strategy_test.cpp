@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -118,4 +119,20 @@ TEST_CASE("a -inf fitness does not count as reaching the default (-inf: never) t
     CHECK_FALSE(s->stop());
     CHECK(s->best_fitness() == -std::numeric_limits<double>::infinity());
   }
+}
+
+TEST_CASE("budget_termination: evaluations before generations before the target (0: no limit)") {
+  SearchProgress p;
+  p.evaluations = 100;
+  p.generations = 10;
+  p.best_fitness = -5.0;
+  const double none = -std::numeric_limits<double>::infinity();
+  using search_detail::budget_termination;
+  CHECK(budget_termination(p, 0, 0, none) == SearchTermination::running);
+  CHECK(budget_termination(p, 101, 11, -6.0) == SearchTermination::running);
+  CHECK(budget_termination(p, 100, 10, -5.0) == SearchTermination::max_evaluations);  // all three hold
+  CHECK(budget_termination(p, 0, 10, -5.0) == SearchTermination::max_generations);
+  CHECK(budget_termination(p, 0, 0, -5.0) == SearchTermination::target_fitness);
+  CHECK(search_detail::budget_stop_reason(SearchTermination::max_generations, p) ==
+        "max_generations after 100 evaluations");
 }

@@ -199,6 +199,21 @@ inline bool reached_target(double best_fitness, double target) {
   return target > -std::numeric_limits<double>::infinity() && best_fitness <= target;
 }
 
+// The budget and target tests every strategy shares, in this order: the
+// evaluation budget, the generation budget (0: no limit), the target; running
+// when none holds.
+inline SearchTermination budget_termination(const SearchProgress& p, long max_evaluations,
+                                            long max_generations, double target_fitness) {
+  if (max_evaluations > 0 && p.evaluations >= max_evaluations) return SearchTermination::max_evaluations;
+  if (max_generations > 0 && p.generations >= max_generations) return SearchTermination::max_generations;
+  if (reached_target(p.best_fitness, target_fitness)) return SearchTermination::target_fitness;
+  return SearchTermination::running;
+}
+
+// The stop reason of a strategy that stopped for a budget or its target,
+// e.g. "max_generations after 120 evaluations" (defined below to_string).
+inline std::string budget_stop_reason(SearchTermination t, const SearchProgress& p);
+
 // Throws std::logic_error for ask() after stop().
 inline void throw_stopped(const std::string& who, const std::string& reason) {
   throw std::logic_error(who + "::ask: the search has stopped (" + reason +
@@ -239,6 +254,10 @@ inline std::string format_log_row(const SearchLogRow& r) {
   std::snprintf(buf, sizeof buf, "%8ld %10ld %14.7g %14.7g %14.7g %11.4g %11.4g", r.generation, r.evaluations,
                 r.best_fitness, r.mean_fitness, r.best_ever, r.sigma, r.grad_norm);
   return buf;
+}
+
+inline std::string search_detail::budget_stop_reason(SearchTermination t, const SearchProgress& p) {
+  return std::string(to_string(t)) + " after " + std::to_string(p.evaluations) + " evaluations";
 }
 
 }  // namespace salsa
