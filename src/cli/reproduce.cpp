@@ -27,7 +27,9 @@
 #include "salsa/eval/paper_claims.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/run_metrics.hpp"
+#include "salsa/eval/seed_claims.hpp"
 #include "salsa/rl/parallel.hpp"
+#include "salsa/train/reinforce.hpp"
 #include "experiment.hpp"
 #include "stats.hpp"
 
@@ -48,6 +50,8 @@ struct ReproduceArgs {
   bool quick = false;
   bool force = false;
   bool figures = true;
+  bool replay = true;  // the replay page (replay.html)
+  int seeds = 1;       // [-] training seeds: seed, seed + 1, ..., seed + seeds - 1
   long train_episodes = kPaperTrainEpisodes;
   int eval_episodes = kPaperEvalEpisodes;
   std::string hidden = "256,256,256";
@@ -208,6 +212,8 @@ ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
   a.quick = args.count("quick") > 0;
   a.force = args.count("force") > 0;
   a.figures = args.count("no-figures") == 0;
+  a.replay = args.count("no-replay") == 0;
+  if (args.count("seeds")) a.seeds = read_positive(args, "seeds");
   a.train_episodes = a.quick ? kQuickTrainEpisodes : kPaperTrainEpisodes;
   a.eval_episodes = a.quick ? kQuickEvalEpisodes : kPaperEvalEpisodes;
   if (args.count("train-episodes")) {
@@ -322,8 +328,8 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
      << " episodes per agent, curriculum 1000 episodes without a pedestrian, 1000 with a stationary one, "
         "then the CEI "
         "pedestrian; threshold ~ U[0.6, 0.9], start offsets ~ U[-0.4, 0.4] m; network 13-["
-     << a.hidden << "]-2; seed " << a.common.seed
-     << ". The learning rate is 3e-4, not the paper's 1e-3 (docs/training.md).\n"
+     << a.hidden << "]-2; seed " << a.common.seed << ". The learning rate is "
+     << fmt("%g", reinforce_adamw_defaults().lr) << ", not the paper's 1e-3 (docs/training.md).\n"
      << (a.policy_choice == "best"
              ? "- Evaluated policy: each training's best checkpoint (`policy_best.bin`: every " +
                    std::to_string(best_eval_every(a.train_episodes)) +
@@ -411,10 +417,12 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   } else {
     md << "Not drawn (`--no-figures`).\n\n";
   }
-  md << "**Replay:** [replay.html](replay.html) animates, per robot, the episodes with the median, the "
-        "highest "
-        "and the lowest normalised max risk: both agents, the CEI pedestrian's plan, belief and risk step by "
-        "step (one self-contained page; docs/replay.md).\n\n";
+  if (a.replay)
+    md << "**Replay:** [replay.html](replay.html) animates, per robot, the episodes with the median, the "
+          "highest "
+          "and the lowest normalised max risk: both agents, the CEI pedestrian's plan, belief and risk step "
+          "by "
+          "step (one self-contained page; docs/replay.md).\n\n";
 
   // The paper comparison: each claim checked against our numbers, not asserted (eval/paper_claims).
   md << paper_claims_markdown(check_paper_claims(c));
@@ -458,44 +466,22 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   return md.str();
 }
 
-}  // namespace
+// What one seed's pipeline measured.
+struct SeedOutcome {
+  std::uint64_t seed = 1;
+  EvaluationComparison comparison;
+  std::vector<RunMetrics> evaluation;  // per robot (kRobots order): medians of risk and effort
+  double wall_s = 0.0;                 // [s] sum of its stages (of the runs that made them)
+};
 
 // Long because it lists the pipeline's stages in their order (train, evaluate,
 // statistics, replay, figures, report), each a call and its up-to-date check.
-int run_reproduce(int argc, char** argv) {
-  cxxopts::Options options(
-      "salsa reproduce",
-      "The paper's result (MODEL 7) in one command: trains the basic and the risk-averse REINFORCE agents, "
-      "evaluates them and the social forces robot, runs the statistics, draws the three figures and writes "
-      "report.md. A stage whose outputs exist and were made with the same options and inputs is skipped "
-      "(stages.json); --force reruns everything. --quick: 3000 training and 50 evaluation episodes.");
-  // clang-format off
-  options.add_options()
-      ("quick", "smoke run: 3000 training episodes per agent, 50 evaluation episodes per robot")
-      ("force", "rerun every stage, even those that are up to date")
-      ("train-episodes", "training episodes per agent (default 12000, --quick 3000)", cxxopts::value<long>())
-      ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
-      ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
-      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
-      ("policy-choice", "which policy of each training the evaluation uses: final (policy.bin) or best "
-                        "(policy_best.bin: training evaluates every 10 updates, train --eval-every)", cxxopts::value<std::string>()->default_value("final"))
-      ("no-figures", "skip the figures (no Python needed)");
-  // clang-format on
-  add_common_options(options, "results/paper");
-  const auto args = parse_or_throw(options, argc, argv);
-  if (args.count("help")) {
-    std::cout << options.help() << "\n";
-    return 0;
-  }
-  const ReproduceArgs a = read_reproduce_args(args);
-  std::vector<std::string> argv_words = argv_strings(argc, argv);
-  argv_words.insert(argv_words.begin(), "salsa");
-  OutputFolder folder(a.common.out, "salsa reproduce");
-  folder.commit();  // finished stages are results: a later failure keeps them (rerun to continue)
+SeedOutcome run_pipeline(const ReproduceArgs& a, const std::vector<std::string>& argv_words) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path& out = a.common.out;
   const std::string seed = std::to_string(a.common.seed), threads = std::to_string(a.common.threads);
-  StageRunner runner(a, a.figures ? 8 : 7);
+  fs::create_directories(out);
+  StageRunner runner(a, 6 + (a.replay ? 1 : 0) + (a.figures ? 1 : 0));
   std::vector<fs::path> eval_dirs;
   std::vector<std::vector<std::string>> eval_words;
 
@@ -578,23 +564,24 @@ int run_reproduce(int argc, char** argv) {
                                            "salsa reproduce: per robot the episodes of median, highest and "
                                            "lowest normalised max risk",
                                            "--out", (out / "replay.html").string()});
-  runner.stage("replay", "salsa " + shell_join(replay_words), stage_key(replay_words) + replay_inputs,
-               {out / "replay.html"}, 0, [&] {
-                 for (std::size_t i = 0; i < eval_dirs.size(); ++i) {
-                   const std::vector<int> picked = representative_episodes(eval_dirs[i] / "episodes.csv");
-                   std::string list;
-                   for (int e : picked) list += (list.empty() ? "" : ",") + std::to_string(e);
-                   if (picked.size() == 1) list += "-" + list;
-                   std::vector<std::string> w =
-                       with_option(eval_words[i], "--episodes", std::to_string(picked.back() + 1));
-                   w = with_option(w, "--out", replay_words[1 + i]);
-                   w.insert(w.end(), {"--trace-detail", list, "--no-traces"});
-                   if (const int code = run_in_process(run_evaluate, w); code != 0) return code;
-                   check_same_episodes(eval_dirs[i] / "episodes.csv",
-                                       fs::path(replay_words[1 + i]) / "episodes.csv", picked);
-                 }
-                 return run_in_process(run_replay, replay_words);
-               });
+  if (a.replay)
+    runner.stage("replay", "salsa " + shell_join(replay_words), stage_key(replay_words) + replay_inputs,
+                 {out / "replay.html"}, 0, [&] {
+                   for (std::size_t i = 0; i < eval_dirs.size(); ++i) {
+                     const std::vector<int> picked = representative_episodes(eval_dirs[i] / "episodes.csv");
+                     std::string list;
+                     for (int e : picked) list += (list.empty() ? "" : ",") + std::to_string(e);
+                     if (picked.size() == 1) list += "-" + list;
+                     std::vector<std::string> w =
+                         with_option(eval_words[i], "--episodes", std::to_string(picked.back() + 1));
+                     w = with_option(w, "--out", replay_words[1 + i]);
+                     w.insert(w.end(), {"--trace-detail", list, "--no-traces"});
+                     if (const int code = run_in_process(run_evaluate, w); code != 0) return code;
+                     check_same_episodes(eval_dirs[i] / "episodes.csv",
+                                         fs::path(replay_words[1 + i]) / "episodes.csv", picked);
+                   }
+                   return run_in_process(run_replay, replay_words);
+                 });
   // Figures (matplotlib, Debian's interpreter).
   if (a.figures) {
     const fs::path scripts = fs::path(SALSA_SOURCE_DIR) / "scripts";
@@ -630,6 +617,238 @@ int run_reproduce(int argc, char** argv) {
   write_text(out / "report.md",
              report_markdown(a, argv_words, comparison, training, peaks, runner.records(), total));
   std::fprintf(stderr, "[report] wrote %s\n", (out / "report.md").string().c_str());
+  SeedOutcome outcome{a.common.seed, comparison, {}, 0.0};
+  for (const auto& r : runner.records()) outcome.wall_s += r.wall_s;
+  for (const auto& d : eval_dirs) {
+    RunMetrics m;
+    read_evaluation_metrics(CsvTable::read(d / "episodes.csv"), m);
+    outcome.evaluation.push_back(m);
+  }
+  return outcome;
+}
+
+// The command that one seed's run of `salsa reproduce --seeds` is equal to.
+std::vector<std::string> seed_command(const ReproduceArgs& b) {
+  return {"salsa",
+          "reproduce",
+          "--seed",
+          std::to_string(b.common.seed),
+          "--train-episodes",
+          std::to_string(b.train_episodes),
+          "--eval-episodes",
+          std::to_string(b.eval_episodes),
+          "--hidden",
+          b.hidden,
+          "--planner",
+          b.planner,
+          "--policy-choice",
+          b.policy_choice,
+          "--no-replay",
+          "--no-figures",
+          "--threads",
+          std::to_string(b.common.threads),
+          "--out",
+          b.common.out.string()};
+}
+
+// seeds.csv: per seed and robot the end states and the medians of risk and effort.
+void write_seeds_csv(const fs::path& path, const std::vector<SeedOutcome>& outcomes,
+                     const std::vector<std::vector<PaperClaim>>& claims) {
+  CsvWriter w(path,
+              {"seed", "robot", "episodes", "finished", "collision", "out_of_bounds", "timeout",
+               "threshold_reached", "max_norm_risk_median", "cei_effort_median", "claims_held", "claims"});
+  for (std::size_t s = 0; s < outcomes.size(); ++s) {
+    int held = 0;
+    for (const auto& k : claims[s]) held += k.agrees;
+    const auto& o = outcomes[s];
+    for (std::size_t g = 0; g < o.comparison.samples.size(); ++g) {
+      const auto& x = o.comparison.samples[g];
+      w.write_row({o.seed, x.label, x.episodes, x.finished, x.collision, x.out_of_bounds, x.timeout,
+                   x.threshold_reached, o.evaluation[g].max_norm_risk, o.evaluation[g].cei_effort, held,
+                   static_cast<int>(claims[s].size())});
+    }
+  }
+  w.commit();
+}
+
+// claims.csv: per claim the seeds in which it holds and the Wilson interval.
+void write_claims_csv(const fs::path& path, const std::vector<ClaimTally>& tallies) {
+  CsvWriter w(path, {"claim", "paper", "holds", "seeds", "wilson_lower", "wilson_upper"});
+  for (const auto& t : tallies)
+    w.write_row({t.claim, t.paper, t.holds, t.seeds, t.interval.lower, t.interval.upper});
+  w.commit();
+}
+
+// report.md of `salsa reproduce --seeds N`: the claims counted over seeds, the
+// per-seed table, the pooled statistics, the figure and the wall time.
+// Long because it is the report's text, section by section, as report_markdown.
+std::string seeds_report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
+                                  const std::vector<SeedOutcome>& outcomes,
+                                  const std::vector<std::vector<PaperClaim>>& claims,
+                                  const EvaluationComparison& pooled, const std::vector<double>& seed_wall_s,
+                                  double total_wall_s) {
+  const std::size_t n = outcomes.size();
+  std::ostringstream md;
+  md << "# salsa reproduce --seeds " << n << ": the paper's evaluation (MODEL 7) over " << n
+     << " training seeds\n\n";
+  md << "Produced by `" << shell_join(argv_words) << "` (salsa " << SALSA_VERSION << ").\n\n"
+     << "Seed S trains both agents with seed S and evaluates the three robots (" << a.eval_episodes
+     << " episodes each) with seed S; its run is in `seed-S/`, with its own report.md, and is the same as `"
+     << shell_join(seed_command([&] {
+          ReproduceArgs b = a;
+          b.common.seed = outcomes.front().seed;
+          b.common.out = a.common.out / ("seed-" + std::to_string(b.common.seed));
+          return b;
+        }()))
+     << "`. Training: " << a.train_episodes << " episodes per agent, network 13-[" << a.hidden
+     << "]-2, CEI replan solver `" << a.planner << "`, evaluated policy `"
+     << (a.policy_choice == "best" ? "policy_best.bin" : "policy.bin") << "`.\n\n";
+  md << "## The paper's claims over seeds\n\n"
+     << "Each claim of the single-seed report (\"Beside the paper\"), checked in every seed's run, and "
+        "counted. "
+        "A claim that holds in k of "
+     << n << " seeds has the Wilson 95 % interval of k/" << n
+     << " beside it: the range of the probability that the claim holds for a seed not drawn here.\n\n"
+     << claim_tally_markdown(tally_claims(claims)) << "\nThe table is in `claims.csv`.\n\n";
+  md << "## Per seed\n\nMedians over each seed's evaluation episodes (`seeds.csv`); effort is the CEI "
+        "pedestrian's steering plus sidestepping input [s].\n\n"
+     << "| seed | finished (SF, basic, RA) | collisions (basic, RA) | risk median (SF, basic, RA) | effort "
+        "median (SF, basic, RA) | Kruskal-Wallis H on the risk | claims held "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto& o = outcomes[s];
+    const auto& x = o.comparison.samples;
+    int held = 0;
+    for (const auto& k : claims[s]) held += k.agrees;
+    const auto& kw = o.comparison.metric("max_norm_risk_0").kruskal_wallis;
+    md << "| " << o.seed << " | " << x[0].finished << ", " << x[1].finished << ", " << x[2].finished << " of "
+       << x[0].episodes << " | " << x[1].collision << ", " << x[2].collision << " | "
+       << fmt("%.3f", o.evaluation[0].max_norm_risk) << ", " << fmt("%.3f", o.evaluation[1].max_norm_risk)
+       << ", " << fmt("%.3f", o.evaluation[2].max_norm_risk) << " | "
+       << fmt("%.3g", o.evaluation[0].cei_effort) << ", " << fmt("%.3g", o.evaluation[1].cei_effort) << ", "
+       << fmt("%.3g", o.evaluation[2].cei_effort) << " | "
+       << (kw.defined ? fmt("%.1f", kw.h) : std::string("undefined")) << " | " << held << "/"
+       << claims[s].size() << " |\n";
+  }
+  if (a.figures)
+    md << "\n![per-seed medians](figures/seeds.png)\n\n*Per-seed medians of the normalised max risk and of "
+          "the CEI effort, one line per seed; drawn by `$(bash scripts/find_python.sh) scripts/plot_seeds.py "
+       << a.common.out.string() << "`.*\n\n";
+  md << "\n## Pooled over seeds\n\nThe episodes of all " << n
+     << " seeds pooled per robot. Pooling treats every episode as independent and ignores how much the "
+        "result varies from one training seed to the next, so its p-values say nothing about another seed; "
+        "the count above does. The full pooled tables are in `stats.md` and `stats.json`.\n\n"
+     << [&] {
+          // The single-seed claim table, as a subsection of this one.
+          std::string t = paper_claims_markdown(check_paper_claims(pooled));
+          return "### The claims on the pooled episodes" + t.substr(t.find('\n'));
+        }();
+  md << "## Wall time\n\nOn " << resolve_threads(a.common.threads)
+     << " threads.\n\n| seed | wall time (sum of "
+        "its stages) |\n|---|---|\n";
+  double sum = 0.0;
+  for (std::size_t s = 0; s < n; ++s) {
+    md << "| " << outcomes[s].seed << " | " << fmt("%.1f s", seed_wall_s[s]) << " |\n";
+    sum += seed_wall_s[s];
+  }
+  md << "\nSum: " << fmt("%.1f s", sum) << " (" << fmt("%.1f", sum / 60.0) << " min). This invocation took "
+     << fmt("%.1f s", total_wall_s) << " end to end (stages skipped as up to date cost nothing).\n";
+  return md.str();
+}
+
+// `--seeds N`: the pipeline once per seed into OUT/seed-S (no figures, no
+// replay), then the claims counted over seeds and the pooled statistics.
+int run_seeds(const ReproduceArgs& a, const std::vector<std::string>& argv_words) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path& out = a.common.out;
+  std::vector<SeedOutcome> outcomes;
+  std::vector<double> seed_wall_s;
+  for (int k = 0; k < a.seeds; ++k) {
+    ReproduceArgs b = a;
+    b.seeds = 1;
+    b.figures = false;
+    b.replay = false;
+    b.common.seed = a.common.seed + static_cast<std::uint64_t>(k);
+    b.common.out = out / ("seed-" + std::to_string(b.common.seed));
+    std::fprintf(stderr, "[seed %d/%d] seed %llu into %s\n", k + 1, a.seeds,
+                 static_cast<unsigned long long>(b.common.seed), b.common.out.string().c_str());
+    outcomes.push_back(run_pipeline(b, seed_command(b)));
+    seed_wall_s.push_back(outcomes.back().wall_s);
+  }
+  std::vector<std::vector<PaperClaim>> claims;
+  for (const auto& o : outcomes) claims.push_back(check_paper_claims(o.comparison));
+  std::vector<EvaluationSample> pooled_samples;
+  for (std::size_t g = 0; g < outcomes.front().comparison.samples.size(); ++g) {
+    std::vector<EvaluationSample> of_robot;
+    for (const auto& o : outcomes) of_robot.push_back(o.comparison.samples[g]);
+    pooled_samples.push_back(pool_samples(of_robot, of_robot.front().label));
+  }
+  const EvaluationComparison pooled = compare_evaluations(std::move(pooled_samples));
+  write_text(out / "stats.md", pooled.markdown());
+  write_json(out / "stats.json", pooled.to_json());
+  write_seeds_csv(out / "seeds.csv", outcomes, claims);
+  write_claims_csv(out / "claims.csv", tally_claims(claims));
+  if (a.figures) {
+    const fs::path scripts = fs::path(SALSA_SOURCE_DIR) / "scripts";
+    std::fflush(stdout);
+    const int status =
+        std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() + "')\" && \"$PY\" '" +
+                     (scripts / "plot_seeds.py").string() + "' '" + out.string() + "'")
+                        .c_str());
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw std::runtime_error("scripts/plot_seeds.py failed; rerun with --no-figures to skip the figure");
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_text(out / "report.md",
+             seeds_report_markdown(a, argv_words, outcomes, claims, pooled, seed_wall_s, total));
+  const auto tallies = tally_claims(claims);
+  int all_held = 0;
+  for (const auto& t : tallies) all_held += t.holds == t.seeds;
+  std::printf("%d seeds; %d of %zu claims hold in every seed; wrote %s\n", a.seeds, all_held, tallies.size(),
+              (out / "report.md").string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+// Options, then one seed (the paper's run) or several (run_seeds).
+int run_reproduce(int argc, char** argv) {
+  cxxopts::Options options(
+      "salsa reproduce",
+      "The paper's result (MODEL 7) in one command: trains the basic and the risk-averse REINFORCE agents, "
+      "evaluates them and the social forces robot, runs the statistics, draws the three figures and writes "
+      "report.md. A stage whose outputs exist and were made with the same options and inputs is skipped "
+      "(stages.json); --force reruns everything. --quick: 3000 training and 50 evaluation episodes.");
+  // clang-format off
+  options.add_options()
+      ("quick", "smoke run: 3000 training episodes per agent, 50 evaluation episodes per robot")
+      ("force", "rerun every stage, even those that are up to date")
+      ("train-episodes", "training episodes per agent (default 12000, --quick 3000)", cxxopts::value<long>())
+      ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
+      ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
+      ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
+      ("policy-choice", "which policy of each training the evaluation uses: final (policy.bin) or best "
+                        "(policy_best.bin: training evaluates every 10 updates, train --eval-every)", cxxopts::value<std::string>()->default_value("final"))
+      ("seeds", "training seeds per agent: --seed, --seed + 1, ...; each seed's run goes into OUT/seed-S and "
+                "report.md counts the seeds in which each claim holds (default 1: the paper's single run in OUT)", cxxopts::value<int>())
+      ("no-replay", "skip the replay page (replay.html)")
+      ("no-figures", "skip the figures (no Python needed)");
+  // clang-format on
+  add_common_options(options, "results/paper");
+  const auto args = parse_or_throw(options, argc, argv);
+  if (args.count("help")) {
+    std::cout << options.help() << "\n";
+    return 0;
+  }
+  const ReproduceArgs a = read_reproduce_args(args);
+  std::vector<std::string> argv_words = argv_strings(argc, argv);
+  argv_words.insert(argv_words.begin(), "salsa");
+  OutputFolder folder(a.common.out, "salsa reproduce");
+  folder.commit();  // finished stages are results: a later failure keeps them (rerun to continue)
+  if (a.seeds > 1) return run_seeds(a, argv_words);
+  const SeedOutcome o = run_pipeline(a, argv_words);
+  const EvaluationComparison& comparison = o.comparison;
+  const fs::path& out = a.common.out;
   const MetricComparison& risk = comparison.metric("max_norm_risk_0");
   std::printf(
       "normalised max risk medians: social-forces %.3f, basic %.3f, risk-averse %.3f; %s\n"

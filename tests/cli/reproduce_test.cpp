@@ -117,6 +117,7 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
       {"--eval-episodes -2", "--eval-episodes -2: must be a positive number"},
       {"--planner newton", "--planner 'newton': unknown"},
       {"--policy-choice worst", "--policy-choice 'worst': unknown; valid: final (policy.bin), best"},
+      {"--seeds 0", "--seeds 0: must be a positive number"},
   };
   for (const auto& [args, expected] : cases) {
     test::check_refused("reproduce " + args + " --out '" + (dir / "o").string() + "'", expected, dir);
@@ -144,4 +145,50 @@ TEST_CASE("reproduce --policy-choice best: training evaluates periodically, eval
   const std::string report = test::read_file(out / "report.md");
   CHECK(report.find("best checkpoint (`policy_best.bin`: every 2 updates") != std::string::npos);
   CHECK(report.find("normalised max risk after the first second") != std::string::npos);
+}
+
+TEST_CASE("reproduce --seeds 2: one run per seed, the claims counted over seeds, the pooled statistics") {
+  const fs::path dir = test::scratch_dir("reproduce_seeds");
+  const fs::path out = dir / "seeds";
+  const bool figures = have_matplotlib();
+  const std::string tiny = "--train-episodes 40 --eval-episodes 3 --hidden 8 --threads 2 ";
+  const auto r = test::run_salsa("reproduce --seeds 2 --seed 4 " + tiny + (figures ? "" : "--no-figures ") +
+                                     "--out '" + out.string() + "'",
+                                 dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.find("[seed 2/2] seed 5 into") != std::string::npos);
+  for (const char* f : {"seed-4/report.md", "seed-5/report.md", "seed-5/train-risk-averse/policy.bin",
+                        "seed-4/eval-social-forces/episodes.csv", "stats.json", "stats.md", "seeds.csv",
+                        "claims.csv", "report.md"})
+    CHECK_MESSAGE(fs::exists(out / f), f);
+  CHECK_FALSE(fs::exists(out / "seed-4" / "replay.html"));  // per-seed runs: no replay, no figures
+  if (figures) CHECK(fs::exists(out / "figures" / "seeds.png"));
+
+  // A seed's run is the single-seed run of that seed, byte for byte.
+  const auto single = test::run_salsa(
+      "reproduce --seed 5 " + tiny + "--no-figures --no-replay --out '" + (dir / "single").string() + "'",
+      dir);
+  REQUIRE(single.exit_code == 0);
+  for (const char* f : {"train-basic/policy.bin", "train-risk-averse/policy.bin"})
+    CHECK_MESSAGE(test::read_file(out / "seed-5" / f) == test::read_file(dir / "single" / f), f);
+  const CsvTable a = CsvTable::read(out / "seed-5" / "eval-risk-averse" / "episodes.csv");
+  const CsvTable b = CsvTable::read(dir / "single" / "eval-risk-averse" / "episodes.csv");
+  REQUIRE(a.columns() == b.columns());
+  for (const auto& c : a.columns())
+    if (c != "wall_s") CHECK_MESSAGE(a.column(c) == b.column(c), c);  // wall time aside
+
+  const CsvTable seeds = CsvTable::read(out / "seeds.csv");
+  CHECK(seeds.row_count() == 6);  // 2 seeds x 3 robots
+  CHECK(seeds.column("seed") == std::vector<std::string>{"4", "4", "4", "5", "5", "5"});
+  const CsvTable claims = CsvTable::read(out / "claims.csv");
+  REQUIRE(claims.row_count() > 0);
+  for (const auto& n : claims.column("seeds")) CHECK(n == "2");
+  const std::string report = test::read_file(out / "report.md");
+  CHECK(report.find("# salsa reproduce --seeds 2") != std::string::npos);
+  CHECK(report.find("## The paper's claims over seeds") != std::string::npos);
+  CHECK(report.find("| seeds where it holds | 95 % interval (Wilson) |") != std::string::npos);
+  CHECK(report.find("## Pooled over seeds") != std::string::npos);
+  const auto stats = nlohmann::json::parse(test::read_file(out / "stats.json"));
+  CHECK(stats.dump().find("\"episodes\":6") != std::string::npos);  // 2 seeds x 3 episodes per robot
 }
