@@ -48,8 +48,8 @@ LrSchedule parse_lr_schedule(std::string_view name) {
 
 AdamWOptions reinforce_adamw_defaults() {
   AdamWOptions o;
-  o.lr = 3e-4;  // MODEL 7 says 1e-3; 3e-4 chosen by measurement (docs/training.md): 1e-3 collapsed to 0 %
-                // success late in training
+  o.lr = 1e-4;  // MODEL 7 says 1e-3; 1e-4 chosen by measurement over seeds (docs/training.md): at 1e-3
+                // and 3e-4 training collapsed late in some seeds
   o.maximize = true;
   return o;
 }
@@ -564,7 +564,7 @@ TrainerEntry reinforce_trainer_entry() {
   e.options = {
       {"batch", K::integer, "20", "reinforce: episodes per update (MODEL 7: 20)"},
       {"lr", K::real, "",
-       "reinforce: AdamW learning rate (MODEL 7: 1e-3; default 3e-4, see docs/training.md)"},
+       "reinforce: AdamW learning rate (MODEL 7: 1e-3; default 1e-4, see docs/training.md)"},
       {"weight-decay", K::real, "", "reinforce: AdamW decoupled weight decay (default 0.01)"},
       {"gamma", K::real, "0.99", "reinforce: discount of the returns-to-go (MODEL 7: 0.99)"},
       {"variance-reduction", K::text, "normalise",

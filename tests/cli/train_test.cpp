@@ -45,7 +45,7 @@ TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin, 
   CHECK(t.column("mean_cei_risk")[0].empty());  // no CEI episode on the none stage
   const std::string config = test::read_file(dir / "o" / "config.json");
   for (const char* key :
-       {"\"lr\": 0.0003", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
+       {"\"lr\": 0.0001", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
         "\"none_episodes\": 1000", "\"risk_averse\": false", "\"init_seed\"", "\"threads_used\": 2"})
     CHECK(config.find(key) != std::string::npos);
   const PolicyCheckpoint<float> ckpt = load_policy<float>((dir / "o" / "policy.bin").string());
@@ -77,7 +77,7 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and
   const auto other =
       test::run_salsa(kTiny + "--episodes 60 --lr 0.01 --resume" + out_arg(dir / "split"), dir);
   CHECK(other.exit_code == 2);
-  CHECK(other.err.find("--resume: option reinforce.adamw.lr is 0.0003 in the saved run but 0.01 now") !=
+  CHECK(other.err.find("--resume: option reinforce.adamw.lr is 0.0001 in the saved run but 0.01 now") !=
         std::string::npos);
 }
 

@@ -63,7 +63,7 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
   CHECK(d.gamma == 0.99);
   CHECK(d.batch_episodes == 20);
   CHECK(d.episodes == 12000);
-  CHECK(d.adamw.lr == 3e-4);
+  CHECK(d.adamw.lr == 1e-4);
   CHECK(d.adamw.maximize);
   CHECK(d.policy.hidden_sizes == std::vector<int>{256, 256, 256});
   CHECK(d.variance_reduction == VarianceReduction::batch_normalisation);

@@ -3,7 +3,7 @@
 // (gamma 0.99), a variance-reduction choice, the gradient of
 // J = (1/B) sum_episodes sum_t A_t log pi(a_t | o_t) (+ entropy bonus) through
 // nn's policy_gradient, optional gradient-norm clipping, and an AdamW ascent
-// step (lr 3e-4; MODEL 7: 1e-3). The curriculum (1000 none, 1000 stationary, then CEI) picks
+// step (lr 1e-4; MODEL 7: 1e-3). The curriculum (1000 none, 1000 stationary, then CEI) picks
 // each episode's opponent by its index. docs/training.md has the details.
 //
 // ReinforceTrainer is REINFORCE behind the trainer boundary (trainer.hpp): the
@@ -56,14 +56,14 @@ std::string_view to_string(LrSchedule s);
 // Parses to_string's names; throws std::invalid_argument listing the valid names.
 LrSchedule parse_lr_schedule(std::string_view name);
 
-// AdamW as REINFORCE uses it: lr 3e-4 (MODEL 7: 1e-3, docs/training.md), PyTorch's other defaults, ascent.
+// AdamW as REINFORCE uses it: lr 1e-4 (MODEL 7: 1e-3, docs/training.md), PyTorch's other defaults, ascent.
 AdamWOptions reinforce_adamw_defaults();
 
 // Every hyperparameter of a REINFORCE run (CleanRL's Args); defaults: MODEL 7.
 struct ReinforceOptions {
   PolicyOptions policy;  // [-] the network (MODEL 7: 13-[256,256,256]-2)
   AdamWOptions adamw =
-      reinforce_adamw_defaults();  // [-] optimiser (lr 3e-4; MODEL 7: 1e-3); maximize must be true
+      reinforce_adamw_defaults();  // [-] optimiser (lr 1e-4; MODEL 7: 1e-3); maximize must be true
   CurriculumOptions curriculum;    // [-] opponent by episode index (MODEL 7)
   long episodes = 12000;           // [-] training budget in episodes (MODEL 7)
   long env_steps_budget =
