@@ -81,6 +81,23 @@ else()
   message(STATUS "IPOPT not found (coinor-libipopt-dev): --planner ipopt is refused")
 endif()
 
+# Open MPI (libopenmpi-dev, installed by scripts/setup.sh): `mpirun -np R` runs
+# share one job (docs/scale-out.md). Only src/core/mpi.cpp sees mpi.h, so the
+# option changes no other object file; OFF builds the single-rank shim.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SALSA_MPI "Build with MPI: mpirun -np R splits the work over R ranks" ${MPI_CXX_FOUND})
+if(SALSA_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "SALSA_MPI=ON but no MPI was found: install libopenmpi-dev or pass -DSALSA_MPI=OFF")
+  endif()
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/mpi.cpp PROPERTIES
+    COMPILE_DEFINITIONS SALSA_HAVE_MPI INCLUDE_DIRECTORIES "${MPI_CXX_INCLUDE_DIRS}")
+  target_link_libraries(salsa_core PUBLIC ${MPI_CXX_LIBRARIES})
+  message(STATUS "MPI ${MPI_CXX_VERSION}: mpirun -np R runs are built (SALSA_MPI=ON)")
+else()
+  message(STATUS "SALSA_MPI=OFF: single-process build (the MPI shim is a no-op)")
+endif()
+
 # ---- the command line --------------------------------------------------------
 # The commands live in salsa_cli (everything but main.cpp) so that salsa-bench
 # can call them in-process.
@@ -130,6 +147,9 @@ foreach(layer core world agents nn rl train eval cli)
     add_executable(salsa_${layer}_tests ${layer_tests} $<TARGET_OBJECTS:salsa_test_main>)
     target_include_directories(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests)
     target_link_libraries(salsa_${layer}_tests PRIVATE salsa_core doctest::doctest)
+    if(layer STREQUAL "core")  # tests/core/mpi_test.cpp checks the shim against the option
+      target_compile_definitions(salsa_core_tests PRIVATE SALSA_TEST_BUILT_WITH_MPI=$<BOOL:${SALSA_MPI}>)
+    endif()
     if(layer STREQUAL "cli")  # unit tests of src/cli/ sources (cli_common, experiment_config)
       target_link_libraries(salsa_cli_tests PRIVATE salsa_cli ZLIB::ZLIB)
     endif()
@@ -147,6 +167,15 @@ if(TARGET salsa_cli_tests AND TARGET salsa-bench)
   target_compile_definitions(salsa_cli_tests PRIVATE SALSA_BENCH_BINARY="$<TARGET_FILE:salsa-bench>")
   add_dependencies(salsa_cli_tests salsa-bench)
 endif()
+
+# The MPI runs (tests/mpi/mpi_runs.sh): each under `mpirun -np 2` and `-np 3`, byte for byte
+# against one process, and the fault switch. Skipped (exit 77) only when SALSA_MPI is OFF.
+foreach(mpi_case simulate evaluate reinforce openai-es search-all sweep resume fault)
+  add_test(NAME "mpi: ${mpi_case} on 2 and 3 ranks"
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/mpi_runs.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:salsa> ${mpi_case})
+  set_tests_properties("mpi: ${mpi_case} on 2 and 3 ranks" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                       RESOURCE_LOCK salsa_mpi)
+endforeach()
 
 # The format check: the tree must match .clang-format (Debian's clang-format,
 # installed by scripts/setup.sh); scripts/format.sh rewrites it.

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake git libeigen3-dev libnlopt-cxx-dev libnlopt-dev libcxxopts-dev
           doctest-dev nlohmann-json3-dev libboost-dev python3 python3-matplotlib python3-numpy
-          pkg-config coinor-libipopt-dev clang-format chromium zlib1g-dev)
+          pkg-config coinor-libipopt-dev clang-format chromium zlib1g-dev libopenmpi-dev openmpi-bin)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -9,12 +9,14 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "bench_aggregate.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/csv.hpp"
 
 namespace salsa::cli {
@@ -421,12 +423,8 @@ void draw_figures(const fs::path& out) {
 // Every trainer for every seed (seed-major), rewriting the tables after each
 // run; returns 0, or the exit code of an interrupted training (130).
 int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
-  const RunContext context{b.force, 0.95};
-  const std::size_t total = b.seeds.size() * b.trainers.size();
-  std::size_t started = 0;
-  for (std::uint64_t seed : b.seeds) {
-    for (const TrainerSpec& t : b.trainers) {
-      RunSpec spec{t.label,
+  const auto spec_of = [&](std::uint64_t seed, const TrainerSpec& t) {
+    return RunSpec{t.label,
                    train_args_of(t),
                    seed,
                    b.out / "runs" / safe_name(t.label) / ("seed-" + std::to_string(seed)),
@@ -434,6 +432,20 @@ int run_comparison(BenchArgs& b, std::vector<BenchRun>& runs) {
                    b.eval_seed,
                    b.threads,
                    b.traces};
+  };
+  std::vector<RunSpec> all;
+  for (std::uint64_t seed : b.seeds)
+    for (const TrainerSpec& t : b.trainers) all.push_back(spec_of(seed, t));
+  const bool ranks = salsa::mpi::size() > 1;
+  if (!run_specs_on_ranks(all, RunContext{b.force, 0.95})) return 0;  // rank 0 goes on alone
+  std::optional<salsa::mpi::SoloScope> solo;  // rank 0 reads the runs' files as one process
+  if (ranks) solo.emplace();
+  const RunContext context{b.force && !ranks, 0.95};  // the runs the ranks just made are reused
+  const std::size_t total = b.seeds.size() * b.trainers.size();
+  std::size_t started = 0;
+  for (std::uint64_t seed : b.seeds) {
+    for (const TrainerSpec& t : b.trainers) {
+      const RunSpec spec = spec_of(seed, t);
       std::fprintf(stderr, "[salsa-bench] run %zu/%zu: %s seed %llu\n", ++started, total, t.label.c_str(),
                    static_cast<unsigned long long>(seed));
       RunOutcome outcome;
@@ -494,6 +506,7 @@ int run_bench(int argc, char** argv, const TrainerRegistry& registry) {
   folder.commit();  // finished runs are results: a later failure keeps them (rerun to continue)
   std::vector<BenchRun> runs;
   if (const int code = run_comparison(b, runs); code != 0) return code;
+  if (!salsa::mpi::is_root()) return 0;  // the other ranks ran their share; rank 0 writes
   if (runs.empty()) throw std::runtime_error("every run failed; see the messages above");
   write_outputs(b, runs);
   if (b.plot) draw_figures(b.out);
@@ -511,14 +524,26 @@ int run_bench(int argc, char** argv, const TrainerRegistry& registry) {
 }  // namespace
 }  // namespace salsa::cli
 
-int main(int argc, char** argv) {
+namespace {
+
+// The comparison; its exit code.
+int run_main(int argc, char** argv) {
   try {
     return salsa::cli::run_bench(argc, argv, salsa::builtin_trainers());
   } catch (const salsa::cli::UsageError& e) {
-    std::fprintf(stderr, "salsa-bench: error: %s\n", e.what());
+    if (salsa::mpi::is_root()) std::fprintf(stderr, "salsa-bench: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "salsa-bench: failed: %s\n", e.what());
+    std::fprintf(salsa::mpi::error_stream(), "salsa-bench%s: failed: %s\n", salsa::mpi::rank_tag().c_str(),
+                 e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+// MPI starts here when the build has it and mpirun (or srun) started the process.
+int main(int argc, char** argv) {
+  const salsa::mpi::Session mpi_session(&argc, &argv);
+  return salsa::mpi::finish(run_main(argc, argv));
 }

@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "experiment_config.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/rl/reward_terms.hpp"
@@ -192,6 +193,7 @@ int run_ablate(int argc, char** argv) {
   int exit_code = 0;
   const std::vector<PointResult> results =
       run_points(points, s, c.common.out, "variants", c.common.threads, c.force, "ablate", exit_code);
+  if (!mpi::is_root()) return 0;  // the other ranks ran their share; rank 0 writes
   write_ablation_csv(c.common.out / "ablation.csv", results);
   const std::string table = ablation_table(results);
   return finish_experiment(

@@ -15,6 +15,7 @@
 
 #include "salsa/agents/cei_ipopt.hpp"
 #include "salsa/core/build_info.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/rl/episode_record.hpp"
 
 namespace salsa::cli {
@@ -210,6 +211,8 @@ void remove_created(const fs::path& dir, const fs::path& root) {
 }  // namespace
 
 OutputFolder::OutputFolder(fs::path dir, const std::string& command) : dir_(std::move(dir)) {
+  inert_ = !mpi::is_root();
+  if (inert_) return;
   for (fs::path p = dir_; !p.empty() && !fs::exists(p); p = p.parent_path()) created_root_ = p;
   prepare_out_dir(dir_);
   try {
@@ -225,6 +228,7 @@ OutputFolder::OutputFolder(fs::path dir, const std::string& command) : dir_(std:
 }
 
 const fs::path& OutputFolder::staging() {
+  if (staging_.empty() && inert_) staging_ = dir_ / (".salsa-partial-rank-" + std::to_string(mpi::rank()));
   if (staging_.empty()) {
     staging_ = dir_ / (".salsa-partial-" + std::to_string(getpid()));
     fs::remove_all(staging_);
@@ -234,7 +238,7 @@ const fs::path& OutputFolder::staging() {
 }
 
 void OutputFolder::commit() {
-  if (!staging_.empty()) {
+  if (!staging_.empty() && !inert_) {
     for (const auto& e : fs::directory_iterator(staging_)) {
       const fs::path target = dir_ / e.path().filename();
       if (fs::is_directory(target) && !fs::is_symlink(target)) fs::remove_all(target);
@@ -247,6 +251,7 @@ void OutputFolder::commit() {
 }
 
 OutputFolder::~OutputFolder() {
+  if (inert_) return;
   std::error_code ec;
   if (!staging_.empty()) fs::remove_all(staging_, ec);
   if (!committed_)

@@ -92,6 +92,8 @@ void prepare_out_dir(const std::filesystem::path& dir);
 // - without commit(), the destructor removes the staging folder, every entry
 //   this command added to DIR, and DIR itself when the command created it.
 // The lock is released (and DIR/.salsa-lock removed) by the destructor.
+// Under mpirun with R > 1, only rank 0 writes: on the other ranks the object
+// touches nothing (they must not write into staging()).
 class OutputFolder {
  public:
   OutputFolder(std::filesystem::path dir, const std::string& command);
@@ -113,6 +115,7 @@ class OutputFolder {
   std::filesystem::path created_root_;  // the outermost folder the command created (empty: none)
   bool committed_ = false;              // commit() ran
   int lock_fd_ = -1;                    // open on DIR/.salsa-lock, flock()ed
+  bool inert_ = false;                  // an MPI rank other than 0: no folder, no lock, no writes
 };
 
 // The lock file of OutputFolder (DIR/.salsa-lock).

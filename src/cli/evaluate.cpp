@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/evaluation_summary.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/rl/robot_registry.hpp"
@@ -105,8 +106,8 @@ int run_evaluate(int argc, char** argv) {
                            {"build", build_json()}};
   if (!detail_episodes.empty()) config["trace_detail"] = args["trace-detail"].as<std::string>();
   if (policy_choice != "final")
-    config["policy_choice"] = policy_choice;  // the default's config keeps its bytes
-  write_json(stage / "config.json", config);
+    config["policy_choice"] = policy_choice;                      // the default's config keeps its bytes
+  if (mpi::is_root()) write_json(stage / "config.json", config);  // rank 0 alone writes
 
   std::vector<std::vector<TraceRow>> trace_slots;
   Progress progress("evaluate " + driver.name, episodes);
@@ -117,6 +118,7 @@ int run_evaluate(int argc, char** argv) {
       traces ? &trace_slots : nullptr, [&](int done) { progress.update(done); }, &run,
       DetailRequest{detail_episodes, &details});
   progress.finish();
+  if (!mpi::is_root()) return 0;  // every rank holds the records; rank 0 writes them
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;

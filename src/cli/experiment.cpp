@@ -12,6 +12,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 
@@ -128,6 +129,17 @@ RunOutcome run_or_reuse(const RunSpec& s, const RunContext& c) {
                                   {"eval_wall_s", out.eval_wall_s},
                                   {"metrics", to_json(out.metrics)}});
   return out;
+}
+
+bool run_specs_on_ranks(const std::vector<RunSpec>& specs, const RunContext& context) {
+  if (mpi::size() == 1) return true;
+  mpi::for_each_dynamic(static_cast<int>(specs.size()), [&](int i) {
+    try {
+      run_or_reuse(specs[i], context);
+    } catch (const std::exception&) {  // left for rank 0's own pass, which reports it
+    }
+  });
+  return mpi::is_root();
 }
 
 void check_train_option(const std::string& name, const std::vector<std::string>& known,

@@ -50,6 +50,16 @@ struct RunContext {
 // the label and seed), or when run.json was made by other options.
 RunOutcome run_or_reuse(const RunSpec& spec, const RunContext& context);
 
+// Under mpirun with R > 1: runs every spec before the caller's own pass, the
+// ranks taking them first come first served (mpi::for_each_dynamic), each run
+// by one rank as one process would run it (its folder, its run.json). The
+// caller's pass then finds them done (rank 0, one rank of one, without
+// --force) and reads their files, so its outputs are those of one process; a
+// run that failed here fails again there and is reported there. Returns false
+// on the ranks other than 0, which must then stop (rank 0 alone writes); with
+// one rank it does nothing and returns true. Collective: every rank calls it.
+bool run_specs_on_ranks(const std::vector<RunSpec>& specs, const RunContext& context);
+
 // Throws UsageError naming `where` when `name` is not a `salsa train` option
 // or is one the experiment sets itself (seed, threads, out, resume, help).
 void check_train_option(const std::string& name, const std::vector<std::string>& known,

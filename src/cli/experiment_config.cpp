@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 
@@ -224,10 +226,8 @@ std::vector<PointResult> run_points(const std::vector<ExperimentPoint>& points, 
   const std::size_t total = points.size() * s.seeds.size();
   std::size_t done = 0;
   for (std::size_t p = 0; p < points.size(); ++p) results[p].point = &points[p];
-  for (std::uint64_t seed : s.seeds) {
-    for (std::size_t p = 0; p < points.size(); ++p) {
-      const ExperimentPoint& point = points[p];
-      RunSpec spec{point.name,
+  const auto spec_of = [&](std::uint64_t seed, const ExperimentPoint& point) {
+    return RunSpec{point.name,
                    options_to_args(point.options, s.file + ": " + point.name),
                    seed,
                    out / folder / safe_name(point.name) / ("seed-" + std::to_string(seed)),
@@ -235,6 +235,19 @@ std::vector<PointResult> run_points(const std::vector<ExperimentPoint>& points, 
                    s.eval_seed,
                    threads,
                    false};
+  };
+  std::vector<RunSpec> all;
+  for (std::uint64_t seed : s.seeds)
+    for (const ExperimentPoint& point : points) all.push_back(spec_of(seed, point));
+  const bool ranks = mpi::size() > 1;
+  if (!run_specs_on_ranks(all, RunContext{force, 0.95})) return results;  // rank 0 goes on alone
+  std::optional<mpi::SoloScope> solo;  // rank 0 reads the runs' files as one process
+  if (ranks) solo.emplace();
+  force = force && !ranks;  // the runs the ranks just made are reused
+  for (std::uint64_t seed : s.seeds) {
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      const ExperimentPoint& point = points[p];
+      const RunSpec spec = spec_of(seed, point);
       std::fprintf(stderr, "[%s] run %zu/%zu: %s seed %llu\n", tag.c_str(), ++done, total, point.name.c_str(),
                    static_cast<unsigned long long>(seed));
       RunOutcome outcome;

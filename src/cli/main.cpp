@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 
 namespace {
 
@@ -43,9 +44,8 @@ void print_usage(std::FILE* to) {
   for (const auto& c : kCommands) std::fprintf(to, "  %-10s %s\n", c.name, c.summary);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// Runs the command named by argv[1]; its exit code.
+int run_command(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     print_usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
@@ -59,11 +59,12 @@ int main(int argc, char** argv) {
     if (name != c.name) continue;
     try {
       return c.run(argc - 1, argv + 1);
-    } catch (const salsa::cli::UsageError& e) {
-      std::fprintf(stderr, "salsa %s: error: %s\n", c.name, e.what());
+    } catch (const salsa::cli::UsageError& e) {  // the same on every rank: rank 0 says it
+      if (salsa::mpi::is_root()) std::fprintf(stderr, "salsa %s: error: %s\n", c.name, e.what());
       return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "salsa %s: failed: %s\n", c.name, e.what());
+    } catch (const std::exception& e) {  // under MPI each rank says it, with its rank
+      std::fprintf(salsa::mpi::error_stream(), "salsa%s %s: failed: %s\n", salsa::mpi::rank_tag().c_str(),
+                   c.name, e.what());
       return 1;
     }
   }
@@ -72,4 +73,12 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "salsa: error: unknown command '%s'; valid: %s (see 'salsa --help')\n", name.c_str(),
                valid.c_str());
   return 2;
+}
+
+}  // namespace
+
+// MPI starts here when the build has it and mpirun (or srun) started the process.
+int main(int argc, char** argv) {
+  const salsa::mpi::Session mpi_session(&argc, &argv);
+  return salsa::mpi::finish(run_command(argc, argv));
 }

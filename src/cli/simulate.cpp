@@ -10,6 +10,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/statistics.hpp"
 #include "salsa/rl/pedestrian_scenarios.hpp"
@@ -136,7 +137,7 @@ int run_simulate(int argc, char** argv) {
                            {"cei", to_json(cei)},
                            {"build", build_json()}};
   if (!detail_episodes.empty()) config["trace_detail"] = args["trace-detail"].as<std::string>();
-  write_json(stage / "config.json", config);
+  if (mpi::is_root()) write_json(stage / "config.json", config);  // rank 0 alone writes
 
   const int total = static_cast<int>(total_long);
   std::vector<std::vector<TraceRow>> trace_slots;
@@ -150,6 +151,7 @@ int run_simulate(int argc, char** argv) {
       world, cei, scenarios, episodes, common.seed, common.threads, traces ? &trace_slots : nullptr,
       [&](int done) { progress.update(done); }, &run, detail);
   progress.finish();
+  if (!mpi::is_root()) return 0;  // every rank holds the records; rank 0 writes them
 
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;

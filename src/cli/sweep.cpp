@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "experiment_config.hpp"
 #include "salsa/eval/csv.hpp"
 
@@ -276,6 +277,7 @@ int run_sweep(int argc, char** argv) {
   int exit_code = 0;
   const std::vector<PointResult> results =
       run_points(points, s, c.common.out, "points", c.common.threads, c.force, "sweep", exit_code);
+  if (!mpi::is_root()) return 0;  // the other ranks ran their share; rank 0 writes
   const std::vector<std::size_t> order = rank_points(results, rank_by);
   write_ranking_csv(c.common.out / "ranking.csv", results, order);
   std::string by;

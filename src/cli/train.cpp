@@ -17,6 +17,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "salsa/core/mpi.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/nn/checkpoint.hpp"
@@ -338,6 +339,7 @@ void write_curve(const std::filesystem::path& path, const CurveLayout& layout,
 // deployed parameters), policy_best.bin (when the trainer selected a best
 // checkpoint: REINFORCE with --eval-every), then curve.csv.
 void write_checkpoint(const TrainArgs& a, const Trainer& trainer, const TrainState& state) {
+  if (!mpi::is_root()) return;  // under mpirun every rank holds the state; rank 0 alone writes
   const std::filesystem::path& out = a.common.out;
   save_train_state((out / "train_state.bin").string(), trainer, state);
   save_policy((out / "policy.bin").string(), trainer.policy(), trainer.deployed_params());
@@ -362,7 +364,8 @@ void check_same_identity(const nlohmann::json& saved, const nlohmann::json& now,
 bool check_resume(const TrainArgs& a, const nlohmann::json& config) {
   const std::filesystem::path state_path = a.common.out / "train_state.bin";
   if (!a.resume) {
-    if (std::filesystem::exists(state_path))
+    // Rank 0 alone: under mpirun the others could already see the files it writes (its refusal ends the job).
+    if (mpi::is_root() && std::filesystem::exists(state_path))
       throw UsageError("--out " + a.common.out.string() +
                        " already holds a training run (train_state.bin); "
                        "pass --resume to continue it or choose another --out");
@@ -474,7 +477,8 @@ TrainSummary run_training(const TrainArgs& a, Trainer& trainer, TrainState& stat
       folder.commit();
     }
   };
-  hooks.stop_requested = [] { return g_interrupted.load() != 0; };
+  // Under mpirun the ranks agree (any rank signalled): they stop after the same step.
+  hooks.stop_requested = [] { return mpi::any_rank(g_interrupted.load() != 0); };
   const TrainSummary summary = train(trainer, a.env, a.common.threads, state, hooks);
   progress.finish(extra);
   return summary;
@@ -501,6 +505,7 @@ int report_interrupt(const TrainArgs& a, const Trainer& trainer, const TrainStat
 // Trains from the starting state to the end; the exit code.
 int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& config, OutputFolder& folder) {
   TrainState state = starting_state(a, config, trainer);
+  mpi::any_rank(false);  // under mpirun: every rank has read --out before rank 0 writes to it
   if (a.resume) {
     const std::string done = already_complete(trainer, state);
     if (!done.empty()) {
@@ -510,7 +515,7 @@ int train_session(const TrainArgs& a, Trainer& trainer, const nlohmann::json& co
       return 0;
     }
   }
-  write_json(a.common.out / "config.json", config);
+  if (mpi::is_root()) write_json(a.common.out / "config.json", config);
   write_checkpoint(a, trainer, state);
   const TrainSummary summary = run_training(a, trainer, state, folder);
   if (summary.termination == TrainTermination::stop_requested && summary.steps == 0)

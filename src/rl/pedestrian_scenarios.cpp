@@ -2,7 +2,9 @@
 
 #include <stdexcept>
 
+#include "salsa/rl/distributed.hpp"
 #include "salsa/rl/episode_loop.hpp"
+#include "salsa/rl/record_codec.hpp"
 #include "salsa/rl/seeding.hpp"
 
 namespace salsa {
@@ -104,7 +106,8 @@ std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, 
   const std::vector<int> detail_entry = prepare_detail(detail, total);
   std::vector<EpisodeRecord> records(total);
   if (traces != nullptr) traces->assign(total, {});
-  const ParallelSummary run = parallel_for(
+  refuse_on_ranks(!detail.slots.empty(), "detailed traces (--trace-detail)");
+  const ParallelSummary run = distributed_for(
       total, threads,
       [&](int k) {
         EpisodeDetail* d = detail_entry[k] >= 0 ? &(*detail.out)[detail_entry[k]] : nullptr;
@@ -112,6 +115,14 @@ std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, 
                                             traces != nullptr ? &(*traces)[k] : nullptr,
                                             d != nullptr ? &d->steps : nullptr);
         if (d != nullptr) d->kinds = {"cei", "cei"};
+      },
+      [&](int k, mpi::ByteWriter& w) {
+        put_record(w, records[k]);
+        if (traces != nullptr) w.put_vector((*traces)[k]);
+      },
+      [&](int k, mpi::ByteReader& r) {
+        records[k] = get_record(r);
+        if (traces != nullptr) (*traces)[k] = r.get_vector<TraceRow>();
       },
       progress);
   if (summary != nullptr) *summary = run;

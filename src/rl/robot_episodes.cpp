@@ -1,6 +1,8 @@
 #include "salsa/rl/robot_episodes.hpp"
 
+#include "salsa/rl/distributed.hpp"
 #include "salsa/rl/episode_loop.hpp"
+#include "salsa/rl/record_codec.hpp"
 
 namespace salsa {
 
@@ -26,7 +28,8 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
   const std::vector<int> detail_entry = prepare_detail(detail, count);
   std::vector<EpisodeRecord> records(count);
   if (traces != nullptr) traces->assign(count, {});
-  const ParallelSummary s = parallel_for(
+  refuse_on_ranks(!detail.slots.empty(), "detailed traces (--trace-detail)");
+  const ParallelSummary s = distributed_for(
       count, threads,
       [&](int k) {
         EpisodeSpec spec;
@@ -39,6 +42,14 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
             run_robot_episode(params, spec, driver, scenario, traces != nullptr ? &(*traces)[k] : nullptr,
                               d != nullptr ? &d->steps : nullptr);
         if (d != nullptr) d->kinds = detail_kinds(spec);
+      },
+      [&](int k, mpi::ByteWriter& w) {
+        put_record(w, records[k]);
+        if (traces != nullptr) w.put_vector((*traces)[k]);
+      },
+      [&](int k, mpi::ByteReader& r) {
+        records[k] = get_record(r);
+        if (traces != nullptr) (*traces)[k] = r.get_vector<TraceRow>();
       },
       progress);
   if (summary != nullptr) *summary = s;

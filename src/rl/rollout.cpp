@@ -6,7 +6,9 @@
 
 #include <omp.h>
 
+#include "salsa/rl/distributed.hpp"
 #include "salsa/rl/episode_loop.hpp"
+#include "salsa/rl/record_codec.hpp"
 #include "salsa/core/normal.hpp"
 #include "salsa/rl/seeding.hpp"
 
@@ -141,7 +143,7 @@ RolloutBatch run_rollouts(const Policy& policy, const Eigen::Ref<const Eigen::Ma
   std::vector<std::unique_ptr<ThreadScratch>> scratch(resolve_threads(options.threads));
   for (auto& t : scratch) t = std::make_unique<ThreadScratch>(policy);
   const Eigen::Index n = policy.num_params();
-  batch.run = parallel_for(
+  batch.run = distributed_for(
       count, options.threads,
       [&](int i) {
         const int c = i / batch.episodes_per_candidate, e = i % batch.episodes_per_candidate;
@@ -153,6 +155,14 @@ RolloutBatch run_rollouts(const Policy& policy, const Eigen::Ref<const Eigen::Ma
         r.candidate = c;
         run_one(policy, p, env, specs[e], options.actions, *scratch[tid], r,
                 options.keep_trajectories ? &batch.trajectories[i] : nullptr);
+      },
+      [&](int i, mpi::ByteWriter& w) {
+        put_rollout_result(w, batch.results[i]);
+        if (options.keep_trajectories) put_trajectory(w, batch.trajectories[i]);
+      },
+      [&](int i, mpi::ByteReader& r) {
+        batch.results[i] = get_rollout_result(r);
+        if (options.keep_trajectories) batch.trajectories[i] = get_trajectory(r);
       },
       progress);
   for (const RolloutResult& r : batch.results) batch.env_steps += r.steps;

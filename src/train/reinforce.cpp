@@ -18,6 +18,7 @@
 
 #include "salsa/core/binary_io.hpp"
 #include "salsa/nn/checkpoint.hpp"
+#include "salsa/rl/distributed.hpp"
 #include "salsa/rl/parallel.hpp"
 #include "salsa/rl/rollout.hpp"
 #include "salsa/rl/seeding.hpp"
@@ -211,13 +212,28 @@ UpdateResult compute_gradient(const Policy& policy, const ReinforceOptions& opti
   const Eigen::Index chunk = options.gradient_chunk;
   const int chunks = static_cast<int>((b.steps + chunk - 1) / chunk);
   while (static_cast<int>(b.chunks.size()) < chunks) b.chunks.emplace_back(policy);
-  parallel_for(chunks, std::min(resolve_threads(threads), std::max(chunks, 1)), [&](int k) {
-    const Eigen::Index c0 = k * chunk, n = std::min(chunk, b.steps - c0);
-    ChunkBuffers& c = b.chunks[k];
-    c.objective = policy_gradient<float>(policy, params, b.obs.middleCols(c0, n), b.actions.middleCols(c0, n),
-                                         b.weights.segment(c0, n), entropy, c.ws, c.grad);
-    c.std_sum = c.ws.stddev.leftCols(n).cast<double>().sum();
-  });
+  // Under MPI each rank computes its chunks (rl/distributed.hpp) and receives the others': the
+  // sum below runs over the same chunks in the same order on every rank, whatever R.
+  distributed_for(
+      chunks, std::min(resolve_threads(threads), std::max(chunks, 1)),
+      [&](int k) {
+        const Eigen::Index c0 = k * chunk, n = std::min(chunk, b.steps - c0);
+        ChunkBuffers& c = b.chunks[k];
+        c.objective =
+            policy_gradient<float>(policy, params, b.obs.middleCols(c0, n), b.actions.middleCols(c0, n),
+                                   b.weights.segment(c0, n), entropy, c.ws, c.grad);
+        c.std_sum = c.ws.stddev.leftCols(n).cast<double>().sum();
+      },
+      [&](int k, mpi::ByteWriter& w) {
+        w.put(b.chunks[k].objective);
+        w.put(b.chunks[k].std_sum);
+        w.put_array(b.chunks[k].grad.data(), static_cast<std::size_t>(b.chunks[k].grad.size()));
+      },
+      [&](int k, mpi::ByteReader& r) {
+        b.chunks[k].objective = r.get<float>();
+        b.chunks[k].std_sum = r.get<double>();
+        r.get_array(b.chunks[k].grad.data(), static_cast<std::size_t>(b.chunks[k].grad.size()));
+      });
   b.grad.setZero();
   double std_sum = 0.0;
   for (int k = 0; k < chunks; ++k) {  // the fixed-order reduction
