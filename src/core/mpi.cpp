@@ -141,11 +141,12 @@ std::vector<std::vector<char>> all_gather(std::span<const char> mine) {
                              " bytes to gather in one call, more than one message holds (2^31 - 1)");
   std::vector<char> all(static_cast<std::size_t>(total));
   check(PMPI_Allgatherv(mine.data(), my_count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE,
-                       MPI_COMM_WORLD),
+                        MPI_COMM_WORLD),
         "MPI_Allgatherv");
   Counters& c = counters();
   c.sent += (static_cast<std::uint64_t>(my_count) + sizeof(int)) * static_cast<std::uint64_t>(n - 1);
-  c.received += static_cast<std::uint64_t>(total - my_count) + sizeof(int) * static_cast<std::uint64_t>(n - 1);
+  c.received +=
+      static_cast<std::uint64_t>(total - my_count) + sizeof(int) * static_cast<std::uint64_t>(n - 1);
   ++c.collectives;
   std::vector<std::vector<char>> out(static_cast<std::size_t>(n));
   for (int r = 0; r < n; ++r) out[r].assign(all.begin() + offsets[r], all.begin() + offsets[r] + counts[r]);
@@ -162,7 +163,8 @@ void broadcast(std::vector<char>& bytes, int root) {
   unsigned long long count = bytes.size();
   check(PMPI_Bcast(&count, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD), "MPI_Bcast");
   if (count > static_cast<unsigned long long>(INT_MAX))
-    throw std::runtime_error("MPI: " + std::to_string(count) + " bytes to broadcast, more than one message holds");
+    throw std::runtime_error("MPI: " + std::to_string(count) +
+                             " bytes to broadcast, more than one message holds");
   bytes.resize(count);
   check(PMPI_Bcast(bytes.data(), static_cast<int>(count), MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
   Counters& c = counters();
@@ -226,7 +228,8 @@ void serve_indices(int count, int ranks, std::atomic<int>& next) {
     MPI_Request request;
     MPI_Status status;
     PMPI_Irecv(&ask, 1, MPI_INT, MPI_ANY_SOURCE, kAskTag, MPI_COMM_WORLD, &request);
-    while (PMPI_Test(&request, &done, &status), done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    while (PMPI_Test(&request, &done, &status), done == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     int give = next.fetch_add(1);
     if (give >= count) {
       give = -1;
@@ -291,7 +294,8 @@ int finish(int code) {
     const Traffic t = traffic();
     std::fprintf(error_stream(), "salsa%s: MPI traffic: sent %llu B, received %llu B in %llu collectives\n",
                  rank_tag().c_str(), static_cast<unsigned long long>(t.sent_bytes),
-                 static_cast<unsigned long long>(t.received_bytes), static_cast<unsigned long long>(t.collectives));
+                 static_cast<unsigned long long>(t.received_bytes),
+                 static_cast<unsigned long long>(t.collectives));
     std::fflush(error_stream());
   }
   if (code != 0 && size() > 1) abort_job(code);

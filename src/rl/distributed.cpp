@@ -20,8 +20,9 @@ void maybe_fail_on_purpose(std::uint64_t loop) {
   if (static_cast<long long>(loop) != n) return;
   const char* mode = std::getenv("SALSA_MPI_FAIL_MODE");
   if (mode != nullptr && std::string(mode) == "exit") std::_Exit(3);
-  throw std::runtime_error("SALSA_MPI_FAIL_RANK=" + std::string(who) + ": rank " + std::to_string(mpi::rank()) +
-                           " fails on purpose in distributed loop " + std::to_string(loop) + " (a test switch)");
+  throw std::runtime_error("SALSA_MPI_FAIL_RANK=" + std::string(who) + ": rank " +
+                           std::to_string(mpi::rank()) + " fails on purpose in distributed loop " +
+                           std::to_string(loop) + " (a test switch)");
 }
 
 // This rank's items, packed in item order.
@@ -52,8 +53,8 @@ ParallelSummary distributed_for(int count, int threads, const std::function<void
     summary = parallel_for(
         mine, threads, [&](int k) { body(rank + k * ranks); }, progress);
   } catch (const std::exception& e) {
-    mpi::fail_job("salsa: rank " + std::to_string(rank) + " of " + std::to_string(ranks) + " failed: " +
-                      e.what() + "; ending the job",
+    mpi::fail_job("salsa: rank " + std::to_string(rank) + " of " + std::to_string(ranks) +
+                      " failed: " + e.what() + "; ending the job",
                   1);
   }
   const auto t0 = std::chrono::steady_clock::now();

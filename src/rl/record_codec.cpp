@@ -122,7 +122,8 @@ void put_trajectory(mpi::ByteWriter& w, const Trajectory& t) {
 Trajectory get_trajectory(mpi::ByteReader& r) {
   Trajectory t;
   t.steps = r.get<int>();
-  if (t.steps < 0) throw std::runtime_error("MPI message corrupt: a trajectory of " + std::to_string(t.steps) + " steps");
+  if (t.steps < 0)
+    throw std::runtime_error("MPI message corrupt: a trajectory of " + std::to_string(t.steps) + " steps");
   get_columns(r, t.observations, t.steps);
   get_columns(r, t.actions, t.steps);
   get_head(r, t.rewards, t.steps);

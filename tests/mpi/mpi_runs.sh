@@ -3,7 +3,7 @@
 # `mpirun -np 2` and `-np 3` against one process, byte for byte, and the
 # fault switch. Exits 77 (ctest: skipped) when the build has no MPI.
 #   usage: tests/mpi/mpi_runs.sh BUILD_DIR SALSA_BINARY CASE
-#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | resume | fault
+#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | ablate | bench | resume | fault
 set -euo pipefail
 build=$1
 salsa=$2
@@ -36,8 +36,9 @@ same_files() {
   echo "same bytes: $b = $a ($n files)"
 }
 
-# Like same_files, with the wall-time columns aside: the CSV columns whose name ends in wall_s and
-# the wall_s rows of summary.md (a sweep's evaluations have no --no-wall-time); every other byte equal.
+# Like same_files, with the wall times aside (a sweep's evaluations have no --no-wall-time): CSV
+# columns named *wall_s or episodes_per_s and rows whose axis is wall_s; in Markdown tables the
+# columns headed "... wall ..." or ".../s" and the wall_s rows. Every other byte is compared.
 same_files_wall_aside() {
   python3 - "$1" "$2" <<'PY' || exit 1
 import csv, io, os, sys
@@ -45,14 +46,36 @@ a, b = sys.argv[1], sys.argv[2]
 skip = {".salsa-lock", "train_state.bin", "run.json"}
 def files(root):
     return sorted(os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs if f not in skip)
+def timing(name):
+    return name.endswith("wall_s") or name == "episodes_per_s"
+def csv_text(data):
+    rows = list(csv.reader(io.StringIO(data.decode())))
+    if not rows:
+        return ""
+    keep = [i for i, n in enumerate(rows[0]) if not timing(n)]
+    axis = rows[0].index("axis") if "axis" in rows[0] else -1
+    rows = [r for r in rows if axis < 0 or len(r) <= axis or r[axis] != "wall_s"]
+    return "\n".join(",".join(r[i] for i in keep if i < len(r)) for r in rows)
+def md_text(data):
+    out, drop = [], []
+    for line in data.decode().split("\n"):
+        if not line.startswith("|"):
+            drop = []
+            out.append(line)
+            continue
+        cells = line.split("|")
+        if not out or not out[-1].startswith("|"):  # a table's first line: its header
+            drop = [i for i, c in enumerate(cells) if "wall" in c or "/s" in c]
+        if cells[1].strip().startswith("wall_s"):
+            continue
+        out.append("|".join(c for i, c in enumerate(cells) if i not in drop))
+    return "\n".join(out)
 def text(path):
     data = open(path, "rb").read()
     if path.endswith(".csv"):
-        rows = list(csv.reader(io.StringIO(data.decode())))
-        keep = [i for i, name in enumerate(rows[0]) if not name.endswith("wall_s")] if rows else []
-        return "\n".join(",".join(r[i] for i in keep if i < len(r)) for r in rows).encode()
+        return csv_text(data)
     if path.endswith(".md"):
-        return b"\n".join(l for l in data.split(b"\n") if not l.startswith(b"| wall_s"))
+        return md_text(data)
     return data
 fa, fb = files(a), files(b)
 if fa != fb or not fa:
@@ -106,6 +129,13 @@ case "$case_name" in
     compare_ranks nlopt 1 "$salsa" "${tiny_search[@]}" --trainer nlopt:LN_SBPLX --space subspace:4 --episodes 40 ;;
   sweep)
     COMPARE=same_files_wall_aside compare_ranks sweep 1 "$salsa" sweep --config "$src/benchmarks/configs/sweep_tiny.json" ;;
+  ablate)
+    COMPARE=same_files_wall_aside compare_ranks ablate 1 "$salsa" ablate --config "$src/benchmarks/configs/ablate_tiny.json" ;;
+  bench)
+    COMPARE=same_files_wall_aside compare_ranks bench 1 "$(dirname "$salsa")/salsa-bench" --budget-episodes 40 \
+      --seeds 2 --hidden 8 --eval-episodes 2 --no-plot --trainers reinforce,openai-es@layers:head \
+      --train-arg 'all=--curriculum-none 20 --curriculum-stationary 10' --train-arg 'search=--eval-episodes 2' \
+      --train-arg 'openai-es=--population 4' ;;
   resume)
     # 20 episodes on 2 ranks, then --resume to 40 on 3 ranks (and on 1): the bytes of 40 straight.
     "$salsa" "${tiny_reinforce[@]}" --episodes 40 --threads 1 --out "$tmp/straight" >"$tmp/straight.log" 2>&1
@@ -150,8 +180,6 @@ case "$case_name" in
     "${mpi[@]}" -np 2 "$salsa" "${tiny_reinforce[@]}" --episodes 40 --threads 1 --checkpoint-every 1 --resume \
       --out "$tmp/failed" >"$tmp/resume.log" 2>&1 || { cat "$tmp/resume.log"; exit 1; }
     same_files "$tmp/straight" "$tmp/failed" config.json ;;
-  bench)
-    compare_ranks bench 1 "$(dirname "$salsa")/salsa-bench" --quick ;;
   *)
     echo "unknown case $case_name"; exit 2 ;;
 esac

@@ -34,7 +34,10 @@ TEST_CASE("distributed_for: items are dealt to the ranks round-robin") {
 
 TEST_CASE("distributed_for: an item's exception is rethrown with one rank") {
   CHECK_THROWS_WITH_AS(distributed_for(
-                           5, 1, [](int i) { if (i == 3) throw std::runtime_error("item 3 broke"); },
+                           5, 1,
+                           [](int i) {
+                             if (i == 3) throw std::runtime_error("item 3 broke");
+                           },
                            [](int, mpi::ByteWriter&) {}, [](int, mpi::ByteReader&) {}),
                        "item 3 broke", std::runtime_error);
 }
@@ -44,7 +47,8 @@ TEST_CASE("distributed_for: SALSA_MPI_FAIL_RANK fails the loop it names on the r
   setenv("SALSA_MPI_FAIL_RANK", "0", 1);
   setenv("SALSA_MPI_FAIL_AT", std::to_string(now + 2).c_str(), 1);
   const auto run = [] {
-    distributed_for(3, 1, [](int) {}, [](int, mpi::ByteWriter&) {}, [](int, mpi::ByteReader&) {});
+    distributed_for(
+        3, 1, [](int) {}, [](int, mpi::ByteWriter&) {}, [](int, mpi::ByteReader&) {});
   };
   CHECK_NOTHROW(run());  // loop now + 1: not the one named
   CHECK_THROWS_WITH_AS(run(), doctest::Contains("SALSA_MPI_FAIL_RANK=0: rank 0 fails on purpose"),
