@@ -22,7 +22,7 @@ traffic() {
   shift 2
   rm -rf "$tmp/out"
   SALSA_MPI_TRAFFIC=1 "${mpi[@]}" -np "$r" "$salsa" "$@" --threads 1 --out "$tmp/out" 2>&1 >/dev/null |
-    sed -n "s/^salsa \[rank $k of $r\]: MPI traffic: sent \([0-9]*\) B, received \([0-9]*\) B.*/\1 \2/p"
+    sed -n "s/.*salsa \[rank $k of $r\]: MPI traffic: sent \([0-9]*\) B, received \([0-9]*\) B.*/\1 \2/p"
 }
 
 # Bytes per step: the traffic of a run of 2 steps minus that of 1 step (the set-up cancels).
@@ -60,7 +60,7 @@ median3() {
     t0=$(date +%s.%N)
     "$@" --out "$tmp/out" >/dev/null 2>&1
     t1=$(date +%s.%N)
-    times+=("$(echo "$t1 - $t0" | bc)")
+    times+=("$(printf '%.2f' "$(echo "$t1 - $t0" | bc)")")
   done
   printf '%s\n' "${times[@]}" | sort -n | sed -n 2p
 }
@@ -77,6 +77,7 @@ row() {
   b=$(median3 mpirun --allow-run-as-root --oversubscribe -np 2 "$salsa" "$@" --threads 1)
   echo "| $label | $a | $b |"
 }
-row "simulate, 5 scenarios x 4 episodes" simulate --episodes 4 --no-traces --no-wall-time
-row "REINFORCE, 3 updates of 20 episodes" "${reinforce[@]}" --episodes 60
-row "OpenAI-ES, 3 generations of 40 x 2 episodes" "${es[@]}" --eval-episodes 2 --episodes 240
+row "mpirun start-up alone (salsa --version)" --version
+row "simulate, 5 scenarios x 20 episodes" simulate --episodes 20 --no-traces --no-wall-time
+row "REINFORCE, 20 updates of 20 episodes" "${reinforce[@]}" --episodes 400
+row "OpenAI-ES, 3 generations of 40 x 10 episodes" "${es[@]}" --episodes 1200

@@ -14,25 +14,28 @@ struct Command {
   const char* name;
   const char* summary;
   int (*run)(int, char**);
+  bool on_ranks;  // runs under mpirun -np R > 1 (docs/scale-out.md); the others refuse it
 };
 
 const Command kCommands[] = {
-    {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate},
+    {"simulate", "pedestrian-pedestrian scenarios of the CEI model (MODEL 4)", salsa::cli::run_simulate,
+     true},
     {"evaluate", "a robot meets the CEI pedestrian: the evaluation protocol (MODEL 7)",
-     salsa::cli::run_evaluate},
+     salsa::cli::run_evaluate, true},
     {"train", "trains a robot policy on the MODEL 7 curriculum: REINFORCE or gradient-free search",
-     salsa::cli::run_train},
+     salsa::cli::run_train, true},
     {"sweep", "grid or random search over train options: train + evaluate per point, ranked",
-     salsa::cli::run_sweep},
+     salsa::cli::run_sweep, true},
     {"ablate", "reward ablations: each term off or rescaled, against the unablated baseline",
-     salsa::cli::run_ablate},
+     salsa::cli::run_ablate, true},
     {"stats", "statistics across evaluations: Kruskal-Wallis and Dunn per metric (MODEL 7)",
-     salsa::cli::run_stats},
+     salsa::cli::run_stats, false},
     {"fidelity", "replan backends against IPOPT: salsa and collision rates, intervals, tests",
-     salsa::cli::run_fidelity},
+     salsa::cli::run_fidelity, false},
     {"reproduce", "the paper's result: train, evaluate, statistics, figures, report",
-     salsa::cli::run_reproduce},
-    {"replay", "one self-contained HTML page that animates --trace-detail episodes", salsa::cli::run_replay},
+     salsa::cli::run_reproduce, false},
+    {"replay", "one self-contained HTML page that animates --trace-detail episodes", salsa::cli::run_replay,
+     false},
 };
 
 void print_usage(std::FILE* to) {
@@ -57,6 +60,15 @@ int run_command(int argc, char** argv) {
   const std::string name = argv[1];
   for (const auto& c : kCommands) {
     if (name != c.name) continue;
+    if (!c.on_ranks && salsa::mpi::size() > 1) {
+      if (salsa::mpi::is_root())
+        std::fprintf(
+            stderr,
+            "salsa %s: error: this command runs in one process, not on %d MPI ranks; start it without "
+            "mpirun (docs/scale-out.md)\n",
+            c.name, salsa::mpi::size());
+      return 2;
+    }
     try {
       return c.run(argc - 1, argv + 1);
     } catch (const salsa::cli::UsageError& e) {  // the same on every rank: rank 0 says it

@@ -172,6 +172,7 @@ void broadcast(std::vector<char>& bytes, int root) {
   else c.received += count + sizeof count;
   ++c.collectives;
 #else
+  (void)bytes;
   (void)root;
 #endif
 }
@@ -188,6 +189,7 @@ void abort_job(int code) {
 #ifdef SALSA_HAVE_MPI
   std::fflush(stdout);
   std::fflush(stderr);
+  std::fflush(error_stream());
   if (active() && size() > 1) PMPI_Abort(MPI_COMM_WORLD, code);
 #endif
   std::exit(code);

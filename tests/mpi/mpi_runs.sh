@@ -3,7 +3,7 @@
 # `mpirun -np 2` and `-np 3` against one process, byte for byte, and the
 # fault switch. Exits 77 (ctest: skipped) when the build has no MPI.
 #   usage: tests/mpi/mpi_runs.sh BUILD_DIR SALSA_BINARY CASE
-#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | ablate | bench | resume | fault
+#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | ablate | bench | resume | fault | refusals
 set -euo pipefail
 build=$1
 salsa=$2
@@ -131,6 +131,25 @@ case "$case_name" in
     COMPARE=same_files_wall_aside compare_ranks sweep 1 "$salsa" sweep --config "$src/benchmarks/configs/sweep_tiny.json" ;;
   ablate)
     COMPARE=same_files_wall_aside compare_ranks ablate 1 "$salsa" ablate --config "$src/benchmarks/configs/ablate_tiny.json" ;;
+  refusals)
+    # What does not run on ranks says so, with the exit code of a usage error (2) or a failure (1).
+    set +e
+    timeout 60 "${mpi[@]}" -np 2 "$salsa" stats --out "$tmp/stats" >"$tmp/stats.log" 2>&1
+    code=$?
+    set -e
+    [ "$code" -eq 2 ] || { cat "$tmp/stats.log"; echo "FAIL: stats on 2 ranks exited $code, not 2"; exit 1; }
+    grep -q "salsa stats: error: this command runs in one process, not on 2 MPI ranks" "$tmp/stats.log" ||
+      { cat "$tmp/stats.log"; echo "FAIL: no refusal message"; exit 1; }
+    set +e
+    timeout 60 "${mpi[@]}" -np 2 "$salsa" simulate --episodes 2 --trace-detail 1 --out "$tmp/detail" \
+      >"$tmp/detail.log" 2>&1
+    code=$?
+    set -e
+    [ "$code" -eq 1 ] || { cat "$tmp/detail.log"; echo "FAIL: --trace-detail on 2 ranks exited $code, not 1"; exit 1; }
+    grep -q "detailed traces (--trace-detail) is not supported under mpirun with more than one rank yet" \
+      "$tmp/detail.log" || { cat "$tmp/detail.log"; echo "FAIL: no --trace-detail refusal"; exit 1; }
+    [ ! -e "$tmp/detail/episodes.csv" ] || { echo "FAIL: the refused run wrote files"; exit 1; }
+    echo "stats and --trace-detail refuse 2 ranks with a message" ;;
   bench)
     COMPARE=same_files_wall_aside compare_ranks bench 1 "$(dirname "$salsa")/salsa-bench" --budget-episodes 40 \
       --seeds 2 --hidden 8 --eval-episodes 2 --no-plot --trainers reinforce,openai-es@layers:head \
