@@ -170,7 +170,7 @@ endif()
 
 # The MPI runs (tests/mpi/mpi_runs.sh): each under `mpirun -np 2` and `-np 3`, byte for byte
 # against one process, and the fault switch. Skipped (exit 77) only when SALSA_MPI is OFF.
-foreach(mpi_case simulate evaluate reinforce openai-es search-all sweep ablate bench resume fault refusals)
+foreach(mpi_case shim simulate evaluate reinforce openai-es search-all sweep ablate bench resume fault refusals)
   add_test(NAME "mpi: ${mpi_case}, one process against mpirun -np 2 and 3"
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/mpi_runs.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:salsa> ${mpi_case})
   set_tests_properties("mpi: ${mpi_case}, one process against mpirun -np 2 and 3" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600

@@ -93,3 +93,42 @@ TEST_CASE("mpi: a SoloScope makes the process rank 0 of 1, and nests") {
 TEST_CASE("mpi: the library has MPI exactly when the build was configured with SALSA_MPI") {
   CHECK(mpi::built_with_mpi() == (SALSA_TEST_BUILT_WITH_MPI == 1));
 }
+
+// Run by the ctest entry "mpi: shim" under mpirun -np 3 (tests/mpi/mpi_runs.sh); in a
+// plain test run it checks the same with one rank.
+TEST_CASE("mpi ranks: all_gather, broadcast, any_rank and for_each_dynamic agree on every rank") {
+  int argc = 1;
+  char name[] = "salsa_core_tests";
+  char* args[] = {name, nullptr};
+  char** argv = args;
+  const mpi::Session session(&argc, &argv);
+  const int r = mpi::rank(), n = mpi::size();
+  mpi::reset_traffic();
+  // Rank r sends r + 1 bytes of value r: every rank gets them all, in rank order.
+  const std::vector<char> mine(static_cast<std::size_t>(r + 1), static_cast<char>(r));
+  const auto all = mpi::all_gather(mine);
+  REQUIRE(static_cast<int>(all.size()) == n);
+  for (int k = 0; k < n; ++k)
+    CHECK(all[k] == std::vector<char>(static_cast<std::size_t>(k + 1), static_cast<char>(k)));
+  std::vector<char> b = r == 0 ? std::vector<char>{'r', 'o', 'o', 't'} : std::vector<char>{};
+  mpi::broadcast(b);
+  CHECK(b == std::vector<char>{'r', 'o', 'o', 't'});
+  CHECK(mpi::any_rank(r == n - 1));
+  CHECK_FALSE(mpi::any_rank(false));
+  // Every index runs once, on some rank; the ranks' shares are disjoint and cover 0 .. 16.
+  std::vector<char> ran(17, 0);
+  mpi::for_each_dynamic(17, [&](int i) {
+    CHECK(mpi::size() == 1);  // a handed-out run is one rank of one
+    ran[i] = 1;
+  });
+  std::vector<int> count(17, 0);
+  for (const std::vector<char>& share : mpi::all_gather(ran))
+    for (int i = 0; i < 17; ++i) count[i] += share[i];
+  for (int i = 0; i < 17; ++i) CHECK(count[i] == 1);
+  const mpi::Traffic t = mpi::traffic();
+  CHECK((t.collectives > 0) == (n > 1));
+  if (n > 1) {
+    CHECK(t.received_bytes > 0);
+    CHECK(t.sent_bytes > 0);
+  }
+}

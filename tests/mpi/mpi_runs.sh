@@ -3,7 +3,7 @@
 # `mpirun -np 2` and `-np 3` against one process, byte for byte, and the
 # fault switch. Exits 77 (ctest: skipped) when the build has no MPI.
 #   usage: tests/mpi/mpi_runs.sh BUILD_DIR SALSA_BINARY CASE
-#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | ablate | bench | resume | fault | refusals
+#   CASE:  simulate | evaluate | reinforce | openai-es | search-all | sweep | ablate | bench | resume | fault | refusals | shim
 set -euo pipefail
 build=$1
 salsa=$2
@@ -131,6 +131,15 @@ case "$case_name" in
     COMPARE=same_files_wall_aside compare_ranks sweep 1 "$salsa" sweep --config "$src/benchmarks/configs/sweep_tiny.json" ;;
   ablate)
     COMPARE=same_files_wall_aside compare_ranks ablate 1 "$salsa" ablate --config "$src/benchmarks/configs/ablate_tiny.json" ;;
+  shim)
+    # The shim's own multi-rank case (tests/core/mpi_test.cpp), on 2 and 3 ranks.
+    for r in 2 3; do
+      timeout 120 "${mpi[@]}" -np $r "$build/salsa_core_tests" -tc='mpi ranks*' --no-colors >"$tmp/shim-$r.log" 2>&1 ||
+        { cat "$tmp/shim-$r.log"; echo "FAIL: the shim's case on $r ranks"; exit 1; }
+      [ "$(grep -c 'Status: SUCCESS' "$tmp/shim-$r.log")" -eq 1 ] ||
+        { cat "$tmp/shim-$r.log"; echo "FAIL: rank 0 did not report success"; exit 1; }
+      echo "the shim's case passes on $r ranks"
+    done ;;
   refusals)
     # What does not run on ranks says so, with the exit code of a usage error (2) or a failure (1).
     set +e
