@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "bench_aggregate.hpp"
+#include "bench_time_to_result.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "experiment.hpp"
@@ -36,6 +37,7 @@ struct BenchArgs {
   int eval_episodes = 200;
   std::uint64_t eval_seed = 1;
   int threads = 0;
+  int eval_every = 0;  // [-] --eval-every of every run (0: off; then no time to result)
   bool force = false, traces = false, plot = true;
   BootstrapOptions bootstrap;         // the intervals of aggregate.csv
   std::vector<std::string> command;   // the exact command line
@@ -163,6 +165,9 @@ void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
       ("train-arg", "LABEL=OPTIONS: extra train options for the trainers with that label or name ('all': "
                     "every run, 'search': every search-family trainer), e.g. 'cmaes=--hidden 16,16 --population "
                     "20'; repeatable; applied all, search, name, label (a later value wins)", cxxopts::value<std::string>())
+      ("eval-every", "pass --eval-every K to every trainer (periodic evaluation every K updates or generations) "
+                     "and report the wall time to the paper's result (time_to_result.csv; 0: off)",
+                     cxxopts::value<int>()->default_value("0"))
       ("eval-episodes", "evaluation episodes of the final policy (MODEL 7: 200)", cxxopts::value<int>()->default_value("200"))
       ("eval-seed", "evaluation seed (the same evaluation worlds for every run)", cxxopts::value<std::uint64_t>()->default_value("1"))
       ("bootstrap-resamples", "resamples of every bootstrap interval of aggregate.csv (>= 10)", cxxopts::value<int>()->default_value("2000"))
@@ -201,10 +206,13 @@ void resolve_trainer_options(BenchArgs& b, const cxxopts::ParseResult& args,
   const std::string reward = args["reward"].as<std::string>();
   const long budget = args["budget-episodes"].as<long>();
   if (budget <= 0) throw UsageError("--budget-episodes " + std::to_string(budget) + ": must be >= 1");
+  b.eval_every = args["eval-every"].as<int>();
+  if (b.eval_every < 0) throw UsageError("--eval-every " + std::to_string(b.eval_every) + ": must be >= 0");
   for (TrainerSpec& s : b.trainers) {
     set_option(s.options, "trainer", s.name);
     set_option(s.options, "reward", reward);
     set_option(s.options, "episodes", std::to_string(budget));
+    if (b.eval_every > 0) set_option(s.options, "eval-every", std::to_string(b.eval_every));
     if (!args["hidden"].as<std::string>().empty())
       set_option(s.options, "hidden", args["hidden"].as<std::string>());
     const std::string space = s.space.empty() ? args["space"].as<std::string>() : s.space;
@@ -399,11 +407,32 @@ std::vector<TrainerRuns> runs_by_trainer(const BenchArgs& b, const std::vector<B
   return out;
 }
 
-// Writes curves.csv, final.csv, aggregate.csv, aggregate_curves.csv and summary.md from the finished runs.
+// Each trainer's time to the paper's result, from its runs' curve.csv (--eval-every on).
+std::vector<TrainerTimes> times_by_trainer(const BenchArgs& b, const std::vector<BenchRun>& runs) {
+  std::vector<TrainerTimes> out;
+  for (const TrainerSpec& t : b.trainers) {
+    TrainerTimes g;
+    g.label = t.label;
+    for (const BenchRun& r : runs) {
+      if (r.trainer != &t) continue;
+      g.seeds.push_back(r.seed);
+      g.runs.push_back(
+          read_time_to_result(CsvTable::read(r.dir / "train" / "curve.csv"), kTimeToResultTarget));
+    }
+    if (!g.runs.empty()) out.push_back(std::move(g));
+  }
+  return out;
+}
+
+// Writes curves.csv, final.csv, aggregate.csv, aggregate_curves.csv, summary.md (and, with
+// --eval-every, time_to_result.csv) from the finished runs.
 void write_outputs(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   write_curves(b.out / "curves.csv", runs);
   write_final(b.out / "final.csv", runs);
-  write_summary(b, runs, write_aggregates(b.out, runs_by_trainer(b, runs), b.bootstrap));
+  std::string sections = write_aggregates(b.out, runs_by_trainer(b, runs), b.bootstrap);
+  if (b.eval_every > 0)
+    sections += "\n" + write_time_to_result(b.out, times_by_trainer(b, runs), b.bootstrap);
+  write_summary(b, runs, sections);
 }
 
 // Draws the figures with scripts/plot_bench.py; a warning when it cannot.

@@ -87,6 +87,9 @@ void add_train_options(cxxopts::Options& options, const TrainerRegistry& registr
       ("episodes", "training budget in episodes (MODEL 7: 12000)", cxxopts::value<long>()->default_value(std::to_string(d.episodes)))
       ("budget-env-steps", "also stop once this many environment steps are done, checked between updates "
                            "or generations (0: none)", cxxopts::value<long>()->default_value("0"))
+      ("budget-wall-s", "also stop at the first update or generation boundary after this many seconds of "
+                        "training wall time, summed over resumed sessions (0: none; the result then depends "
+                        "on the machine)", cxxopts::value<double>()->default_value("0"))
       ("hidden", "hidden layer widths, comma-separated (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
       ("init-std", "policy std at initialisation", cxxopts::value<double>()->default_value("0.55"))
       ("curriculum-none", "first episodes without a pedestrian (MODEL 7: 1000)", cxxopts::value<long>()->default_value("1000"))
@@ -164,6 +167,7 @@ std::map<std::string, std::string> given_trainer_options(const cxxopts::ParseRes
 void read_shared_settings(const cxxopts::ParseResult& args, TrainerConfig& c) {
   c.episodes = args["episodes"].as<long>();
   c.env_steps_budget = args["budget-env-steps"].as<long>();
+  c.wall_s_budget = args["budget-wall-s"].as<double>();
   c.policy.hidden_sizes = parse_hidden(args["hidden"].as<std::string>());
   c.policy.init_std = args["init-std"].as<double>();
   c.curriculum.none_episodes = args["curriculum-none"].as<long>();
@@ -267,6 +271,7 @@ nlohmann::json train_config(const TrainArgs& a, const Trainer& trainer) {
                            {"checkpoint_every", a.checkpoint_every},
                            {"resume", a.resume},
                            {"wall_time", a.wall_time}};
+  if (a.config.wall_s_budget != 0.0) config["budget_wall_s"] = a.config.wall_s_budget;  // absent when off
   trainer.describe(config);
   config["build"] = build_json();
   return config;
@@ -419,6 +424,12 @@ std::string already_complete(const Trainer& trainer, const TrainState& s) {
   if (remaining <= 0) return "it has trained its budget of " + std::to_string(budget.episodes) + " episodes";
   if (budget.env_steps > 0 && s.env_steps >= budget.env_steps)
     return "it has run its budget of " + std::to_string(budget.env_steps) + " env steps";
+  if (budget.wall_s > 0 && s.wall_s >= budget.wall_s) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "it has trained for its wall-time budget of %g s (%.3f s)", budget.wall_s,
+                  s.wall_s);
+    return buf;
+  }
   if (trainer.next_step_episodes(s, remaining) > remaining)
     return "its next " + trainer.layout().counter + " needs more than the " + std::to_string(remaining) +
            " episodes left of --episodes " + std::to_string(budget.episodes);

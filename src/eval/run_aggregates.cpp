@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -95,6 +96,60 @@ IntervalEstimate iqm_interval(const std::vector<double>& runs, const BootstrapOp
 IntervalEstimate median_interval(const std::vector<double>& runs, const BootstrapOptions& options) {
   return stratified_bootstrap(
       {runs}, [](std::span<const double> v) { return median(v); }, options);
+}
+
+namespace {
+
+// Throws unless the sample is non-empty and holds no NaN or -inf (+inf: a censored run).
+void check_censored_sample(std::span<const double> values, const char* who) {
+  if (values.empty())
+    throw std::invalid_argument(std::string(who) + ": the sample is empty; pass at least one run");
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (std::isnan(values[i]) || values[i] == -std::numeric_limits<double>::infinity())
+      throw std::invalid_argument(std::string(who) + ": value " + std::to_string(i) + " is " +
+                                  std::to_string(values[i]) + "; pass a time, or +inf for a censored run");
+}
+
+// The linear quantile of `sorted` (ascending, may end in +inf), +inf when it touches a +inf value.
+double quantile_with_infinity(const std::vector<double>& sorted, double q) {
+  const double h = q * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const double frac = h - static_cast<double>(lo);
+  if (lo + 1 >= sorted.size() || frac == 0.0) return sorted[lo];
+  if (std::isinf(sorted[lo + 1])) return std::numeric_limits<double>::infinity();
+  return std::lerp(sorted[lo], sorted[lo + 1], frac);
+}
+
+}  // namespace
+
+double censored_median(std::span<const double> values) {
+  check_censored_sample(values, "censored_median");
+  std::vector<double> v(values.begin(), values.end());
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  if (n % 2 == 1) return v[n / 2];
+  if (std::isinf(v[n / 2])) return std::numeric_limits<double>::infinity();
+  return std::lerp(v[n / 2 - 1], v[n / 2], 0.5);  // as median(): the same bits on finite samples
+}
+
+IntervalEstimate censored_median_interval(const std::vector<double>& values,
+                                          const BootstrapOptions& options) {
+  check_options(options, "censored_median_interval");
+  IntervalEstimate out;
+  out.estimate = censored_median(values);
+  std::mt19937_64 rng(options.seed);
+  std::vector<double> boot, draw;
+  boot.reserve(static_cast<std::size_t>(options.resamples));
+  for (int b = 0; b < options.resamples; ++b) {
+    draw.clear();
+    resample(values, rng, draw);
+    boot.push_back(censored_median(draw));
+  }
+  std::sort(boot.begin(), boot.end());
+  out.lower = quantile_with_infinity(boot, 0.5 * (1.0 - options.confidence));
+  out.upper = quantile_with_infinity(boot, 0.5 * (1.0 + options.confidence));
+  out.runs = static_cast<int>(values.size());
+  return out;
 }
 
 double probability_of_improvement(std::span<const double> x, std::span<const double> y,

@@ -58,6 +58,28 @@ void read_training_metrics(const CsvTable& curve, double success_target, RunMetr
   }
 }
 
+TimeToResult read_time_to_result(const CsvTable& curve, double success_target) {
+  if (!curve.has_column("eval_success_rate"))
+    throw std::runtime_error(curve.source() +
+                             ": no column 'eval_success_rate'; train the run with --eval-every K");
+  const auto success = curve.numeric_column("eval_success_rate");
+  const auto episodes = numbers(curve, "episodes");
+  const auto steps = numbers(curve, "env_steps");
+  const auto wall = numbers(curve, "wall_s");
+  if (curve.row_count() == 0) throw std::runtime_error(curve.source() + ": has no rows (no update was made)");
+  TimeToResult t;
+  for (std::size_t i = 0; i < curve.row_count(); ++i) {
+    if (!success[i]) continue;
+    t.evaluations += 1;
+    if (t.reached || *success[i] < success_target) continue;
+    t.reached = true;
+    t.wall_s = value_or_nan(wall[i]);
+    t.env_steps = value_or_nan(steps[i]);
+    t.episodes = value_or_nan(episodes[i]);
+  }
+  return t;
+}
+
 void read_evaluation_metrics(const CsvTable& episodes, RunMetrics& m) {
   if (!episodes.has_column("end_state"))
     throw std::runtime_error(episodes.source() + ": no column 'end_state'; is it an episodes.csv?");

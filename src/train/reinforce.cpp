@@ -64,6 +64,7 @@ bool ReinforceOptions::is_valid(std::string* error) const {
                                 "true (REINFORCE ascends J)");
   SALSA_OPTION_GE(ReinforceOptions, episodes, 1);
   SALSA_OPTION_GE(ReinforceOptions, env_steps_budget, 0);
+  SALSA_OPTION_GE(ReinforceOptions, wall_s_budget, 0.0);
   SALSA_OPTION_GE(ReinforceOptions, batch_episodes, 1);
   SALSA_OPTION_GE(ReinforceOptions, gamma, 0.0);
   SALSA_OPTION_LE(ReinforceOptions, gamma, 1.0);
@@ -316,49 +317,23 @@ double ReinforceTrainer::learning_rate(long episodes_done) const {
 }
 
 std::optional<PolicyVector> ReinforceTrainer::best_params() const {
-  if (best_update_ == 0) return std::nullopt;
-  return best_params_;
-}
-
-std::uint64_t periodic_eval_seed(std::uint64_t seed) { return mix_seed(seed ^ 0xE7A1C0FFEE5EEDULL); }
-
-std::vector<EpisodeSpec> periodic_eval_specs(const ReinforceOptions& options, std::uint64_t seed) {
-  std::vector<EpisodeSpec> specs(options.eval_size);
-  for (int k = 0; k < options.eval_size; ++k)
-    specs[k] = {periodic_eval_seed(seed), k, Opponent::cei, RobotKind::bicycle};
-  return specs;
-}
-
-EnvParams periodic_eval_env(const EnvParams& training) {
-  const EnvParams protocol = evaluation_env_params();
-  EnvParams e = training;
-  e.threshold = protocol.threshold;
-  e.offset_x_m = protocol.offset_x_m;
-  e.offset_y_m = protocol.offset_y_m;
-  e.end_when_robot_finishes = protocol.end_when_robot_finishes;
-  return e;
+  if (best_.step == 0) return std::nullopt;
+  return best_.params;
 }
 
 void ReinforceTrainer::evaluate_periodically(const EnvParams& env, int threads, long update,
                                              StepResult& out) {
-  const bool due = options_.eval_every > 0 && update % options_.eval_every == 0;
-  if (options_.eval_every > 0 && !due) out.extra.insert(out.extra.end(), 3, kNotApplicable);
-  if (!due) return;
-  RolloutOptions rollout;
-  rollout.actions = ActionMode::mean;
-  rollout.threads = threads;
-  const RolloutBatch batch =
-      run_rollouts(policy_, params_, periodic_eval_env(env), periodic_eval_specs(options_, seed_), rollout);
-  const BatchMeans m = batch_means(batch);
-  out.extra.insert(out.extra.end(), {m.mean_return, m.success_rate, m.mean_max_norm_risk});
-  out.overhead_wall_s += batch.run.wall_s;
-  const bool better = best_update_ == 0 || m.success_rate > best_success_ ||
-                      (m.success_rate == best_success_ && m.mean_return > best_return_);
-  if (!better) return;
-  best_update_ = update;
-  best_success_ = m.success_rate;
-  best_return_ = m.mean_return;
-  best_params_ = params_;
+  if (options_.eval_every == 0) return;
+  if (update % options_.eval_every != 0) {
+    const std::vector<double> none = periodic_eval_values(nullptr);
+    out.extra.insert(out.extra.end(), none.begin(), none.end());
+    return;
+  }
+  const PeriodicEval e = run_periodic_eval(policy_, params_, env, options_.eval_size, seed_, threads);
+  const std::vector<double> values = periodic_eval_values(&e);
+  out.extra.insert(out.extra.end(), values.begin(), values.end());
+  out.overhead_wall_s += e.wall_s;
+  best_.offer(update, e.means, params_);
 }
 
 ReinforceTrainer::~ReinforceTrainer() = default;
@@ -433,15 +408,7 @@ void ReinforceTrainer::describe(nlohmann::json& config) const {
   nlohmann::json& j = config["run"]["reinforce"];
   if (r.lr_schedule != LrSchedule::constant)
     j["lr_schedule"] = {{"kind", to_string(r.lr_schedule)}, {"episodes", r.episodes}};
-  if (r.eval_every > 0)
-    j["eval"] = {{"every_updates", r.eval_every},
-                 {"episodes", r.eval_size},
-                 {"seed", periodic_eval_seed(seed_)},
-                 {"actions", "mean"},
-                 {"opponent", "cei"},
-                 {"randomisation", "MODEL 7 evaluation (theta ~ U[0.6, 0.7], offsets ~ U[-0.1, 0.1] m)"},
-                 {"best_checkpoint", "policy_best.bin"},
-                 {"criterion", kBestCheckpointCriterion}};
+  if (r.eval_every > 0) j["eval"] = periodic_eval_json(r.eval_every, "updates", r.eval_size, seed_);
 }
 
 // ---- 8. The trainer's part of the state file -------------------------------------------
@@ -480,12 +447,7 @@ void ReinforceTrainer::write_state(std::ostream& out) const {
   w.write_f64(baseline_);
   write_policy(out, policy_, params_);
   write_adamw(out, optimiser_);
-  if (options_.eval_every == 0) return;  // the bytes of runs without periodic evaluation are unchanged
-  BinaryWriter best(out);
-  best.write_u64(static_cast<std::uint64_t>(best_update_));
-  best.write_f64(best_success_);
-  best.write_f64(best_return_);
-  if (best_update_ > 0) write_policy(out, policy_, best_params_);
+  if (options_.eval_every > 0) best_.write(out, policy_);  // absent when off: earlier runs' bytes unchanged
 }
 
 void ReinforceTrainer::read_state(std::istream& in, const std::string& source, const TrainState&) {
@@ -504,18 +466,10 @@ void ReinforceTrainer::read_state(std::istream& in, const std::string& source, c
     throw std::runtime_error("'" + source + "' is corrupt: the optimiser holds " +
                              std::to_string(optimiser.state().m.size()) + " moments for " +
                              std::to_string(ckpt.params.size()) + " parameters");
-  long best_update = 0;
-  double best_success = kNotApplicable, best_return = kNotApplicable;
-  PolicyVector best_params;
+  BestCheckpoint best;
   BinaryReader tail(in, source);
   if (options_.eval_every > 0) {
-    best_update = static_cast<long>(tail.read_u64("REINFORCE best checkpoint"));
-    best_success = tail.read_f64("REINFORCE best checkpoint");
-    best_return = tail.read_f64("REINFORCE best checkpoint");
-    if (best_update > 0) best_params = read_policy<float>(in, source).params;
-    if (best_params.size() != (best_update > 0 ? ckpt.params.size() : 0))
-      throw std::runtime_error("'" + source + "' is corrupt: the best checkpoint holds " +
-                               std::to_string(best_params.size()) + " parameters");
+    best.read(in, source, ckpt.params.size());
   } else if (in.peek() != std::char_traits<char>::eof()) {
     throw std::runtime_error("'" + source +
                              "' holds a best checkpoint: the run was made with --eval-every; pass the "
@@ -525,10 +479,7 @@ void ReinforceTrainer::read_state(std::istream& in, const std::string& source, c
   baseline_ = baseline;
   params_ = std::move(ckpt.params);
   optimiser_ = std::move(optimiser);
-  best_update_ = best_update;
-  best_success_ = best_success;
-  best_return_ = best_return;
-  best_params_ = std::move(best_params);
+  best_ = std::move(best);
 }
 
 // ---- 9. The registry entry ---------------------------------------------------------------
@@ -539,6 +490,7 @@ ReinforceOptions reinforce_options(const TrainerConfig& c) {
   r.curriculum = c.curriculum;
   r.episodes = c.episodes;
   r.env_steps_budget = c.env_steps_budget;
+  r.wall_s_budget = c.wall_s_budget;
   r.batch_episodes = static_cast<int>(c.integer("batch", r.batch_episodes));
   r.adamw.lr = c.real("lr", r.adamw.lr);
   r.adamw.weight_decay = c.real("weight-decay", r.adamw.weight_decay);

@@ -38,6 +38,9 @@ bool SearchTrainerOptions::is_valid(std::string* error) const {
     return detail::option_fails(error, "SearchTrainerOptions::sigma", sigma,
                                 "<= 1000 (a step in parameter space; policy parameters are of order 1)");
   SALSA_OPTION_GT(SearchTrainerOptions, max_memory_mb, 0.0);
+  SALSA_OPTION_GE(SearchTrainerOptions, wall_s, 0.0);
+  SALSA_OPTION_GE(SearchTrainerOptions, eval_every, 0);
+  SALSA_OPTION_GE(SearchTrainerOptions, eval_size, 1);
   return true;
 }
 
@@ -47,6 +50,7 @@ SearchTrainerOptions search_trainer_options(const TrainerConfig& c) {
   o.curriculum = c.curriculum;
   o.episodes = c.episodes;
   o.env_steps = c.env_steps_budget;
+  o.wall_s = c.wall_s_budget;
   if (c.has("space")) o.space = parse_search_space(c.text("space", ""));
   o.space.max_dense_mb = c.real("max-dense-mb", o.space.max_dense_mb);
   o.eval_episodes = static_cast<int>(c.integer("eval-episodes", o.eval_episodes));
@@ -57,6 +61,8 @@ SearchTrainerOptions search_trainer_options(const TrainerConfig& c) {
   if (obs_norm != "off" && obs_norm != "on")
     throw std::invalid_argument("--obs-norm must be 'on' or 'off', not '" + obs_norm + "'");
   o.obs_norm = obs_norm == "on";
+  o.eval_every = static_cast<int>(c.integer("eval-every", o.eval_every));
+  o.eval_size = static_cast<int>(c.integer("eval-size", o.eval_size));
   o.init_seed = search_init_seed(o, c.seed);
   return o;
 }
@@ -138,6 +144,9 @@ SearchTrainer::SearchTrainer(const TrainerConfig& config, SearchStrategyPlugin p
   strategy_ = plugin_.make(config_, options_, start_);
   layout_.counter = "generation";
   layout_.extra_columns = {"best_return", "best_ever_return", "sigma", "grad_norm"};
+  if (options_.eval_every > 0)
+    layout_.extra_columns.insert(layout_.extra_columns.end(), periodic_eval_columns().begin(),
+                                 periodic_eval_columns().end());
   layout_.steps_noun = "generations";
   layout_.last_step_noun = "generation";
   layout_.overhead_noun = "strategy";
@@ -148,6 +157,11 @@ PolicyVector SearchTrainer::deployed_params() const {
   PolicyVector theta = space_.to_params(strategy_->mean());
   if (options_.obs_norm && normaliser_.count() > 0.0) normaliser_.fold(policy_, theta);
   return theta;
+}
+
+std::optional<PolicyVector> SearchTrainer::best_params() const {
+  if (best_.step == 0) return std::nullopt;
+  return best_.params;
 }
 
 long SearchTrainer::next_step_episodes(const TrainState&, long) const {
@@ -248,7 +262,25 @@ StepResult SearchTrainer::step(const EnvParams& env, int threads, const TrainSta
   out.extra = {-told.best_fitness, -told.best_ever, told.sigma, told.grad_norm};
   out.episodes = static_cast<long>(batch.results.size());
   out.env_steps = batch.env_steps;
+  evaluate_periodically(env, threads, state.steps + 1, out);  // not in the budget: episodes, env_steps above
   return out;
+}
+
+void SearchTrainer::evaluate_periodically(const EnvParams& env, int threads, long generation,
+                                          StepResult& out) {
+  if (options_.eval_every == 0) return;
+  if (generation % options_.eval_every != 0) {
+    const std::vector<double> none = periodic_eval_values(nullptr);
+    out.extra.insert(out.extra.end(), none.begin(), none.end());
+    return;
+  }
+  // The point the strategy deploys now (mean or theta; NLopt: its best), the statistics folded in.
+  const PolicyVector theta = deployed_params();
+  const PeriodicEval e = run_periodic_eval(policy_, theta, env, options_.eval_size, config_.seed, threads);
+  const std::vector<double> values = periodic_eval_values(&e);
+  out.extra.insert(out.extra.end(), values.begin(), values.end());
+  out.overhead_wall_s += e.wall_s;
+  best_.offer(generation, e.means, theta);
 }
 
 // ---- 4. config.json and the state bytes ---------------------------------------------
@@ -268,6 +300,8 @@ void SearchTrainer::describe(nlohmann::json& config) const {
                         {"stationary_episodes", o.curriculum.stationary_episodes}}}};
   if (o.space.kind == SearchSpaceKind::subspace) j["projection_seed"] = o.space.projection_seed;
   if (o.obs_norm) j["obs_norm"] = "on";  // absent when off: config.json of earlier runs unchanged
+  if (o.eval_every > 0)
+    j["eval"] = periodic_eval_json(o.eval_every, "generations", o.eval_size, config_.seed);
   if (plugin_.describe) plugin_.describe(config_, start_, j);
   config["run"]["search"] = j;
   config["search_space"] = space_.describe();
@@ -280,6 +314,7 @@ void SearchTrainer::write_state(std::ostream& out) const {
   put<std::uint64_t>(out, static_cast<std::uint64_t>(policy_.num_params()));
   put_string(out, strategy_->save_state());
   if (options_.obs_norm) normaliser_.write(out);  // absent when off: the layout of earlier runs unchanged
+  if (options_.eval_every > 0) best_.write(out, policy_);  // likewise
 }
 
 void SearchTrainer::read_state(std::istream& in, const std::string& source, const TrainState& state) {
@@ -295,8 +330,11 @@ void SearchTrainer::read_state(std::istream& in, const std::string& source, cons
                              std::to_string(policy_.num_params()) + " parameters)");
   const std::string bytes = get_string(in, "strategy state");
   if (options_.obs_norm) normaliser_.read(in);
+  BestCheckpoint best;
+  if (options_.eval_every > 0) best.read(in, source, policy_.num_params());
   if (in.peek() != std::char_traits<char>::eof())
     throw std::runtime_error("'" + source + "' is corrupt: bytes after the search state");
+  best_ = std::move(best);
   if (state.steps == 0 && bytes.empty()) return;
   strategy_->load_state(bytes);
   if (strategy_->generations() != state.steps)
@@ -331,7 +369,11 @@ TrainerEntry search_trainer_entry(std::string name, std::string description,
        "subspace:D: store P (4 n D bytes) up to this size, else regenerate it at every use (slow)"},
       {"obs-norm", K::text, "off",
        "on: normalise observations by the running mean and std of the training steps (ARS V2), frozen for "
-       "evaluation, folded into policy.bin's first layer"}};
+       "evaluation, folded into policy.bin's first layer"},
+      {"eval-every", K::integer, "0",
+       "search: every K generations, evaluate the deployed point (mean/theta; nlopt: its best) as reinforce "
+       "does (the same episodes; curve.csv's eval_* columns, policy_best.bin; 0: off)"},
+      {"eval-size", K::integer, "20", "search: episodes of each --eval-every evaluation"}};
   for (TrainerOption& o : own_options) e.options.push_back(std::move(o));
   e.is_valid = [plugin](const TrainerConfig& c) -> std::string {
     try {

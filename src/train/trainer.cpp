@@ -25,6 +25,7 @@ std::string_view to_string(TrainTermination t) {
     case TrainTermination::budget_episodes: return "budget_episodes";
     case TrainTermination::budget_cut: return "budget_cut";
     case TrainTermination::budget_env_steps: return "budget_env_steps";
+    case TrainTermination::budget_wall_s: return "budget_wall_s";
     case TrainTermination::trainer_stopped: return "trainer_stopped";
     case TrainTermination::trainer_failed: return "trainer_failed";
     case TrainTermination::stop_requested: return "stop_requested";
@@ -54,7 +55,8 @@ std::string TrainSummary::brief_report() const {
     out += buf;
   }
   if (termination == TrainTermination::non_finite || termination == TrainTermination::trainer_stopped ||
-      termination == TrainTermination::trainer_failed || termination == TrainTermination::budget_cut)
+      termination == TrainTermination::trainer_failed || termination == TrainTermination::budget_cut ||
+      termination == TrainTermination::budget_wall_s)
     out += " (" + message + ")";
   return out;
 }
@@ -86,6 +88,13 @@ std::string stop_before_step(const Trainer& trainer, const TrainState& s, const 
     t = TrainTermination::budget_env_steps;
     return "trained for the budget of " + std::to_string(budget.env_steps) + " env steps (" +
            std::to_string(s.env_steps) + " done)";
+  }
+  if (budget.wall_s > 0 && s.wall_s >= budget.wall_s) {
+    t = TrainTermination::budget_wall_s;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "trained for the wall-time budget of %g s (%.3f s done, after %s %ld)",
+                  budget.wall_s, s.wall_s, trainer.layout().counter.c_str(), s.steps);
+    return buf;
   }
   if (hooks.stop_requested && hooks.stop_requested()) {
     t = TrainTermination::stop_requested;

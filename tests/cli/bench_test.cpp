@@ -105,8 +105,62 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
   const CsvTable bands = CsvTable::read(dir / "out" / "aggregate_curves.csv");
   CHECK(bands.row_count() == 2 * 2 * 2 * 50);  // trainers x axes x metrics x grid points
   CHECK(summary.find("## Interval estimates over seeds") != std::string::npos);
+  // Without --eval-every: no time to result (the outputs of earlier comparisons).
+  CHECK_FALSE(fs::exists(dir / "out" / "time_to_result.csv"));
+  CHECK(summary.find("Wall time to the paper's result") == std::string::npos);
   CHECK(summary.find("2000 resamples, seed 1") != std::string::npos);
   CHECK(summary.find("| reinforce | openai-es@layers:head |") != std::string::npos);
+}
+
+TEST_CASE(
+    "salsa-bench --eval-every: every trainer evaluates periodically, time_to_result.csv, censored runs") {
+  const fs::path dir = test::scratch_dir("bench_time");
+  const auto r = run_bench(kTiny +
+                               "--trainers reinforce,openai-es@layers:head --eval-every 1 --train-arg "
+                               "'openai-es=--population 4' --train-arg 'all=--eval-size 2' --out '" +
+                               (dir / "out").string() + "'",
+                           dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const CsvTable runs = CsvTable::read(dir / "out" / "time_to_result_runs.csv");
+  CHECK(runs.columns() == std::vector<std::string>{"trainer", "seed", "reached", "wall_s", "env_steps",
+                                                   "episodes", "evaluations"});
+  REQUIRE(runs.row_count() == 4);
+  int reached[2] = {0, 0};
+  for (std::size_t i = 0; i < runs.row_count(); ++i) {
+    const std::string trainer = runs.column("trainer")[i];
+    const fs::path curve = dir / "out" / "runs" /
+                           (trainer == "reinforce" ? "reinforce" : "openai-es@layers_head") /
+                           ("seed-" + runs.column("seed")[i]) / "train" / "curve.csv";
+    const CsvTable c = CsvTable::read(curve);
+    REQUIRE(c.has_column("eval_success_rate"));  // --eval-every reached every trainer
+    // The first row whose periodic evaluation reaches 0.95, read here by hand.
+    std::string first_steps = "inf";
+    const auto success = c.numeric_column("eval_success_rate");
+    for (std::size_t k = 0; k < c.row_count(); ++k)
+      if (success[k] && *success[k] >= 0.95) {
+        first_steps = c.column("env_steps")[k];
+        break;
+      }
+    CHECK(runs.column("env_steps")[i] == first_steps);
+    CHECK(runs.column("reached")[i] == (first_steps == "inf" ? "0" : "1"));
+    CHECK(runs.column("evaluations")[i] == std::to_string(c.row_count()));  // one per step at K = 1
+    reached[trainer == "reinforce" ? 0 : 1] += first_steps != "inf";
+  }
+  const CsvTable agg = CsvTable::read(dir / "out" / "time_to_result.csv");
+  CHECK(agg.columns() == std::vector<std::string>{"trainer", "metric", "statistic", "estimate", "lower",
+                                                  "upper", "reached", "censored", "runs"});
+  REQUIRE(agg.row_count() == 4);  // 2 trainers x (wall_s, env_steps)
+  for (std::size_t i = 0; i < agg.row_count(); ++i) {
+    const int k = agg.column("trainer")[i] == "reinforce" ? 0 : 1;
+    CHECK(agg.column("reached")[i] == std::to_string(reached[k]));
+    CHECK(agg.column("censored")[i] == std::to_string(2 - reached[k]));
+    if (reached[k] < 2 && agg.column("metric")[i] == "env_steps") CHECK(agg.column("estimate")[i] == "inf");
+  }
+  const std::string summary = test::read_file(dir / "out" / "summary.md");
+  CHECK(summary.find("## Wall time to the paper's result") != std::string::npos);
+  CHECK(summary.find("eval_success_rate >= 0.95") != std::string::npos);
+  CHECK(summary.find("--eval-every 1") != std::string::npos);
 }
 
 TEST_CASE("salsa-bench: bad input is refused before any run") {
@@ -125,6 +179,9 @@ TEST_CASE("salsa-bench: bad input is refused before any run") {
   r = run_bench(out + "--trainers reinforce --bootstrap-resamples 5", dir);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("BootstrapOptions::resamples") != std::string::npos);
+  r = run_bench(out + "--trainers reinforce --eval-every -1", dir);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--eval-every -1: must be >= 0") != std::string::npos);
   r = run_bench(out + "--trainers reinforce --seeds 0", dir);
   CHECK(r.exit_code == 2);
   r = run_bench(out + "--trainers cmaes@", dir);

@@ -393,3 +393,62 @@ TEST_CASE(
   CHECK(r.err.find("is a training state of format version 1; this build reads version 2") !=
         std::string::npos);
 }
+
+TEST_CASE(
+    "search --eval-every: eval columns, policy_best.bin, config.json's criterion, a byte-exact --resume") {
+  const fs::path dir = test::scratch_dir("train_search_eval");
+  for (const std::string trainer : {"openai-es --population 4", "nlopt:LN_SBPLX --space subspace:3"}) {
+    const std::string run =
+        kSearch + "--trainer " + trainer + " --checkpoint-every 1 --eval-every 2 --eval-size 2";
+    const auto straight =
+        test::run_salsa(run + " --episodes 32 --threads 1" + out_arg(dir / "straight"), dir);
+    INFO(trainer << ": " << straight.err);
+    REQUIRE(straight.exit_code == 0);
+    CHECK(straight.out.find("policy_best.bin") != std::string::npos);
+    const CsvTable t = CsvTable::read(dir / "straight" / "curve.csv");
+    REQUIRE(t.row_count() >= 2);
+    CHECK(t.columns().back() == "eval_max_norm_risk");
+    CHECK(t.column("eval_success_rate")[0].empty());  // generation 1: none due
+    CHECK_FALSE(t.column("eval_success_rate")[1].empty());
+    CHECK(*t.numeric_column("episodes").back() <= 32);  // the evaluation episodes are not in the budget
+    const std::string config = test::read_file(dir / "straight" / "config.json");
+    for (const char* key : {"\"criterion\": \"highest eval_success_rate", "\"every_generations\": 2",
+                            "\"best_checkpoint\": \"policy_best.bin\""})
+      CHECK(config.find(key) != std::string::npos);
+    REQUIRE(test::run_salsa(run + " --episodes 16 --threads 2" + out_arg(dir / "split"), dir).exit_code == 0);
+    const auto second =
+        test::run_salsa(run + " --episodes 32 --threads 2 --resume" + out_arg(dir / "split"), dir);
+    INFO(second.err);
+    REQUIRE(second.exit_code == 0);
+    for (const char* f : {"policy.bin", "policy_best.bin", "curve.csv"})  // train_state.bin holds wall_s
+      CHECK(test::read_file(dir / "split" / f) == test::read_file(dir / "straight" / f));
+    fs::remove_all(dir / "straight");
+    fs::remove_all(dir / "split");
+  }
+}
+
+TEST_CASE("--budget-wall-s: every trainer stops at the first step boundary after it and says why") {
+  const fs::path dir = test::scratch_dir("train_wall");
+  for (const std::string& run :
+       {kTiny + "--episodes 400", kSearch + "--trainer sep-cmaes --population 4 --episodes 400"}) {
+    const auto r = test::run_salsa(run + " --budget-wall-s 1e-9" + out_arg(dir / "run"), dir);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("budget_wall_s after 1 ") != std::string::npos);
+    CHECK(r.out.find("(trained for the wall-time budget of 1e-09 s") != std::string::npos);
+    CHECK(CsvTable::read(dir / "run" / "curve.csv").row_count() == 1);
+    CHECK(test::read_file(dir / "run" / "config.json").find("\"budget_wall_s\": 1e-09") != std::string::npos);
+    // Resumed, the budget is already used: nothing to do.
+    const auto again = test::run_salsa(run + " --budget-wall-s 1e-9 --resume" + out_arg(dir / "run"), dir);
+    CHECK(again.exit_code == 0);
+    CHECK(again.out.find("already complete: it has trained for its wall-time budget") != std::string::npos);
+    fs::remove_all(dir / "run");
+  }
+  // Without it config.json has no budget_wall_s key (the bytes of earlier runs); a negative one is refused.
+  REQUIRE(test::run_salsa(kTiny + "--episodes 20" + out_arg(dir / "off"), dir).exit_code == 0);
+  CHECK(test::read_file(dir / "off" / "config.json").find("budget_wall_s") == std::string::npos);
+  const auto bad = test::run_salsa(kTiny + "--episodes 20 --budget-wall-s -1" + out_arg(dir / "bad"), dir);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("ReinforceOptions::wall_s_budget") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "bad"));
+}

@@ -3,7 +3,9 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -159,4 +161,70 @@ TEST_CASE("learning curves: each run's latest value at the grid point, IQM acros
   CHECK(linear_grid(0, 10, 3) == std::vector<double>{0, 5, 10});
   CHECK(linear_grid(0, 10, 1) == std::vector<double>{10});
   CHECK_THROWS_WITH_AS(linear_grid(0, 1, 0), doctest::Contains("count 0"), std::invalid_argument);
+}
+
+TEST_CASE("censored median: a run that never reached the target counts as +inf") {
+  const double inf = std::numeric_limits<double>::infinity();
+  CHECK(censored_median(std::vector<double>{3, 1, 2}) == 2.0);
+  CHECK(censored_median(std::vector<double>{4, 1, 3, 2}) == 2.5);           // finite: the ordinary median
+  CHECK(censored_median(std::vector<double>{1, 2, 3, inf, inf}) == 3.0);    // 2 of 5 censored: the 3rd value
+  CHECK(censored_median(std::vector<double>{1, 2, inf, inf, inf}) == inf);  // 3 of 5: not reached by half
+  CHECK(censored_median(std::vector<double>{5, 1, inf, 2}) == 3.5);         // n even: mean of 2 and 5
+  CHECK(censored_median(std::vector<double>{1, 2, inf, inf}) == inf);       // half censored: the upper middle
+  CHECK_THROWS_WITH_AS(censored_median(std::vector<double>{}), doctest::Contains("the sample is empty"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(censored_median(std::vector<double>{1, NAN}),
+                       doctest::Contains("+inf for a censored run"), std::invalid_argument);
+  CHECK_THROWS_AS(censored_median(std::vector<double>{-inf}), std::invalid_argument);
+}
+
+TEST_CASE("censored median interval: hand-worked resampling distributions") {
+  const double inf = std::numeric_limits<double>::infinity();
+  // Constant: zero width.
+  const IntervalEstimate c = censored_median_interval({5, 5, 5}, {});
+  CHECK(c.estimate == 5.0);
+  CHECK(c.lower == 5.0);
+  CHECK(c.upper == 5.0);
+  CHECK(c.runs == 3);
+  // {1, inf}: resampled medians 1 (both draws 1, p = 1/4) or inf (p = 3/4), so of 2000 resamples about
+  // 500 are 1: the 2.5 % quantile is 1, the 97.5 % one inf, and the estimate (n even, upper middle inf) inf.
+  const IntervalEstimate half = censored_median_interval({1, inf}, {});
+  CHECK(half.estimate == inf);
+  CHECK(half.lower == 1.0);
+  CHECK(half.upper == inf);
+  CHECK(half.runs == 2);
+  // {2, 4, inf}: the resampled median is 2 when >= 2 of 3 draws are 2 (p = 7/27), inf likewise (7/27),
+  // else 4 (13/27): the interval is [2, inf], the estimate 4.
+  const IntervalEstimate three = censored_median_interval({4, inf, 2}, {});
+  CHECK(three.estimate == 4.0);
+  CHECK(three.lower == 2.0);
+  CHECK(three.upper == inf);
+  // No run censored: the same estimate and interval as median_interval (same draws, same quantiles).
+  BootstrapOptions o;
+  o.seed = 11;
+  const std::vector<double> finite = {3, 9, 4, 7, 1, 8};
+  const IntervalEstimate a = censored_median_interval(finite, o), b = median_interval(finite, o);
+  CHECK(a.estimate == b.estimate);
+  CHECK(a.lower == b.lower);
+  CHECK(a.upper == b.upper);
+  // The draws are rng() % size as everywhere: 10 resamples recomputed by hand.
+  o.resamples = 10;
+  const std::vector<double> v = {1, 2, inf};
+  std::mt19937_64 rng(11);
+  std::vector<double> meds;
+  for (int r = 0; r < 10; ++r) {
+    std::vector<double> d;
+    for (int i = 0; i < 3; ++i) d.push_back(v[rng() % 3]);
+    meds.push_back(censored_median(d));
+  }
+  std::sort(meds.begin(), meds.end());
+  // 10 values: the 2.5 % quantile lies between the 1st and 2nd (h = 0.225), the 97.5 % between the 9th and
+  // 10th (h = 8.775); next to an inf it is inf.
+  const IntervalEstimate got = censored_median_interval(v, o);
+  if (meds[1] == meds[0]) CHECK(got.lower == meds[0]);
+  else if (std::isinf(meds[1])) CHECK(got.lower == inf);
+  else CHECK(got.lower == doctest::Approx(meds[0] + 0.225 * (meds[1] - meds[0])));
+  if (meds[9] == meds[8]) CHECK(got.upper == meds[8]);
+  else if (std::isinf(meds[9])) CHECK(got.upper == inf);
+  else CHECK(got.upper == doctest::Approx(meds[8] + 0.775 * (meds[9] - meds[8])));
 }

@@ -106,3 +106,37 @@ TEST_CASE("rank_rows: lexicographic in each key's direction, NaN last, ties keep
   CHECK(order == std::vector<std::size_t>{2, 1, 5, 0, 4, 3});
   CHECK_THROWS_AS(rank_rows({{1.0}}, {true, false}), std::invalid_argument);
 }
+
+TEST_CASE("read_time_to_result: the first evaluated row at the target, censored when none") {
+  // Rows 2 and 4 are evaluated (the others leave eval_success_rate empty); the training success_rate
+  // reaching 0.95 at row 1 does not count.
+  const char* const curve =
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate\n"
+      "20,2000,0.5,-40,0.96,\n"
+      "40,4100,1.0,10,0.5,0.9\n"
+      "60,6300,1.5,12,1,\n"
+      "80,8000,2.0,11,0.9,0.95\n"
+      "100,9900,2.5,11,0.9,1\n";
+  const TimeToResult t = read_time_to_result(CsvTable::parse(curve, "curve.csv"), 0.95);
+  CHECK(t.reached);
+  CHECK(t.wall_s == 2.0);
+  CHECK(t.env_steps == 8000);
+  CHECK(t.episodes == 80);
+  CHECK(t.evaluations == 3);
+  const TimeToResult never = read_time_to_result(CsvTable::parse(curve, "curve.csv"), 1.5);
+  CHECK_FALSE(never.reached);
+  CHECK(std::isinf(never.wall_s));
+  CHECK(std::isinf(never.env_steps));
+  CHECK(never.evaluations == 3);
+  const char* const no_wall =
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate\n"
+      "20,2000,,-40,0.96,1\n";
+  const TimeToResult w = read_time_to_result(CsvTable::parse(no_wall, "curve.csv"), 0.95);
+  CHECK(w.reached);
+  CHECK(std::isnan(w.wall_s));
+  CHECK(w.env_steps == 2000);
+  CHECK_THROWS_WITH_AS(read_time_to_result(CsvTable::parse(kCurve, "run/curve.csv"), 0.95),
+                       doctest::Contains("run/curve.csv: no column 'eval_success_rate'; train the run with "
+                                         "--eval-every K"),
+                       std::runtime_error);
+}

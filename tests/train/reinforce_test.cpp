@@ -238,7 +238,7 @@ TEST_CASE(
     CHECK(std::isnan(s.log[i].extra[3]) == (i % 2 == 0));  // rows 2 and 4 only
   }
   // Each evaluation is the mean-action run of periodic_eval_specs on periodic_eval_env, checked by hand.
-  const std::vector<EpisodeSpec> specs = periodic_eval_specs(o, 9);
+  const std::vector<EpisodeSpec> specs = periodic_eval_specs(o.eval_size, 9);
   REQUIRE(specs.size() == 3);
   CHECK(specs[0].run_seed == periodic_eval_seed(9));
   CHECK(specs[0].run_seed != 9);

@@ -8,7 +8,9 @@
 
 #include "test_util.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -271,7 +273,7 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
 
 TEST_CASE("the deployed point is theta0 + P mean, sigma auto is 0.02 per parameter") {
   TrainerConfig o = tiny("sep-cmaes", 24);
-  o.values["space"] = "subspace:4";
+  o.values["space"] = "subspace:3";
   auto run = make(o, 2);
   CHECK(run->deployed_params() == run->theta0());  // mean 0 before training
   const Eigen::Index n = run->policy().num_params();
@@ -330,4 +332,134 @@ TEST_CASE("--obs-norm: statistics of every training step, folded into the deploy
   CHECK_FALSE(plain_config["run"]["search"].contains("obs_norm"));
   o.values["obs-norm"] = "yes";
   CHECK(entry_of("ars").is_valid(o).find("--obs-norm must be 'on' or 'off', not 'yes'") != std::string::npos);
+}
+
+TEST_CASE("--eval-every: the deployed point plays REINFORCE's evaluation episodes every K generations") {
+  for (const char* trainer : {"openai-es", "nlopt:LN_SBPLX", "ars", "sep-cmaes"}) {
+    CAPTURE(trainer);
+    TrainerConfig o = tiny(trainer, 1000);
+    o.values["space"] = "subspace:3";
+    o.values["eval-every"] = "2";
+    o.values["eval-size"] = "3";
+    auto run = make(o, 6);
+    CHECK(run->layout().extra_columns == std::vector<std::string>{"best_return", "best_ever_return", "sigma",
+                                                                  "grad_norm", "eval_return",
+                                                                  "eval_success_rate", "eval_max_norm_risk"});
+    TrainHooks hooks;
+    std::vector<PolicyVector> deployed;  // the deployed point after each generation
+    hooks.on_step = [&](const TrainState&) { deployed.push_back(run->deployed_params()); };
+    TrainState state;
+    const long per_generation = run->next_step_episodes(state, 1000);
+    TrainerConfig budget = o;
+    budget.episodes = 4 * per_generation;
+    run = make(budget, 6);
+    train(*run, training_env_params(), 1, state, hooks);
+    REQUIRE(state.log.size() == 4);
+    CHECK(state.episodes == 4 * per_generation);  // the evaluations are not in the budget
+    for (std::size_t g = 0; g < 4; ++g) {
+      const std::vector<double>& x = state.log[g].extra;
+      REQUIRE(x.size() == 7);
+      if (g % 2 == 0) {  // generations 1 and 3: none due
+        CHECK(std::isnan(x[4]));
+        continue;
+      }
+      const PeriodicEval e = run_periodic_eval(run->policy(), deployed[g], training_env_params(), 3, 6, 2);
+      CHECK(x[4] == e.means.mean_return);
+      CHECK(x[5] == e.means.success_rate);
+    }
+    // The best of the two evaluations (generations 2 and 4), by the shared criterion.
+    const std::vector<double>&e2 = state.log[1].extra, &e4 = state.log[3].extra;
+    const bool fourth = e4[5] > e2[5] || (e4[5] == e2[5] && e4[4] > e2[4]);
+    CHECK(run->best_checkpoint().step == (fourth ? 4 : 2));
+    REQUIRE(run->best_params());
+    CHECK(*run->best_params() == deployed[fourth ? 3 : 1]);
+    nlohmann::json config;
+    run->describe(config);
+    CHECK(config["run"]["search"]["eval"]["every_generations"] == 2);
+    CHECK(config["run"]["search"]["eval"]["seed"] == periodic_eval_seed(6));
+  }
+}
+
+TEST_CASE("--eval-every off: the layout, config.json and the state bytes of a run without it") {
+  TrainerConfig o = tiny("openai-es", 24);
+  auto run = make(o, 6);
+  CHECK(run->layout().extra_columns ==
+        std::vector<std::string>{"best_return", "best_ever_return", "sigma", "grad_norm"});
+  TrainState state;
+  train(*run, training_env_params(), 1, state);
+  CHECK_FALSE(run->best_params());
+  nlohmann::json config;
+  run->describe(config);
+  CHECK_FALSE(config["run"]["search"].contains("eval"));
+  // The trainer's bytes end with the strategy's state (no best-checkpoint record).
+  std::ostringstream own(std::ios::binary);
+  run->write_state(own);
+  const std::string strategy = run->strategy().save_state();
+  const std::string bytes = own.str();
+  REQUIRE(bytes.size() > strategy.size());
+  CHECK(bytes.substr(bytes.size() - strategy.size()) == strategy);
+}
+
+TEST_CASE("--eval-every: resume through the state file continues bit for bit, the best checkpoint included") {
+  for (const char* trainer : {"openai-es", "nlopt:LN_SBPLX", "sep-cmaes+obs-norm", "snes"}) {
+    CAPTURE(trainer);
+    const std::string label = trainer, name = label.substr(0, label.find('+'));
+    TrainerConfig o = tiny(name, 36);
+    o.values["space"] = "subspace:3";
+    o.values["eval-every"] = "1";
+    o.values["eval-size"] = "2";
+    if (label.find("+obs-norm") != std::string::npos) o.values["obs-norm"] = "on";
+    auto straight = make(o, 8);
+    TrainState ss;
+    train(*straight, training_env_params(), 1, ss);
+    TrainerConfig half = o;
+    half.episodes = 12;
+    auto first = make(half, 8);
+    TrainState fs1;
+    train(*first, training_env_params(), 2, fs1);
+    REQUIRE(first->best_params());
+    const std::string path = scratch_file("eval_state_" + std::to_string(label.size()) + ".bin");
+    save_train_state(path, *first, fs1);
+    auto second = make(o, 8);
+    TrainState fs2 = load_train_state(path, *second);
+    CHECK(second->best_checkpoint().step == first->best_checkpoint().step);
+    train(*second, training_env_params(), 1, fs2);
+    CHECK(same_log(fs2.log, ss.log));
+    CHECK(second->deployed_params() == straight->deployed_params());
+    REQUIRE(second->best_params());
+    CHECK(second->best_checkpoint().step == straight->best_checkpoint().step);
+    CHECK(*second->best_params() == *straight->best_params());
+    // A trainer without --eval-every refuses the state (its bytes hold the best checkpoint).
+    TrainerConfig off = o;
+    off.values.erase("eval-every");
+    auto without = make(off, 8);
+    CHECK_THROWS_AS(load_train_state(path, *without), std::runtime_error);
+  }
+}
+
+TEST_CASE("--budget-wall-s stops a search run at the first generation boundary after it") {
+  TrainerConfig o = tiny("sep-cmaes", 1000);
+  o.wall_s_budget = 1e-12;
+  auto run = make(o, 3);
+  CHECK(run->budget().wall_s == 1e-12);
+  TrainState state;
+  const TrainSummary s = train(*run, training_env_params(), 1, state);
+  CHECK(s.termination == TrainTermination::budget_wall_s);
+  CHECK(state.steps == 1);
+  CHECK(s.brief_report().find("trained for the wall-time budget of 1e-12 s") != std::string::npos);
+}
+
+TEST_CASE("the periodic evaluation and wall-budget options: each rule names its field") {
+  const std::pair<const char*, const char*> bad[] = {{"eval-every", "-1"}, {"eval-size", "0"}};
+  for (const auto& [name, value] : bad) {
+    TrainerConfig o = tiny("openai-es", 24);
+    o.values[name] = value;
+    const std::string field = std::string("SearchTrainerOptions::") +
+                              (name == std::string("eval-every") ? "eval_every" : "eval_size");
+    CHECK(entry_of("openai-es").is_valid(o).find(field) != std::string::npos);
+  }
+  TrainerConfig w = tiny("openai-es", 24);
+  w.wall_s_budget = -1.0;
+  CHECK(entry_of("openai-es").is_valid(w).find("SearchTrainerOptions::wall_s") != std::string::npos);
+  CHECK(entry_of("reinforce").is_valid(w).find("ReinforceOptions::wall_s_budget") != std::string::npos);
 }

@@ -105,7 +105,11 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
   CHECK(lr.help.find("; openai-es: Adam step size (default 0.01)") != std::string::npos);
   CHECK(option_named(r, "eval-episodes").default_text == "10");
   CHECK(r.where_option_applies("batch") == "--trainer reinforce only");
-  CHECK(r.where_option_applies("eval-every") == "--trainer reinforce only");
+  for (const TrainerEntry& e : r.entries()) {  // the periodic evaluation is every trainer's (issue 13)
+    CHECK(e.reads("eval-every"));
+    CHECK(e.reads("eval-size"));
+  }
+  CHECK(option_named(r, "eval-every").help.find("; search: every K generations") != std::string::npos);
   CHECK(r.where_option_applies("lr") == "--trainer reinforce and openai-es only");
   CHECK(r.where_option_applies("ipop") == "--trainer cmaes and sep-cmaes only");
   CHECK(r.where_option_applies("box") == "--trainer nlopt:... only");

@@ -159,6 +159,31 @@ TEST_CASE("the stop checks: the trainer's own stop, env steps, a stop request, a
   CHECK(d.termination_name == "budget_cut");
 }
 
+TEST_CASE("the wall-time budget stops at the first step boundary after it, summed over sessions") {
+  ScriptedTrainer wall({100, 0, 1e-12}, 10);  // any step takes longer than 1e-12 s
+  TrainState s1;
+  const TrainSummary a = train(wall, training_env_params(), 1, s1);
+  CHECK(a.termination == TrainTermination::budget_wall_s);
+  CHECK(s1.steps == 1);
+  CHECK(s1.episodes == 10);
+  CHECK(a.message.find("trained for the wall-time budget of 1e-12 s") != std::string::npos);
+  CHECK(a.message.find("after round 1") != std::string::npos);
+  CHECK(a.brief_report().find("(trained for the wall-time budget") != std::string::npos);
+  // A resumed state that has used its budget in earlier sessions runs no step.
+  ScriptedTrainer resumed({100, 0, 5.0}, 10);
+  TrainState s2;
+  s2.wall_s = 5.0;
+  const TrainSummary b = train(resumed, training_env_params(), 1, s2);
+  CHECK(b.termination == TrainTermination::budget_wall_s);
+  CHECK(b.steps == 0);
+  CHECK(b.message.find("(5.000 s done, after round 0)") != std::string::npos);
+  // Off (0) or not yet reached: the run goes to its episode budget.
+  ScriptedTrainer off({30, 0, 0.0}, 10), far({30, 0, 1e9}, 10);
+  TrainState s3, s4;
+  CHECK(train(off, training_env_params(), 1, s3).termination == TrainTermination::budget_episodes);
+  CHECK(train(far, training_env_params(), 1, s4).termination == TrainTermination::budget_episodes);
+}
+
 TEST_CASE("a failed step is not applied: the state keeps the last good step") {
   ScriptedTrainer t({100, 0}, 10);
   t.fail_at = 3;
@@ -253,6 +278,7 @@ TEST_CASE("to_string names every termination") {
   CHECK(to_string(TrainTermination::budget_episodes) == "budget_episodes");
   CHECK(to_string(TrainTermination::budget_cut) == "budget_cut");
   CHECK(to_string(TrainTermination::budget_env_steps) == "budget_env_steps");
+  CHECK(to_string(TrainTermination::budget_wall_s) == "budget_wall_s");
   CHECK(to_string(TrainTermination::trainer_stopped) == "trainer_stopped");
   CHECK(to_string(TrainTermination::trainer_failed) == "trainer_failed");
   CHECK(to_string(TrainTermination::stop_requested) == "stop_requested");

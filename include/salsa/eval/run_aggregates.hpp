@@ -59,6 +59,21 @@ IntervalEstimate stratified_bootstrap(const std::vector<std::vector<double>>& st
 IntervalEstimate iqm_interval(const std::vector<double>& runs, const BootstrapOptions& options);
 IntervalEstimate median_interval(const std::vector<double>& runs, const BootstrapOptions& options);
 
+// The median of a sample in which a run that never reached its target counts as
+// +inf (right-censored at the end of its training, ranked after every run that
+// reached it): the middle order statistic (n odd) or the mean of the two middle
+// ones (n even), so +inf as soon as half the runs (n even) or more than half
+// (n odd) are censored. Throws std::invalid_argument on an empty sample, a NaN
+// or -inf.
+double censored_median(std::span<const double> values);
+
+// censored_median with its percentile bootstrap interval, drawn as
+// median_interval draws (one stratum, indices rng() % size); the quantiles of
+// the resampled medians are statistics.hpp's linear ones, except that a
+// quantile that falls on or next to a +inf resample is +inf (an upper bound
+// the runs do not bound). `runs` counts every run, censored ones included.
+IntervalEstimate censored_median_interval(const std::vector<double>& values, const BootstrapOptions& options);
+
 // P(X > Y) for a run X of x and a run Y of y, ties counting 1/2 (rliable's
 // probability of improvement on one task): (1 / (n m)) sum_i sum_j S(x_i, y_j), S = 1, 1/2, 0 for
 // x_i >, =, < y_j. `higher_is_better` false compares -x and -y (a risk: X better when lower).

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,6 +42,21 @@ struct RunMetrics {
 // episodes, env_steps, wall_s, mean_return, success_rate). Throws
 // std::runtime_error naming the file when a column is missing or it has no row.
 void read_training_metrics(const CsvTable& curve, double success_target, RunMetrics& m);
+
+// When a run first reached a target of its periodic evaluation (curve.csv's
+// eval_success_rate, written by --eval-every): the training cost up to that row.
+struct TimeToResult {
+  bool reached = false;  // [-] false: no evaluated row reached it (censored at the end of training)
+  double wall_s = std::numeric_limits<double>::infinity();     // [s] wall_s of that row; +inf: not reached
+  double env_steps = std::numeric_limits<double>::infinity();  // [-] env_steps of that row; +inf: not reached
+  double episodes = std::numeric_limits<double>::infinity();   // [-] episodes of that row; +inf: not reached
+  double evaluations = 0;  // [-] evaluated rows (non-empty eval_success_rate) in the file
+};
+
+// The first row whose eval_success_rate >= success_target. Throws std::runtime_error
+// naming the file when it has no eval_success_rate column (a run without --eval-every)
+// or no rows; a reached row without wall_s (--no-wall-time) gives wall_s NaN.
+TimeToResult read_time_to_result(const CsvTable& curve, double success_target);
 
 // Fills the evaluation half of `m` from an episodes.csv table of a robot
 // evaluation (agent 0 is the CEI pedestrian). Throws std::runtime_error naming

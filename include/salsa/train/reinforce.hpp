@@ -28,6 +28,7 @@
 #include "salsa/rl/episode_record.hpp"
 #include "salsa/rl/robot_env.hpp"
 #include "salsa/train/curriculum.hpp"
+#include "salsa/train/periodic_eval.hpp"
 #include "salsa/train/trainer.hpp"
 #include "salsa/train/trainer_registry.hpp"
 
@@ -68,8 +69,10 @@ struct ReinforceOptions {
   long episodes = 12000;           // [-] training budget in episodes (MODEL 7)
   long env_steps_budget =
       0;  // [-] also stop once this many environment steps are done (checked between batches); 0: none
-  int batch_episodes = 20;  // [-] episodes per update (MODEL 7); the last batch may be shorter
-  double gamma = 0.99;      // [-] discount of the returns-to-go, in [0, 1] (MODEL 7)
+  double wall_s_budget = 0.0;  // [s] also stop once the training wall time reaches this (checked between
+                               // batches, summed over resumed sessions); 0: none
+  int batch_episodes = 20;     // [-] episodes per update (MODEL 7); the last batch may be shorter
+  double gamma = 0.99;         // [-] discount of the returns-to-go, in [0, 1] (MODEL 7)
   VarianceReduction variance_reduction = VarianceReduction::batch_normalisation;  // [-] see docs/training.md
   double normalisation_eps = 1e-8;  // [-] batch_normalisation: added to the std of G
   double baseline_decay = 0.9;      // [-] running_baseline: b <- decay b + (1 - decay) mean G, in [0, 1)
@@ -103,7 +106,9 @@ class ReinforceTrainer final : public Trainer {
   std::string label() const override { return "REINFORCE"; }
   const CurveLayout& layout() const override { return layout_; }
   std::uint64_t seed() const override { return seed_; }
-  TrainBudget budget() const override { return {options_.episodes, options_.env_steps_budget}; }
+  TrainBudget budget() const override {
+    return {options_.episodes, options_.env_steps_budget, options_.wall_s_budget};
+  }
   const Policy& policy() const override { return policy_; }
   PolicyVector deployed_params() const override { return params_; }
   long next_step_episodes(const TrainState& state, long remaining) const override;
@@ -128,9 +133,9 @@ class ReinforceTrainer final : public Trainer {
   // eval_every > 0: the parameters of the best periodic evaluation so far (nullopt before the first).
   std::optional<PolicyVector> best_params() const override;
   // The update of the best evaluation (0: none yet), its success rate and mean return.
-  long best_update() const { return best_update_; }
-  double best_eval_success() const { return best_success_; }
-  double best_eval_return() const { return best_return_; }
+  long best_update() const { return best_.step; }
+  double best_eval_success() const { return best_.success; }
+  double best_eval_return() const { return best_.ret; }
   // The learning rate of the update that starts at episode `episodes_done` (the schedule).
   double learning_rate(long episodes_done) const;
 
@@ -144,26 +149,14 @@ class ReinforceTrainer final : public Trainer {
   AdamW<float> optimiser_;            // AdamW and its state
   double baseline_ = kNotApplicable;  // [-] running_baseline: b; NaN before the first batch
   std::unique_ptr<Buffers> buffers_;  // see Buffers
-  PolicyVector best_params_;          // (num_params) eval_every > 0: the best evaluation's parameters
-  long best_update_ = 0;              // [-] its update; 0: no evaluation yet
-  double best_success_ = kNotApplicable, best_return_ = kNotApplicable;  // [-] its eval success, mean return
+  BestCheckpoint best_;  // eval_every > 0: the best evaluation (its update, success, return, params)
 
   // Runs the periodic evaluation of the current parameters; fills the eval columns and the best.
   void evaluate_periodically(const EnvParams& env, int threads, long update, StepResult& out);
 };
 
-// The periodic evaluation's episodes: eval_size mean-action CEI episodes of
-// their own seed stream (periodic_eval_seed), the same at every evaluation.
-std::vector<EpisodeSpec> periodic_eval_specs(const ReinforceOptions& options, std::uint64_t seed);
-// The seed of that stream, derived from the run seed (never the run seed itself).
-std::uint64_t periodic_eval_seed(std::uint64_t seed);
-// The environment of the periodic evaluation: the run's (reward, planner, world)
-// with MODEL 7's evaluation randomisation and both agents played to the end.
-EnvParams periodic_eval_env(const EnvParams& training);
-// The best-checkpoint criterion as config.json states it.
-inline constexpr const char* kBestCheckpointCriterion =
-    "highest eval_success_rate (robot finished, no collision), then highest eval_return; the earliest "
-    "update on a tie";
+// The periodic evaluation (periodic_eval_specs, periodic_eval_seed, periodic_eval_env and the
+// best-checkpoint criterion) is the one every trainer shares: periodic_eval.hpp.
 
 // The REINFORCE options of a config (--batch, --lr, --gamma, ...); throws
 // std::invalid_argument for an unreadable value (not for an invalid one: is_valid).

@@ -15,6 +15,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "salsa/rl/robot_env.hpp"
 #include "salsa/train/curriculum.hpp"
 #include "salsa/train/obs_normaliser.hpp"
+#include "salsa/train/periodic_eval.hpp"
 #include "salsa/train/search_space.hpp"
 #include "salsa/train/search_strategy.hpp"
 #include "salsa/train/trainer.hpp"
@@ -42,6 +44,8 @@ struct SearchTrainerOptions {
   SearchSpaceOptions space;      // [-] full, layers:..., subspace:d
   long episodes = 12000;   // [-] episode budget (MODEL 7's 12000); a generation that does not fit is not run
   long env_steps = 0;      // [-] environment-step budget, checked before each generation; 0: none
+  double wall_s = 0.0;     // [s] training wall-time budget (summed over resumed sessions), checked before
+                           // each generation; 0: none
   int eval_episodes = 10;  // [-] K: episodes per candidate (mean-action policy)
   int population =
       0;  // [-] candidates per generation; 0: the strategy's default (NLopt: its GN_* population)
@@ -52,6 +56,10 @@ struct SearchTrainerOptions {
       0;                  // [-] seed of theta0 = init_params; 0: derived from the run seed (as REINFORCE's)
   bool obs_norm = false;  // [-] --obs-norm on: the policy sees observations normalised by the running mean
                           // and std of the training steps (ARS V2; obs_normaliser.hpp)
+  int eval_every = 0;     // [-] generations between periodic evaluations of the deployed point (and
+                          // best-checkpoint selection; periodic_eval.hpp); 0: none
+  int eval_size = 20;     // [-] mean-action CEI episodes of each periodic evaluation (REINFORCE's: own seed
+                          // stream, not in the training budget)
 
   // Ceres-style validation: false and a message naming the field, value and rule.
   bool is_valid(std::string* error) const;
@@ -117,7 +125,7 @@ class SearchTrainer final : public Trainer {
   std::string name() const override { return strategy_->name(); }
   const CurveLayout& layout() const override { return layout_; }
   std::uint64_t seed() const override { return config_.seed; }
-  TrainBudget budget() const override { return {options_.episodes, options_.env_steps}; }
+  TrainBudget budget() const override { return {options_.episodes, options_.env_steps, options_.wall_s}; }
   const Policy& policy() const override { return policy_; }
   // theta of the strategy's mean() (with --obs-norm: the statistics folded into the first layer).
   PolicyVector deployed_params() const override;
@@ -128,8 +136,14 @@ class SearchTrainer final : public Trainer {
                   const std::function<void(int)>& on_episode) override;
   // Minus the best fitness so far (the best candidate's mean return).
   double best_return() const override { return -strategy_->best_fitness(); }
+  // eval_every > 0: the deployed parameters of the best periodic evaluation so far (nullopt before the
+  // first).
+  std::optional<PolicyVector> best_params() const override;
+  // The best periodic evaluation (step 0: none yet).
+  const BestCheckpoint& best_checkpoint() const { return best_; }
   void describe(nlohmann::json& config) const override;
-  // The space, d, n and the strategy's save_state() bytes.
+  // The space, d, n, the strategy's save_state() bytes, the observation statistics (--obs-norm) and
+  // the best checkpoint (--eval-every).
   void write_state(std::ostream& out) const override;
   // Refuses another space, d or n; load_state()s the strategy and checks its generations.
   void read_state(std::istream& in, const std::string& source, const TrainState& state) override;
@@ -161,6 +175,10 @@ class SearchTrainer final : public Trainer {
   ObservationNormaliser normaliser_;  // --obs-norm statistics, updated after each generation
   Eigen::MatrixXd z_;                 // (d x population) the generation's candidates, kept between steps
   Eigen::MatrixXf theta_;             // (n x population) their parameters, kept between steps
+  BestCheckpoint best_;               // eval_every > 0: the best periodic evaluation
+
+  // eval_every > 0: the eval columns of generation `generation` (an evaluation when due) and the best.
+  void evaluate_periodically(const EnvParams& env, int threads, long generation, StepResult& out);
 };
 
 }  // namespace salsa

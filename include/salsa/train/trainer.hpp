@@ -68,6 +68,9 @@ struct TrainBudget {
   long episodes = 12000;  // [-] episode budget (MODEL 7); a step that does not fit is not started
   long env_steps =
       0;  // [-] also stop once this many environment steps are done (checked between steps); 0: none
+  double wall_s = 0.0;  // [s] also stop once the training wall time (summed over resumed sessions, as
+                        // TrainState::wall_s) reaches this (checked between steps); 0: none.
+                        // Machine-dependent: a run with it is not byte-reproducible
 };
 
 // Why train() returned.
@@ -76,6 +79,7 @@ enum class TrainTermination {
   budget_episodes,   // the episode budget is used up
   budget_cut,        // the next step does not fit in the remaining episode budget
   budget_env_steps,  // the env-step budget is reached (checked between steps)
+  budget_wall_s,     // the wall-time budget is reached (checked between steps)
   trainer_stopped,   // the trainer stopped itself (a converged strategy, NLopt's end); see the message
   trainer_failed,    // the trainer failed (an NLopt failure); the state holds its last good step
   stop_requested,    // hooks.stop_requested() returned true between steps (SIGINT)
@@ -185,7 +189,7 @@ class Trainer {
 // Trains from `state` (fresh or loaded) until a budget, the trainer's own stop,
 // a stop request or a non-finite step, updating `state` after every applied
 // step only. Checks, in this order before each step: the trainer's stop, the
-// episode budget, the env-step budget, the stop request, whether the next step
+// episode budget, the env-step budget, the wall budget, the stop request, whether the next step
 // fits. Throws std::invalid_argument before any episode for an invalid env.
 TrainSummary train(Trainer& trainer, const EnvParams& env, int threads, TrainState& state,
                    const TrainHooks& hooks = {});

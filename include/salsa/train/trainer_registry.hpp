@@ -41,12 +41,14 @@ struct TrainerOption {
 // What a factory gets: the settings every trainer shares and the values of the
 // entry's options (name -> text: those given, and the defaults of the others).
 struct TrainerConfig {
-  std::string trainer;                        // [-] the full name ("nlopt:LN_SBPLX")
-  std::uint64_t seed = 1;                     // [-] run seed
-  PolicyOptions policy;                       // [-] the network (MODEL 7: 13-[256,256,256]-2)
-  CurriculumOptions curriculum;               // [-] opponent by episode index (MODEL 7)
-  long episodes = 12000;                      // [-] episode budget (MODEL 7)
-  long env_steps_budget = 0;                  // [-] env-step budget, checked between steps; 0: none
+  std::string trainer;           // [-] the full name ("nlopt:LN_SBPLX")
+  std::uint64_t seed = 1;        // [-] run seed
+  PolicyOptions policy;          // [-] the network (MODEL 7: 13-[256,256,256]-2)
+  CurriculumOptions curriculum;  // [-] opponent by episode index (MODEL 7)
+  long episodes = 12000;         // [-] episode budget (MODEL 7)
+  long env_steps_budget = 0;     // [-] env-step budget, checked between steps; 0: none
+  double wall_s_budget =
+      0.0;  // [s] training wall-time budget, checked between steps; 0: none (machine-dependent)
   std::map<std::string, std::string> values;  // option name -> value text
 
   // True when option `name` has a value (given, or a default).

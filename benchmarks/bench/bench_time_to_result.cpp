@@ -1,0 +1,115 @@
+// Time to the paper's result: 1. the values of a metric with censored runs as
+// +inf, 2. the per-trainer file and table, 3. the per-run file.
+#include "bench_time_to_result.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "experiment.hpp"
+#include "salsa/eval/csv.hpp"
+
+namespace salsa::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The metrics of a time to result: the name and where it lives.
+struct TimeMetric {
+  const char* name;
+  double TimeToResult::*field;
+};
+constexpr TimeMetric kTimeMetrics[] = {{"wall_s", &TimeToResult::wall_s},
+                                       {"env_steps", &TimeToResult::env_steps}};
+
+// A number, "inf" for +inf, empty for NaN.
+CsvField time_field(double v) {
+  if (std::isinf(v)) return CsvField("inf");
+  return std::isnan(v) ? CsvField(std::nullopt) : CsvField(v);
+}
+
+// "inf" or the number.
+std::string time_text(double v) { return std::isinf(v) ? "inf" : format_number(v); }
+
+// The interval of one metric over a trainer's runs (censored: +inf); NaN throughout when a
+// reached run has no value (wall_s of a --no-wall-time run).
+IntervalEstimate metric_interval(const TrainerTimes& t, double TimeToResult::*field,
+                                 const BootstrapOptions& options) {
+  std::vector<double> v;
+  for (const TimeToResult& r : t.runs) {
+    if (std::isnan(r.*field)) return IntervalEstimate{};
+    v.push_back(r.reached ? r.*field : std::numeric_limits<double>::infinity());
+  }
+  if (v.empty()) return IntervalEstimate{};
+  return censored_median_interval(v, options);
+}
+
+// "12.3 [8.1, inf]", "not reached by half the seeds (CI from 8.1)" or "-".
+std::string cell_text(const IntervalEstimate& e) {
+  if (std::isnan(e.estimate)) return "-";
+  if (std::isinf(e.estimate))
+    return "censored: not reached by half the seeds" +
+           (std::isfinite(e.lower) ? " (95 % CI from " + time_text(e.lower) + ")" : std::string());
+  return time_text(e.estimate) + " [" + time_text(e.lower) + ", " + time_text(e.upper) + "]";
+}
+
+// Runs that reached the target.
+int reached_count(const TrainerTimes& t) {
+  int n = 0;
+  for (const TimeToResult& r : t.runs) n += r.reached;
+  return n;
+}
+
+// Writes time_to_result_runs.csv.
+void write_runs(const fs::path& path, const std::vector<TrainerTimes>& trainers) {
+  CsvWriter out(path, {"trainer", "seed", "reached", "wall_s", "env_steps", "episodes", "evaluations"});
+  for (const TrainerTimes& t : trainers)
+    for (std::size_t i = 0; i < t.runs.size(); ++i) {
+      const TimeToResult& r = t.runs[i];
+      out.write_row({t.label, t.seeds[i], r.reached ? "1" : "0", time_field(r.wall_s),
+                     time_field(r.env_steps), time_field(r.episodes), static_cast<long>(r.evaluations)});
+    }
+  out.commit();
+}
+
+}  // namespace
+
+std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerTimes>& trainers,
+                                 const BootstrapOptions& options) {
+  write_runs(dir / "time_to_result_runs.csv", trainers);
+  CsvWriter out(dir / "time_to_result.csv", {"trainer", "metric", "statistic", "estimate", "lower", "upper",
+                                             "reached", "censored", "runs"});
+  std::string md =
+      "## Wall time to the paper's result\n\n"
+      "| trainer | reached | censored | median train wall s [95 % CI] | median env steps [95 % CI] |\n"
+      "|---|---|---|---|---|\n";
+  for (const TrainerTimes& t : trainers) {
+    const int reached = reached_count(t), runs = static_cast<int>(t.runs.size());
+    md += "| " + t.label + " | " + std::to_string(reached) + "/" + std::to_string(runs) + " | " +
+          std::to_string(runs - reached);
+    for (const TimeMetric& m : kTimeMetrics) {
+      const IntervalEstimate e = metric_interval(t, m.field, options);
+      out.write_row({t.label, m.name, "censored_median", time_field(e.estimate), time_field(e.lower),
+                     time_field(e.upper), reached, runs - reached, runs});
+      md += " | " + cell_text(e);
+    }
+    md += " |\n";
+  }
+  out.commit();
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", kTimeToResultTarget);
+  return md +
+         "\nPer run: the training wall time (`wall_s`, summed over resumed sessions) and env steps of "
+         "the first curve.csv row whose periodic evaluation (`--eval-every`: mean action, the run's "
+         "fixed evaluation episodes, not in the budget) has eval_success_rate >= " +
+         std::string(buf) +
+         "; a run with no such row is censored at the end of its training. Per trainer: the median over "
+         "seeds with censored runs counted as +inf (so it is censored itself once half the seeds, or more "
+         "than half for an odd count, are), and its " +
+         std::to_string(options.resamples) + "-resample percentile bootstrap 95 % interval (seed " +
+         std::to_string(options.seed) +
+         "), whose bound is inf where it falls on a censored resample. The final criterion (paper's "
+         "result above) is unchanged. Per run: time_to_result_runs.csv; per trainer: time_to_result.csv.\n";
+}
+
+}  // namespace salsa::cli
