@@ -273,7 +273,7 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
 
 TEST_CASE("the deployed point is theta0 + P mean, sigma auto is 0.02 per parameter") {
   TrainerConfig o = tiny("sep-cmaes", 24);
-  o.values["space"] = "subspace:3";
+  o.values["space"] = "subspace:4";
   auto run = make(o, 2);
   CHECK(run->deployed_params() == run->theta0());  // mean 0 before training
   const Eigen::Index n = run->policy().num_params();
