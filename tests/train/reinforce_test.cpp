@@ -375,7 +375,7 @@ TEST_CASE("state files refuse another seed, another network, other AdamW options
   lr.adamw.lr = 2e-3;
   ReinforceTrainer lr_trainer(lr, 7);
   CHECK_THROWS_WITH_AS(load_train_state(path, lr_trainer),
-                       doctest::Contains("AdamW lr is 3e-04 in the file but 0.002"), std::runtime_error);
+                       doctest::Contains("AdamW lr is 1e-04 in the file but 0.002"), std::runtime_error);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
