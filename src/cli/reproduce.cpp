@@ -322,7 +322,9 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
           "protocol.\n\n";
   md << "Produced by `" << shell_join(argv_words) << "` (salsa " << SALSA_VERSION << "). "
      << "Every stage below lists the command it is equivalent to; every option used is in the stage's "
-        "`config.json`.\n\n";
+        "`config.json`.\n\n"
+     << "> **One training seed:** this run is an example. Whether a claim holds depends on the seed; "
+        "`salsa reproduce --seeds N` counts, per claim, the seeds in which it holds (docs/reproduce.md).\n\n";
   md << "## Set-up\n\n"
      << "- Training (MODEL 7): REINFORCE, AdamW, batches of 20 episodes, gamma 0.99, " << a.train_episodes
      << " episodes per agent, curriculum 1000 episodes without a pedestrian, 1000 with a stationary one, "
