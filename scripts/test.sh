@@ -16,8 +16,8 @@ ctest --test-dir "$build_dir" -j"$jobs" --output-on-failure
 
 echo "test: building the sanitizer suite (ASan + UBSan) in build-sanitize" >&2
 launcher=$(sed -n 's/^CMAKE_CXX_COMPILER_LAUNCHER:[A-Z]*=//p' "$build_dir/CMakeCache.txt" 2>/dev/null || true)
-# -O1 without -g: about half the compile time of RelWithDebInfo's -O2 -g (docs/CONVENTIONS.md).
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -DNDEBUG" -DSALSA_SANITIZE=ON \
+# CMakeLists.txt builds SALSA_SANITIZE at -O1 without -g (docs/CONVENTIONS.md).
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSALSA_SANITIZE=ON \
   ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER="$launcher"} >/dev/null
 cmake --build build-sanitize -j"$jobs"
 # halt_on_error: the first report fails the test; detect_leaks: leaks are reports too.
