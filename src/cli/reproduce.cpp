@@ -468,6 +468,17 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
   return md.str();
 }
 
+// Runs scripts/SCRIPT on `out` with Debian's interpreter (scripts/find_python.sh); its exit code.
+int run_plot_script(const std::string& script, const fs::path& out) {
+  const fs::path scripts = fs::path(SALSA_SOURCE_DIR) / "scripts";
+  std::fflush(stdout);
+  const int status =
+      std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() + "')\" && \"$PY\" '" +
+                   (scripts / script).string() + "' '" + out.string() + "'")
+                      .c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
 // What one seed's pipeline measured.
 struct SeedOutcome {
   std::uint64_t seed = 1;
@@ -592,14 +603,8 @@ SeedOutcome run_pipeline(const ReproduceArgs& a, const std::vector<std::string>&
     std::vector<fs::path> figures;
     for (const char* name : {"traces", "risk", "effort"})
       for (const char* ext : {".png", ".svg"}) figures.push_back(out / "figures" / (std::string(name) + ext));
-    runner.stage("figures", "python3 scripts/plot_paper.py " + out.string(), figure_inputs, figures, 0, [&] {
-      std::fflush(stdout);
-      const int status =
-          std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() + "')\" && \"$PY\" '" +
-                       (scripts / "plot_paper.py").string() + "' '" + out.string() + "'")
-                          .c_str());
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
-    });
+    runner.stage("figures", "python3 scripts/plot_paper.py " + out.string(), figure_inputs, figures, 0,
+                 [&] { return run_plot_script("plot_paper.py", out); });
   }
   // The report.
   std::vector<EvaluationSample> samples;
@@ -687,8 +692,8 @@ void write_claims_csv(const fs::path& path, const std::vector<ClaimTally>& talli
 std::string seeds_report_markdown(const ReproduceArgs& a, const std::vector<std::string>& argv_words,
                                   const std::vector<SeedOutcome>& outcomes,
                                   const std::vector<std::vector<PaperClaim>>& claims,
-                                  const EvaluationComparison& pooled, const std::vector<double>& seed_wall_s,
-                                  double total_wall_s) {
+                                  const std::vector<ClaimTally>& tallies, const EvaluationComparison& pooled,
+                                  const std::vector<double>& seed_wall_s, double total_wall_s) {
   const std::size_t n = outcomes.size();
   std::ostringstream md;
   md << "# salsa reproduce --seeds " << n << ": the paper's evaluation (MODEL 7) over " << n
@@ -711,7 +716,7 @@ std::string seeds_report_markdown(const ReproduceArgs& a, const std::vector<std:
         "A claim that holds in k of "
      << n << " seeds has the Wilson 95 % interval of k/" << n
      << " beside it: the range of the probability that the claim holds for a seed not drawn here.\n\n"
-     << claim_tally_markdown(tally_claims(claims)) << "\nThe table is in `claims.csv`.\n\n";
+     << claim_tally_markdown(tallies) << "\nThe table is in `claims.csv`.\n\n";
   md << "## Per seed\n\nMedians over each seed's evaluation episodes (`seeds.csv`); effort is the CEI "
         "pedestrian's steering plus sidestepping input [s].\n\n"
      << "| seed | finished (SF, basic, RA) | collisions (basic, RA) | risk median (SF, basic, RA) | effort "
@@ -789,21 +794,13 @@ int run_seeds(const ReproduceArgs& a, const std::vector<std::string>& argv_words
   write_text(out / "stats.md", pooled.markdown());
   write_json(out / "stats.json", pooled.to_json());
   write_seeds_csv(out / "seeds.csv", outcomes, claims);
-  write_claims_csv(out / "claims.csv", tally_claims(claims));
-  if (a.figures) {
-    const fs::path scripts = fs::path(SALSA_SOURCE_DIR) / "scripts";
-    std::fflush(stdout);
-    const int status =
-        std::system(("PY=\"$(bash '" + (scripts / "find_python.sh").string() + "')\" && \"$PY\" '" +
-                     (scripts / "plot_seeds.py").string() + "' '" + out.string() + "'")
-                        .c_str());
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      throw std::runtime_error("scripts/plot_seeds.py failed; rerun with --no-figures to skip the figure");
-  }
+  const std::vector<ClaimTally> tallies = tally_claims(claims);
+  write_claims_csv(out / "claims.csv", tallies);
+  if (a.figures && run_plot_script("plot_seeds.py", out) != 0)
+    throw std::runtime_error("scripts/plot_seeds.py failed; rerun with --no-figures to skip the figure");
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_text(out / "report.md",
-             seeds_report_markdown(a, argv_words, outcomes, claims, pooled, seed_wall_s, total));
-  const auto tallies = tally_claims(claims);
+             seeds_report_markdown(a, argv_words, outcomes, claims, tallies, pooled, seed_wall_s, total));
   int all_held = 0;
   for (const auto& t : tallies) all_held += t.holds == t.seeds;
   std::printf("%d seeds; %d of %zu claims hold in every seed; wrote %s\n", a.seeds, all_held, tallies.size(),

@@ -30,18 +30,6 @@ PedestrianState state_from_row(const json& r) {
   return s;
 }
 
-// A pedestrian at the origin walking up the sidewalk at its preferred 1.3 m/s
-// toward `belief`, with every constraint's bound at `bound`.
-PlannerProblem walking_problem(const CeiParams& p, const std::vector<BeliefPoint>& belief, double bound) {
-  PlannerProblem pb;
-  pb.params = &p;
-  pb.start.v_lon = 1.3;
-  pb.start.psi = M_PI / 2;
-  pb.belief = &belief;
-  pb.bound = bound;
-  return pb;
-}
-
 }  // namespace
 
 TEST_CASE("planner_nlp matches every golden case") {
@@ -136,7 +124,7 @@ TEST_CASE("a replan of a head-on encounter meets its bound and changes the strai
   CeiParams p;
   SidewalkParams world;
   const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 6.0);
-  PlannerProblem pb = walking_problem(p, belief, 0.75 * p.risk_threshold);
+  PlannerProblem pb = test::head_on_problem(p, belief, 0.75 * p.risk_threshold);
   {
     // The straight plan violates the bound: this replan has work to do.
     NlpEvaluation straight;
@@ -168,7 +156,7 @@ TEST_CASE("an impossible bound is a counted failure, not an abort") {
   SidewalkParams world;
   const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 0.3);
   // The other is 0.3 m ahead: P at t = 0.25 s exceeds 0.3 whatever the input.
-  const PlannerProblem pb = walking_problem(p, belief, 0.1);
+  const PlannerProblem pb = test::head_on_problem(p, belief, 0.1);
   ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
   ActionPlan plan = warm;
   const ReplanSummary s = replan(pb, world.dt_s, warm, plan);
@@ -208,7 +196,7 @@ TEST_CASE("a shadow solve tallies both backends and leaves the replan as it was"
   CeiParams p;
   SidewalkParams world;
   const std::vector<BeliefPoint> belief = test::head_on_belief(p, 0.0, 6.0);
-  PlannerProblem pb = walking_problem(p, belief, 0.75 * p.risk_threshold);
+  PlannerProblem pb = test::head_on_problem(p, belief, 0.75 * p.risk_threshold);
   const ActionPlan warm = ActionPlan::Zero(p.plan_rows(world.dt_s), 3);
   ActionPlan alone = warm;
   const ReplanSummary a = replan(pb, world.dt_s, warm, alone);
