@@ -10,7 +10,6 @@
 #include <stdexcept>
 
 #include "salsa/core/validate.hpp"
-#include "salsa/rl/seeding.hpp"
 #include "salsa/train/openai_es.hpp"
 #include "salsa/train/search_trainer.hpp"
 #include "salsa/train/trainer_registry.hpp"
@@ -44,50 +43,29 @@ bool ArsOptions::is_valid(std::string* error) const {
 // ---- 2. construction -------------------------------------------------------
 
 Ars::Ars(const Eigen::VectorXd& x0, const ArsOptions& options)
-    : options_(options), rng_(options.seed), theta_(x0) {
-  std::string error;
-  if (!options_.is_valid(&error)) throw std::invalid_argument("Ars: " + error);
-  if (theta_.size() < 1)
-    throw std::invalid_argument("Ars: x0 is empty; pass the initial parameters (n >= 1)");
-  if (!theta_.allFinite())
-    throw std::invalid_argument("Ars: x0 has a non-finite entry; pass finite initial parameters");
-  const long n = theta_.size();
-  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument(
-        "Ars: ArsOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
-  population_ =
-      options_.population == 0 ? default_openai_es_population(static_cast<int>(n)) : options_.population;
+    : NoiseTableSearch("Ars", options_error(options), "ArsOptions", x0, options.seed,
+                       options.noise_table_size, 0xA125EEDULL),
+      options_(options),
+      theta_(x0) {
+  population_ = options_.population == 0 ? default_openai_es_population(static_cast<int>(theta_.size()))
+                                         : options_.population;
   const int directions = population_ / 2;
   top_ = options_.top_directions == 0 ? std::max(1, directions / 2) : options_.top_directions;
   if (top_ > directions)
     throw std::invalid_argument("Ars: ArsOptions::top_directions = " + std::to_string(top_) +
                                 " exceeds the " + std::to_string(directions) +
                                 " directions; pass at most population / 2");
-  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0xA125EEDULL));
-  progress_.best_x = theta_;
 }
 
 // ---- 3. ask ----------------------------------------------------------------
 
-Eigen::MatrixXd Ars::ask() {
-  Eigen::MatrixXd candidates;
-  ask_into(candidates);
-  return candidates;
-}
-
 void Ars::ask_into(Eigen::MatrixXd& candidates) {
-  if (stop()) search_detail::throw_stopped("Ars", stop_reason_);
   const long n = theta_.size();
   const int directions = population_ / 2;
-  if (!pending_) {
-    offsets_.resize(static_cast<std::size_t>(directions));
-    for (long& o : offsets_) o = table_->draw_offset(rng_, n);
-    pending_ = true;
-  }
+  begin_ask(static_cast<std::size_t>(directions), n);
   candidates.resize(n, population_);
   for (int k = 0; k < directions; ++k) {
-    const auto delta = table_->window(offsets_[static_cast<std::size_t>(k)], n);
+    const auto delta = window(static_cast<std::size_t>(k), n);
     candidates.col(2 * k) = theta_ + options_.noise * delta.cast<double>();
     candidates.col(2 * k + 1) = theta_ - options_.noise * delta.cast<double>();
   }
@@ -110,14 +88,11 @@ Eigen::VectorXd finite_returns(const Eigen::VectorXd& fitness) {
 }  // namespace
 
 void Ars::tell(const Eigen::VectorXd& fitness) {
-  if (!pending_) throw std::logic_error("Ars::tell: no pending ask(); call ask() first");
-  search_detail::check_fitness("Ars", fitness, population_);
   const long n = theta_.size();
-  const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, options_.noise);
+  const Eigen::Index k_best = begin_tell(fitness, population_, options_.noise);
   if (k_best >= 0)
-    progress_.best_x =
-        theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.noise *
-                     table_->window(offsets_[static_cast<std::size_t>(k_best / 2)], n).cast<double>();
+    progress_.best_x = theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.noise *
+                                    window(static_cast<std::size_t>(k_best / 2), n).cast<double>();
   const Eigen::VectorXd r = finite_returns(fitness);
   last_return_std_ = 0.0;
   if (r.size() > 0) {
@@ -140,22 +115,13 @@ void Ars::tell(const Eigen::VectorXd& fitness) {
       Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
       for (int i = 0; i < top_; ++i) {
         const int k = order[static_cast<std::size_t>(i)];
-        step += (r(2 * k) - r(2 * k + 1)) *
-                table_->window(offsets_[static_cast<std::size_t>(k)], n).cast<double>();
+        step += (r(2 * k) - r(2 * k + 1)) * window(static_cast<std::size_t>(k), n).cast<double>();
       }
       theta_ += options_.step_size / (top_ * last_return_std_) * step;
     }
   }
-  pending_ = false;
-  if (!theta_.allFinite()) {
-    termination_ = SearchTermination::solver_failure;
-    stop_reason_ = "M became non-finite at generation " + std::to_string(progress_.generations);
-  } else {
-    termination_ = search_detail::budget_termination(progress_, options_.max_evaluations,
-                                                     options_.max_generations, options_.target_fitness);
-  }
-  if (stop() && stop_reason_.empty())
-    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
+  end_tell(theta_.allFinite(), "M became non-finite", options_.max_evaluations, options_.max_generations,
+           options_.target_fitness);
 }
 
 // ---- 5. state ------------------------------------------------------------------
@@ -181,12 +147,9 @@ void Ars::write_state(std::ostream& out) const {
   put_header(out, name(), dimension(), options_fingerprint());
   put_rng(out, rng_);
   put_matrix(out, theta_);
-  put(out, pending_);
-  if (pending_) put_longs(out, offsets_);
+  put_pending(out);
   put(out, last_return_std_);
-  put_progress(out, progress_);
-  put<std::int32_t>(out, static_cast<std::int32_t>(termination_));
-  put_string(out, stop_reason_);
+  put_outcome(out);
   if (!out) throw std::runtime_error("Ars::write_state: the output stream failed");
 }
 
@@ -202,18 +165,9 @@ void Ars::read_fields(std::istream& in) {
   rng_ = get_rng(in);
   theta_ = get_matrix<Eigen::VectorXd>(in, "M");
   if (theta_.size() != dimension()) throw std::runtime_error("search state corrupt: M has the wrong size");
-  pending_ = get<bool>(in, "pending");
-  if (pending_) {
-    offsets_ = get_longs(in, "noise offsets");
-    if (offsets_.size() != static_cast<std::size_t>(population_ / 2) ||
-        std::any_of(offsets_.begin(), offsets_.end(),
-                    [&](long o) { return o < 0 || o > table_->size() - theta_.size(); }))
-      throw std::runtime_error("search state corrupt: pending noise offsets have the wrong count or range");
-  }
+  get_pending(in, static_cast<std::size_t>(population_ / 2), theta_.size());
   last_return_std_ = get<double>(in, "last_return_std");
-  progress_ = get_progress(in);
-  termination_ = get_termination(in, "termination");
-  stop_reason_ = get_string(in, "stop_reason");
+  get_outcome(in);
 }
 
 // ---- 6. The registry entry -------------------------------------------------------

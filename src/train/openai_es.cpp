@@ -14,7 +14,6 @@
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
 #include "salsa/core/validate.hpp"
-#include "salsa/rl/seeding.hpp"
 
 namespace salsa {
 
@@ -75,44 +74,24 @@ Eigen::VectorXd centred_rank_utilities(const Eigen::VectorXd& fitness) {
 // ---- 3. construction -------------------------------------------------------
 
 OpenAiEs::OpenAiEs(const Eigen::VectorXd& x0, const OpenAiEsOptions& options)
-    : options_(options), rng_(options.seed), theta_(x0) {
-  std::string error;
-  if (!options_.is_valid(&error)) throw std::invalid_argument("OpenAiEs: " + error);
-  if (theta_.size() < 1)
-    throw std::invalid_argument("OpenAiEs: x0 is empty; pass the initial parameters (n >= 1)");
-  if (!theta_.allFinite())
-    throw std::invalid_argument("OpenAiEs: x0 has a non-finite entry; pass finite initial parameters");
+    : NoiseTableSearch("OpenAiEs", options_error(options), "OpenAiEsOptions", x0, options.seed,
+                       options.noise_table_size, 0x7AB1E5EEDULL),
+      options_(options),
+      theta_(x0) {
   const int n = static_cast<int>(theta_.size());
   population_ = options_.population == 0 ? default_openai_es_population(n) : options_.population;
-  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument(
-        "OpenAiEs: OpenAiEsOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
-  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0x7AB1E5EEDULL));
   adam_m_ = Eigen::VectorXd::Zero(n);
   adam_v_ = Eigen::VectorXd::Zero(n);
-  progress_.best_x = theta_;
 }
 
 // ---- 4. ask ----------------------------------------------------------------
 
-Eigen::MatrixXd OpenAiEs::ask() {
-  Eigen::MatrixXd candidates;
-  ask_into(candidates);
-  return candidates;
-}
-
 void OpenAiEs::ask_into(Eigen::MatrixXd& candidates) {
-  if (stop()) search_detail::throw_stopped("OpenAiEs", stop_reason_);
   const Eigen::Index n = theta_.size(), pairs = population_ / 2;
-  if (!pending_) {
-    offsets_.resize(static_cast<std::size_t>(pairs));
-    for (long& o : offsets_) o = table_->draw_offset(rng_, n);  // eps_k, pair by pair
-    pending_ = true;
-  }
+  begin_ask(static_cast<std::size_t>(pairs), n);  // eps_k, pair by pair
   candidates.resize(n, population_);
   for (Eigen::Index k = 0; k < pairs; ++k) {
-    const auto eps = table_->window(offsets_[static_cast<std::size_t>(k)], n);
+    const auto eps = window(static_cast<std::size_t>(k), n);
     candidates.col(2 * k) = theta_ + options_.sigma * eps.cast<double>();
     candidates.col(2 * k + 1) = theta_ - options_.sigma * eps.cast<double>();
   }
@@ -121,22 +100,19 @@ void OpenAiEs::ask_into(Eigen::MatrixXd& candidates) {
 // ---- 5. tell: gradient estimate and Adam step -------------------------------
 
 void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
-  if (!pending_) throw std::logic_error("OpenAiEs::tell: no pending ask(); call ask() first");
-  search_detail::check_fitness("OpenAiEs", fitness, population_);
   const Eigen::Index n = theta_.size(), pairs = population_ / 2;
   // 1. best candidate, rebuilt from its noise window and sign.
-  const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, options_.sigma);
+  const Eigen::Index k_best = begin_tell(fitness, population_, options_.sigma);
   if (k_best >= 0)
-    progress_.best_x =
-        theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.sigma *
-                     table_->window(offsets_[static_cast<std::size_t>(k_best / 2)], n).cast<double>();
+    progress_.best_x = theta_ + (k_best % 2 == 0 ? 1.0 : -1.0) * options_.sigma *
+                                    window(static_cast<std::size_t>(k_best / 2), n).cast<double>();
   // 2. search gradient of the utility: g = 1/N sum_k (u_k+ - u_k-) eps_k (starter code).
   const Eigen::VectorXd u = centred_rank_utilities(fitness);
   Eigen::VectorXd pair_weight(pairs);
   for (Eigen::Index k = 0; k < pairs; ++k) pair_weight(k) = u(2 * k) - u(2 * k + 1);
   Eigen::VectorXd ascent = Eigen::VectorXd::Zero(n);
   for (Eigen::Index k = 0; k < pairs; ++k)
-    ascent += pair_weight(k) * table_->window(offsets_[static_cast<std::size_t>(k)], n).cast<double>();
+    ascent += pair_weight(k) * window(static_cast<std::size_t>(k), n).cast<double>();
   ascent /= static_cast<double>(population_);
   // 3. Adam on the loss gradient -g + weight_decay theta.
   const Eigen::VectorXd grad = -ascent + options_.weight_decay * theta_;
@@ -149,17 +125,9 @@ void OpenAiEs::tell(const Eigen::VectorXd& fitness) {
   const double t = static_cast<double>(adam_steps_);
   const double step = options_.learning_rate * std::sqrt(1.0 - std::pow(b2, t)) / (1.0 - std::pow(b1, t));
   theta_ -= step * (adam_m_.array() / (adam_v_.array().sqrt() + options_.adam_epsilon)).matrix();
-  pending_ = false;
   // 4. stopping: budgets and target only (sigma is fixed, so no convergence test).
-  if (!theta_.allFinite()) {
-    termination_ = SearchTermination::solver_failure;
-    stop_reason_ = "theta became non-finite at generation " + std::to_string(progress_.generations);
-  } else {
-    termination_ = search_detail::budget_termination(progress_, options_.max_evaluations,
-                                                     options_.max_generations, options_.target_fitness);
-  }
-  if (stop() && stop_reason_.empty())
-    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
+  end_tell(theta_.allFinite(), "theta became non-finite", options_.max_evaluations, options_.max_generations,
+           options_.target_fitness);
 }
 
 // ---- 6. state (de)serialisation --------------------------------------------
@@ -191,12 +159,9 @@ void OpenAiEs::write_state(std::ostream& out) const {
   put_matrix(out, adam_m_);
   put_matrix(out, adam_v_);
   put(out, adam_steps_);
-  put(out, pending_);
-  if (pending_) put_longs(out, offsets_);  // the offsets are state only while an ask() is pending
+  put_pending(out);
   put(out, last_gradient_norm_);
-  put_progress(out, progress_);
-  put<std::int32_t>(out, static_cast<std::int32_t>(termination_));
-  put_string(out, stop_reason_);
+  put_outcome(out);
   if (!out) throw std::runtime_error("OpenAiEs::write_state: the output stream failed");
 }
 
@@ -214,18 +179,9 @@ void OpenAiEs::read_fields(std::istream& in) {
   adam_m_ = get_matrix<Eigen::VectorXd>(in, "adam_m");
   adam_v_ = get_matrix<Eigen::VectorXd>(in, "adam_v");
   adam_steps_ = get<long>(in, "adam_steps");
-  pending_ = get<bool>(in, "pending");
-  if (pending_) {
-    offsets_ = get_longs(in, "noise offsets");
-    if (offsets_.size() != static_cast<std::size_t>(population_ / 2) ||
-        std::any_of(offsets_.begin(), offsets_.end(),
-                    [&](long o) { return o < 0 || o > table_->size() - theta_.size(); }))
-      throw std::runtime_error("search state corrupt: pending noise offsets have the wrong count or range");
-  }
+  get_pending(in, static_cast<std::size_t>(population_ / 2), theta_.size());
   last_gradient_norm_ = get<double>(in, "last_gradient_norm");
-  progress_ = get_progress(in);
-  termination_ = get_termination(in, "termination");
-  stop_reason_ = get_string(in, "stop_reason");
+  get_outcome(in);
 }
 
 // ---- The registry entry ----------------------------------------------------------

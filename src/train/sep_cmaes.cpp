@@ -16,7 +16,6 @@
 #include "salsa/train/trainer_registry.hpp"
 #include "strategy_codec.hpp"
 #include "salsa/core/validate.hpp"
-#include "salsa/rl/seeding.hpp"
 
 namespace salsa {
 
@@ -64,19 +63,11 @@ CmaParameters make_sep_cma_parameters(int n, int lambda) {
 // ---- 2. construction -------------------------------------------------------
 
 SepCmaEs::SepCmaEs(const Eigen::VectorXd& x0, const SepCmaesOptions& options)
-    : options_(options), x0_(x0), rng_(options.seed) {
-  std::string error;
-  if (!options_.is_valid(&error)) throw std::invalid_argument("SepCmaEs: " + error);
-  if (x0_.size() < 1) throw std::invalid_argument("SepCmaEs: x0 is empty; pass the initial mean (n >= 1)");
-  if (!x0_.allFinite())
-    throw std::invalid_argument("SepCmaEs: x0 has a non-finite entry; pass a finite initial mean");
+    : NoiseTableSearch("SepCmaEs", options_error(options), "SepCmaesOptions", x0, options.seed,
+                       options.noise_table_size, 0x7AB1E5EEDULL),
+      options_(options),
+      x0_(x0) {
   const int n = static_cast<int>(x0_.size());
-  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument(
-        "SepCmaEs: SepCmaesOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
-  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0x7AB1E5EEDULL));
-  progress_.best_x = x0_;
   start_run(options_.population == 0 ? default_cma_population(n) : options_.population);
 }
 
@@ -97,20 +88,9 @@ void SepCmaEs::start_run(int lambda) {
 
 // ---- 3. ask ----------------------------------------------------------------
 
-Eigen::MatrixXd SepCmaEs::ask() {
-  Eigen::MatrixXd candidates;
-  ask_into(candidates);
-  return candidates;
-}
-
 void SepCmaEs::ask_into(Eigen::MatrixXd& candidates) {
-  if (stop()) search_detail::throw_stopped("SepCmaEs", stop_reason_);
-  if (!pending_) {
-    offsets_.resize(static_cast<std::size_t>(params_.lambda));
-    for (long& o : offsets_) o = table_->draw_offset(rng_, x0_.size());  // z_k ~ N(0, I), one offset each
-    sample_scale_ = variances_.cwiseSqrt();
-    pending_ = true;
-  }
+  // z_k ~ N(0, I), one offset each; a new generation fixes its sqrt(c).
+  if (begin_ask(static_cast<std::size_t>(params_.lambda), x0_.size())) sample_scale_ = variances_.cwiseSqrt();
   // x_k = m + sigma sqrt(c) .* z_k, recomputed from the table.
   const Eigen::VectorXd scale = sigma_ * sample_scale_;
   candidates.resize(x0_.size(), params_.lambda);
@@ -121,9 +101,7 @@ void SepCmaEs::ask_into(Eigen::MatrixXd& candidates) {
 // ---- 4. tell and the update ------------------------------------------------
 
 void SepCmaEs::tell(const Eigen::VectorXd& fitness) {
-  if (!pending_) throw std::logic_error("SepCmaEs::tell: no pending ask(); call ask() first");
-  search_detail::check_fitness("SepCmaEs", fitness, params_.lambda);
-  const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, sigma_);
+  const Eigen::Index k_best = begin_tell(fitness, params_.lambda, sigma_);
   if (k_best >= 0)
     progress_.best_x =
         mean_ + sigma_ * sample_scale_.cwiseProduct(noise(static_cast<int>(k_best)).cast<double>());
@@ -260,11 +238,8 @@ void SepCmaEs::write_state(std::ostream& out) const {
   put(out, run_generation_);
   put_doubles(out, history_.best);
   put_doubles(out, history_.median);
-  put(out, pending_);
-  if (pending_) {  // the noise offsets are state only while an ask() is pending
-    put_longs(out, offsets_);
-    put_matrix(out, sample_scale_);
-  }
+  put_pending(out);
+  if (pending_) put_matrix(out, sample_scale_);
   put_progress(out, progress_);
   put<std::uint64_t>(out, restart_causes_.size());
   for (SearchTermination t : restart_causes_) put<std::int32_t>(out, static_cast<std::int32_t>(t));
@@ -293,14 +268,11 @@ void SepCmaEs::read_fields(std::istream& in) {
   run_generation_ = get<long>(in, "run_generation");
   history_.best = get_doubles(in, "history.best");
   history_.median = get_doubles(in, "history.median");
-  pending_ = get<bool>(in, "pending");
+  get_pending(in, static_cast<std::size_t>(params_.lambda), x0_.size());
   if (pending_) {
-    offsets_ = get_longs(in, "noise offsets");
     sample_scale_ = get_matrix<Eigen::VectorXd>(in, "sample scale");
-    if (offsets_.size() != static_cast<std::size_t>(params_.lambda) || sample_scale_.size() != x0_.size() ||
-        std::any_of(offsets_.begin(), offsets_.end(),
-                    [&](long o) { return o < 0 || o > table_->size() - x0_.size(); }))
-      throw std::runtime_error("search state corrupt: pending noise has the wrong count, range or shape");
+    if (sample_scale_.size() != x0_.size())
+      throw std::runtime_error("search state corrupt: the pending sample scale has the wrong size");
   }
   progress_ = get_progress(in);
   const auto restarts = get<std::uint64_t>(in, "restarts");

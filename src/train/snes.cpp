@@ -10,7 +10,6 @@
 #include <stdexcept>
 
 #include "salsa/core/validate.hpp"
-#include "salsa/rl/seeding.hpp"
 #include "salsa/train/cmaes.hpp"
 #include "salsa/train/search_trainer.hpp"
 #include "salsa/train/trainer_registry.hpp"
@@ -62,42 +61,23 @@ Eigen::VectorXd nes_utilities(const Eigen::VectorXd& fitness) {
 // ---- 2. construction -----------------------------------------------------------
 
 Snes::Snes(const Eigen::VectorXd& x0, const SnesOptions& options)
-    : options_(options), rng_(options.seed), mu_(x0) {
-  std::string error;
-  if (!options_.is_valid(&error)) throw std::invalid_argument("Snes: " + error);
-  if (mu_.size() < 1) throw std::invalid_argument("Snes: x0 is empty; pass the initial mean (n >= 1)");
-  if (!mu_.allFinite())
-    throw std::invalid_argument("Snes: x0 has a non-finite entry; pass a finite initial mean");
+    : NoiseTableSearch("Snes", options_error(options), "SnesOptions", x0, options.seed,
+                       options.noise_table_size, 0x5E5EEDULL),
+      options_(options),
+      mu_(x0) {
   const long n = mu_.size();
-  if (options_.noise_table_size > 0 && options_.noise_table_size < n)
-    throw std::invalid_argument(
-        "Snes: SnesOptions::noise_table_size = " + std::to_string(options_.noise_table_size) +
-        " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
   population_ = options_.population == 0 ? default_cma_population(static_cast<int>(n)) : options_.population;
   const double dn = static_cast<double>(n);
   eta_sigma_ = options_.eta_sigma > 0.0 ? options_.eta_sigma : (3.0 + std::log(dn)) / (5.0 * std::sqrt(dn));
   sigma_ = Eigen::VectorXd::Constant(n, options_.sigma0);
-  table_ = make_noise_table(options_.noise_table_size, n, mix_seed(options_.seed ^ 0x5E5EEDULL));
-  progress_.best_x = mu_;
 }
 
 double Snes::sigma() const { return std::exp(sigma_.array().log().mean()); }
 
 // ---- 3. ask ----------------------------------------------------------------------
 
-Eigen::MatrixXd Snes::ask() {
-  Eigen::MatrixXd candidates;
-  ask_into(candidates);
-  return candidates;
-}
-
 void Snes::ask_into(Eigen::MatrixXd& candidates) {
-  if (stop()) search_detail::throw_stopped("Snes", stop_reason_);
-  if (!pending_) {
-    offsets_.resize(static_cast<std::size_t>(population_));
-    for (long& o : offsets_) o = table_->draw_offset(rng_, mu_.size());
-    pending_ = true;
-  }
+  begin_ask(static_cast<std::size_t>(population_), mu_.size());
   candidates.resize(mu_.size(), population_);
   for (int k = 0; k < population_; ++k)
     candidates.col(k) = mu_ + sigma_.cwiseProduct(noise(k).cast<double>());
@@ -106,10 +86,8 @@ void Snes::ask_into(Eigen::MatrixXd& candidates) {
 // ---- 4. tell ----------------------------------------------------------------------
 
 void Snes::tell(const Eigen::VectorXd& fitness) {
-  if (!pending_) throw std::logic_error("Snes::tell: no pending ask(); call ask() first");
-  search_detail::check_fitness("Snes", fitness, population_);
   const long n = mu_.size();
-  const Eigen::Index k_best = search_detail::record_generation(progress_, fitness, sigma());
+  const Eigen::Index k_best = begin_tell(fitness, population_, sigma());
   if (k_best >= 0)
     progress_.best_x = mu_ + sigma_.cwiseProduct(noise(static_cast<int>(k_best)).cast<double>());
   // Natural gradients (Wierstra 2014, Algorithm 6): sum u_k s_k and sum u_k (s_k^2 - 1).
@@ -122,17 +100,9 @@ void Snes::tell(const Eigen::VectorXd& fitness) {
   }
   mu_ += options_.eta_mu * sigma_.cwiseProduct(grad_mu);
   sigma_ = sigma_.cwiseProduct((0.5 * eta_sigma_ * grad_sigma).array().exp().matrix());
-  pending_ = false;
-  if (!mu_.allFinite() || !sigma_.allFinite() || (sigma_.array() <= 0.0).any()) {
-    termination_ = SearchTermination::solver_failure;
-    stop_reason_ =
-        "mu or sigma became non-finite or zero at generation " + std::to_string(progress_.generations);
-  } else {
-    termination_ = search_detail::budget_termination(progress_, options_.max_evaluations,
-                                                     options_.max_generations, options_.target_fitness);
-  }
-  if (stop() && stop_reason_.empty())
-    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
+  end_tell(mu_.allFinite() && sigma_.allFinite() && (sigma_.array() > 0.0).all(),
+           "mu or sigma became non-finite or zero", options_.max_evaluations, options_.max_generations,
+           options_.target_fitness);
 }
 
 // ---- 5. state ---------------------------------------------------------------------
@@ -159,11 +129,8 @@ void Snes::write_state(std::ostream& out) const {
   put_rng(out, rng_);
   put_matrix(out, mu_);
   put_matrix(out, sigma_);
-  put(out, pending_);
-  if (pending_) put_longs(out, offsets_);
-  put_progress(out, progress_);
-  put<std::int32_t>(out, static_cast<std::int32_t>(termination_));
-  put_string(out, stop_reason_);
+  put_pending(out);
+  put_outcome(out);
   if (!out) throw std::runtime_error("Snes::write_state: the output stream failed");
 }
 
@@ -181,17 +148,8 @@ void Snes::read_fields(std::istream& in) {
   sigma_ = get_matrix<Eigen::VectorXd>(in, "sigma");
   if (mu_.size() != dimension() || sigma_.size() != dimension())
     throw std::runtime_error("search state corrupt: mu or sigma has the wrong size");
-  pending_ = get<bool>(in, "pending");
-  if (pending_) {
-    offsets_ = get_longs(in, "noise offsets");
-    if (offsets_.size() != static_cast<std::size_t>(population_) ||
-        std::any_of(offsets_.begin(), offsets_.end(),
-                    [&](long o) { return o < 0 || o > table_->size() - mu_.size(); }))
-      throw std::runtime_error("search state corrupt: pending noise offsets have the wrong count or range");
-  }
-  progress_ = get_progress(in);
-  termination_ = get_termination(in, "termination");
-  stop_reason_ = get_string(in, "stop_reason");
+  get_pending(in, static_cast<std::size_t>(population_), mu_.size());
+  get_outcome(in);
 }
 
 // ---- 6. The registry entry -----------------------------------------------------------

@@ -16,8 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "salsa/train/noise_table.hpp"
-#include "salsa/train/search_strategy.hpp"
+#include "salsa/train/noise_table_search.hpp"
 
 namespace salsa {
 
@@ -45,7 +44,7 @@ struct ArsOptions {
 };
 
 // ARS (MINIMISATION: the return is minus the fitness). ask() returns M +/- nu delta_k as column pairs.
-class Ars final : public SearchStrategy {
+class Ars final : public NoiseTableSearch {
  public:
   // Starts at M = x0. Throws std::invalid_argument when options are invalid or x0 is empty or not finite.
   explicit Ars(const Eigen::VectorXd& x0, const ArsOptions& options = {});
@@ -54,18 +53,13 @@ class Ars final : public SearchStrategy {
   int dimension() const override { return static_cast<int>(theta_.size()); }
   int population() const override { return population_; }
   // n x 2N: column 2k = M + nu delta_k, column 2k+1 = M - nu delta_k.
-  Eigen::MatrixXd ask() override;
   // ask() written into `out` (no allocation when it has the shape already).
   void ask_into(Eigen::MatrixXd& out) override;
   // Returns r = -fitness; an infinite fitness (a failed rollout) counts as the generation's worst finite one.
   void tell(const Eigen::VectorXd& fitness) override;
-  bool stop() const override { return termination_ != SearchTermination::running; }
-  SearchTermination termination() const override { return termination_; }
-  std::string stop_reason() const override { return stop_reason_; }
   // M, the unperturbed parameters.
   const Eigen::VectorXd& mean() const override { return theta_; }
   double sigma() const override { return options_.noise; }
-  const SearchProgress& progress() const override { return progress_; }
   void write_state(std::ostream& out) const override;
   void read_state(std::istream& in) override;
 
@@ -74,24 +68,16 @@ class Ars final : public SearchStrategy {
   int top_directions() const { return top_; }
   // sigma_R of the last step (NaN before the first tell; 0: all returns equal, no step).
   double last_return_std() const { return last_return_std_; }
-  const NoiseTable& noise_table() const { return *table_; }
 
  private:
   void read_fields(std::istream& in);
   std::string options_fingerprint() const;
 
   ArsOptions options_;
-  int population_ = 0;         // [-] 2N
-  int top_ = 0;                // [-] b
-  std::mt19937_64 rng_;        // draws the offsets
-  SharedNoiseTable table_;     // shared by copies
-  Eigen::VectorXd theta_;      // (n) M
-  std::vector<long> offsets_;  // (N) offsets of delta_k of the pending ask()
-  bool pending_ = false;
+  int population_ = 0;     // [-] 2N
+  int top_ = 0;            // [-] b
+  Eigen::VectorXd theta_;  // (n) M
   double last_return_std_ = std::numeric_limits<double>::quiet_NaN();
-  SearchProgress progress_;
-  SearchTermination termination_ = SearchTermination::running;
-  std::string stop_reason_;
 };
 
 // The registry entry "ars" (--step-size, --top-directions; nu is --sigma).

@@ -14,8 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "salsa/train/noise_table.hpp"
-#include "salsa/train/search_strategy.hpp"
+#include "salsa/train/noise_table_search.hpp"
 
 namespace salsa {
 
@@ -56,7 +55,7 @@ int default_openai_es_population(int n);
 Eigen::VectorXd centred_rank_utilities(const Eigen::VectorXd& fitness);
 
 // OpenAI-ES (MINIMISATION). ask() returns theta +/- sigma eps_k as column pairs.
-class OpenAiEs final : public SearchStrategy {
+class OpenAiEs final : public NoiseTableSearch {
  public:
   // Starts at theta = x0. Throws std::invalid_argument when options are invalid or
   // x0 is empty or not finite.
@@ -65,20 +64,14 @@ class OpenAiEs final : public SearchStrategy {
   std::string name() const override { return "openai-es"; }
   int dimension() const override { return static_cast<int>(theta_.size()); }
   int population() const override { return population_; }
-  // n x population, one candidate per column, in mirrored pairs:
-  // column 2k = theta + sigma eps_k, column 2k+1 = theta - sigma eps_k, eps_k ~ N(0, I) the
-  // noise-table window at offset k of the generation (noise_offsets()).
-  Eigen::MatrixXd ask() override;
-  // ask() written into `out` (no allocation when it has the shape already).
+  // ask()'s n x population candidates written into `out` (no allocation when it has the
+  // shape already), in mirrored pairs: column 2k = theta + sigma eps_k, column 2k+1 =
+  // theta - sigma eps_k, eps_k ~ N(0, I) the noise-table window at offset k (noise_offsets()).
   void ask_into(Eigen::MatrixXd& out) override;
   void tell(const Eigen::VectorXd& fitness) override;
-  bool stop() const override { return termination_ != SearchTermination::running; }
-  SearchTermination termination() const override { return termination_; }
-  std::string stop_reason() const override { return stop_reason_; }
   // theta, the unperturbed parameters (never evaluated by the strategy itself).
   const Eigen::VectorXd& mean() const override { return theta_; }
   double sigma() const override { return options_.sigma; }
-  const SearchProgress& progress() const override { return progress_; }
   void write_state(std::ostream& out) const override;
   void read_state(std::istream& in) override;
 
@@ -86,10 +79,6 @@ class OpenAiEs final : public SearchStrategy {
   const OpenAiEsOptions& options() const { return options_; }
   // Norm of the last gradient handed to Adam (-g + weight_decay theta); NaN before the first tell.
   double last_gradient_norm() const { return last_gradient_norm_; }
-  // The noise table the perturbations are windows of.
-  const NoiseTable& noise_table() const { return *table_; }
-  // The table offsets of the pending (or last) ask(), one per pair.
-  const std::vector<long>& noise_offsets() const { return offsets_; }
 
  private:
   // The body of read_state(), on a copy.
@@ -98,19 +87,12 @@ class OpenAiEs final : public SearchStrategy {
   std::string options_fingerprint() const;
 
   OpenAiEsOptions options_;
-  int population_ = 0;         // [-] resolved population (even)
-  std::mt19937_64 rng_;        // the only random source
-  Eigen::VectorXd theta_;      // (n) current parameters
-  Eigen::VectorXd adam_m_;     // (n) Adam first moment
-  Eigen::VectorXd adam_v_;     // (n) Adam second moment
-  long adam_steps_ = 0;        // [-] Adam step counter t
-  SharedNoiseTable table_;     // the noise table, shared by copies
-  std::vector<long> offsets_;  // (population/2) table offsets of eps_k of the pending ask()
-  bool pending_ = false;       // an ask() awaits its tell()
+  int population_ = 0;      // [-] resolved population (even)
+  Eigen::VectorXd theta_;   // (n) current parameters
+  Eigen::VectorXd adam_m_;  // (n) Adam first moment
+  Eigen::VectorXd adam_v_;  // (n) Adam second moment
+  long adam_steps_ = 0;     // [-] Adam step counter t
   double last_gradient_norm_ = std::numeric_limits<double>::quiet_NaN();
-  SearchProgress progress_;
-  SearchTermination termination_ = SearchTermination::running;
-  std::string stop_reason_;
 };
 
 // The trainer options of openai-es beyond the shared search options.

@@ -15,8 +15,7 @@
 #include <vector>
 
 #include "salsa/train/cmaes.hpp"
-#include "salsa/train/noise_table.hpp"
-#include "salsa/train/search_strategy.hpp"
+#include "salsa/train/noise_table_search.hpp"
 
 namespace salsa {
 
@@ -60,7 +59,7 @@ struct SepCmaesOptions {
 CmaParameters make_sep_cma_parameters(int n, int lambda);
 
 // Diagonal-covariance CMA-ES (MINIMISATION). One candidate per column of ask().
-class SepCmaEs final : public SearchStrategy {
+class SepCmaEs final : public NoiseTableSearch {
  public:
   // Starts at mean x0 with step size options.sigma0. Throws std::invalid_argument
   // when options are invalid or x0 is empty or not finite.
@@ -69,17 +68,12 @@ class SepCmaEs final : public SearchStrategy {
   std::string name() const override { return "sep-cmaes"; }
   int dimension() const override { return static_cast<int>(x0_.size()); }
   int population() const override { return params_.lambda; }
-  // n x lambda, one candidate per column: mean + sigma * sqrt(diag C) .* z, z ~ N(0, I).
-  Eigen::MatrixXd ask() override;
-  // ask() written into `out` (no allocation when it has the shape already).
+  // ask()'s n x lambda candidates written into `out` (no allocation when it has the shape
+  // already): mean + sigma * sqrt(diag C) .* z_k, z_k ~ N(0, I) the table window at offset k.
   void ask_into(Eigen::MatrixXd& out) override;
   void tell(const Eigen::VectorXd& fitness) override;
-  bool stop() const override { return termination_ != SearchTermination::running; }
-  SearchTermination termination() const override { return termination_; }
-  std::string stop_reason() const override { return stop_reason_; }
   const Eigen::VectorXd& mean() const override { return mean_; }
   double sigma() const override { return sigma_; }
-  const SearchProgress& progress() const override { return progress_; }
   void write_state(std::ostream& out) const override;
   void read_state(std::istream& in) override;
 
@@ -93,10 +87,6 @@ class SepCmaEs final : public SearchStrategy {
   int restarts() const { return static_cast<int>(restart_causes_.size()); }
   // The convergence criterion that triggered each restart, in order.
   const std::vector<SearchTermination>& restart_causes() const { return restart_causes_; }
-  // The noise table the z_k are windows of.
-  const NoiseTable& noise_table() const { return *table_; }
-  // The table offsets of the pending (or last) ask(), one per candidate.
-  const std::vector<long>& noise_offsets() const { return offsets_; }
 
  private:
   // Resets the distribution to (x0, sigma0, I) with population lambda.
@@ -113,29 +103,21 @@ class SepCmaEs final : public SearchStrategy {
   std::string options_fingerprint() const;
   // z_k of the pending ask(): the table window at offsets_[k].
   Eigen::Map<const Eigen::VectorXf> noise(int k) const {
-    return table_->window(offsets_[static_cast<std::size_t>(k)], x0_.size());
+    return window(static_cast<std::size_t>(k), x0_.size());
   }
 
   SepCmaesOptions options_;
-  Eigen::VectorXd x0_;          // (n) initial mean, also the IPOP restart point
-  CmaParameters params_;        // resolved parameters of the current run
-  std::mt19937_64 rng_;         // the only random source
-  Eigen::VectorXd mean_;        // (n) distribution mean m
-  double sigma_ = 0.0;          // [-] step size
-  Eigen::VectorXd variances_;   // (n) diagonal of C
-  Eigen::VectorXd path_c_;      // (n) evolution path p_c
-  Eigen::VectorXd path_sigma_;  // (n) conjugate evolution path p_sigma
-  long run_generation_ = 0;     // [-] generations of the current run
-  CmaFitnessHistory history_;   // fitness history of the current run
-  SharedNoiseTable table_;      // the noise table, shared by copies
-  std::vector<long>
-      offsets_;  // (lambda) table offsets of z_k of the pending ask(); x = m + sigma sqrt(c) .* z
+  Eigen::VectorXd x0_;            // (n) initial mean, also the IPOP restart point
+  CmaParameters params_;          // resolved parameters of the current run
+  Eigen::VectorXd mean_;          // (n) distribution mean m
+  double sigma_ = 0.0;            // [-] step size
+  Eigen::VectorXd variances_;     // (n) diagonal of C
+  Eigen::VectorXd path_c_;        // (n) evolution path p_c
+  Eigen::VectorXd path_sigma_;    // (n) conjugate evolution path p_sigma
+  long run_generation_ = 0;       // [-] generations of the current run
+  CmaFitnessHistory history_;     // fitness history of the current run
   Eigen::VectorXd sample_scale_;  // (n) sqrt(c) used by the pending ask()
-  bool pending_ = false;          // an ask() awaits its tell()
-  SearchProgress progress_;
   std::vector<SearchTermination> restart_causes_;
-  SearchTermination termination_ = SearchTermination::running;
-  std::string stop_reason_;
 };
 
 // The registry entry "sep-cmaes" (diagonal covariance; --ipop as cmaes).

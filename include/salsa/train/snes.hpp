@@ -15,8 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "salsa/train/noise_table.hpp"
-#include "salsa/train/search_strategy.hpp"
+#include "salsa/train/noise_table_search.hpp"
 
 namespace salsa {
 
@@ -46,7 +45,7 @@ struct SnesOptions {
 Eigen::VectorXd nes_utilities(const Eigen::VectorXd& fitness);
 
 // SNES (MINIMISATION). ask() returns mu + sigma .* s_k, one candidate per column.
-class Snes final : public SearchStrategy {
+class Snes final : public NoiseTableSearch {
  public:
   // Starts at mu = x0, sigma = sigma0. Throws std::invalid_argument when options are invalid or x0 is
   // empty or not finite.
@@ -55,17 +54,12 @@ class Snes final : public SearchStrategy {
   std::string name() const override { return "snes"; }
   int dimension() const override { return static_cast<int>(mu_.size()); }
   int population() const override { return population_; }
-  Eigen::MatrixXd ask() override;
   // ask() written into `out` (no allocation when it has the shape already).
   void ask_into(Eigen::MatrixXd& out) override;
   void tell(const Eigen::VectorXd& fitness) override;
-  bool stop() const override { return termination_ != SearchTermination::running; }
-  SearchTermination termination() const override { return termination_; }
-  std::string stop_reason() const override { return stop_reason_; }
   const Eigen::VectorXd& mean() const override { return mu_; }
   // The geometric mean of the coordinates' sigma (the log's and curve's sigma).
   double sigma() const override;
-  const SearchProgress& progress() const override { return progress_; }
   void write_state(std::ostream& out) const override;
   void read_state(std::istream& in) override;
 
@@ -80,21 +74,14 @@ class Snes final : public SearchStrategy {
   std::string options_fingerprint() const;
   // s_k of the pending ask().
   Eigen::Map<const Eigen::VectorXf> noise(int k) const {
-    return table_->window(offsets_[static_cast<std::size_t>(k)], mu_.size());
+    return window(static_cast<std::size_t>(k), mu_.size());
   }
 
   SnesOptions options_;
   int population_ = 0;
   double eta_sigma_ = 0.0;
-  std::mt19937_64 rng_;
-  SharedNoiseTable table_;
-  Eigen::VectorXd mu_;         // (n)
-  Eigen::VectorXd sigma_;      // (n)
-  std::vector<long> offsets_;  // (lambda) offsets of s_k of the pending ask()
-  bool pending_ = false;
-  SearchProgress progress_;
-  SearchTermination termination_ = SearchTermination::running;
-  std::string stop_reason_;
+  Eigen::VectorXd mu_;     // (n)
+  Eigen::VectorXd sigma_;  // (n)
 };
 
 // The registry entry "snes" (its only own flag: --eta-sigma; sigma0 is --sigma).
