@@ -11,8 +11,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
 # The sanitizer build (SALSA_SANITIZE, built as RelWithDebInfo by scripts/test.sh) compiles at -O1
 # without -g: about half the compile time of -O2 -g (docs/CONVENTIONS.md, "Sanitizers").
-if(SALSA_SANITIZE)
-  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -DNDEBUG")
+# -march=native stays: Eigen's alignment must agree with what links the library (examples/).
+if(SALSA_SANITIZE OR SALSA_TSAN)
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -march=native -DNDEBUG")
 else()
   set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -march=native -DNDEBUG")
 endif()
@@ -36,6 +37,19 @@ if(SALSA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
   add_compile_definitions(SALSA_SANITIZE)
+endif()
+# ThreadSanitizer (scripts/tsan.sh builds it into build-tsan for the rollout and
+# trainer tests). GCC's libgomp is not instrumented, so TSan cannot see its barriers
+# and reports races that are none; the script builds with clang and LLVM's libomp,
+# whose Archer tool tells TSan what OpenMP orders (docs/CONVENTIONS.md, "Sanitizers").
+option(SALSA_TSAN "Build with ThreadSanitizer" OFF)
+if(SALSA_TSAN AND SALSA_SANITIZE)
+  message(FATAL_ERROR "SALSA_TSAN and SALSA_SANITIZE cannot be combined: TSan excludes ASan")
+endif()
+if(SALSA_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  add_compile_definitions(SALSA_SANITIZE SALSA_TSAN)
 endif()
 
 # ---- dependencies: Debian packages only, nothing vendored -----------------
@@ -78,6 +92,9 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/build_info.cpp PROPERTI
   "SALSA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";SALSA_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";SALSA_CXX_FLAGS=\"${SALSA_CXX_FLAGS}\"")
 if(SALSA_SANITIZE)  # a program that links the instrumented library needs the runtimes (examples/)
   target_link_options(salsa_core INTERFACE -fsanitize=address,undefined)
+endif()
+if(SALSA_TSAN)
+  target_link_options(salsa_core INTERFACE -fsanitize=thread)
 endif()
 if(IPOPT_FOUND)
   target_link_libraries(salsa_core PRIVATE PkgConfig::IPOPT)
@@ -181,6 +198,12 @@ foreach(mpi_case shim simulate evaluate reinforce openai-es search-all sweep abl
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/mpi_runs.sh ${CMAKE_BINARY_DIR} $<TARGET_FILE:salsa> ${mpi_case})
   set_tests_properties("mpi: ${mpi_case}, one process against mpirun -np 2 and 3" PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
                        RESOURCE_LOCK salsa_mpi)
+  # Open MPI leaks at exit (ompi_op_base_op_select and its unloaded MCA plugins): under
+  # the sanitizers these runs check memory errors and undefined behaviour, not leaks.
+  if(SALSA_SANITIZE)
+    set_tests_properties("mpi: ${mpi_case}, one process against mpirun -np 2 and 3" PROPERTIES
+                         ENVIRONMENT "ASAN_OPTIONS=halt_on_error=1:detect_leaks=0:abort_on_error=0")
+  endif()
 endforeach()
 
 # The format check: the tree must match .clang-format (Debian's clang-format,

@@ -60,7 +60,9 @@ BuildInfo this_build() {
   b.build_type = SALSA_BUILD_TYPE;
   b.compiler = SALSA_COMPILER;
   b.flags = SALSA_CXX_FLAGS;
-#ifdef SALSA_SANITIZE
+#if defined(SALSA_TSAN)
+  b.flags += " -fsanitize=thread";
+#elif defined(SALSA_SANITIZE)
   b.flags += " -fsanitize=address,undefined";
 #endif
   b.cpu_isa = compiled_isa();
