@@ -2,10 +2,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "episode_stream.hpp"
 #include "salsa/core/mpi.hpp"
 #include "salsa/eval/evaluation_summary.hpp"
 #include "salsa/eval/result_files.hpp"
@@ -83,11 +85,9 @@ int run_evaluate(int argc, char** argv) {
   std::string error;
   if (!env.is_valid(&error)) throw UsageError(error);
   const bool traces = args.count("no-traces") == 0;
-  const double per_episode = episode_memory_bytes(env.world.max_steps(), traces);
-  check_memory("--episodes " + std::to_string(episodes), episodes * per_episode,
-               std::to_string(episodes) + " episodes held until the files are written, up to " +
-                   format_bytes(per_episode) + " each" + (traces ? " with traces" : ""),
-               traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
+  const int chunk = episode_chunk();
+  check_episode_memory("--episodes " + std::to_string(episodes), episodes, chunk, env.world.max_steps(),
+                       traces);
   if (driver.name == "policy") warn_if_other_build(robot_options.policy_path, "evaluate");
   OutputFolder folder(common.out, "salsa evaluate");
   const std::filesystem::path& stage = folder.staging();
@@ -109,21 +109,23 @@ int run_evaluate(int argc, char** argv) {
     config["policy_choice"] = policy_choice;                      // the default's config keeps its bytes
   if (mpi::is_root()) write_json(stage / "config.json", config);  // rank 0 alone writes
 
-  std::vector<std::vector<TraceRow>> trace_slots;
-  Progress progress("evaluate " + driver.name, episodes);
-  ParallelSummary run;
-  std::vector<EpisodeDetail> details;
-  const std::vector<EpisodeRecord> records = run_robot_episodes(
-      env, driver, Opponent::cei, common.seed, 0, episodes, common.threads, "evaluation",
-      traces ? &trace_slots : nullptr, [&](int done) { progress.update(done); }, &run,
-      DetailRequest{detail_episodes, &details});
-  progress.finish();
-  if (!mpi::is_root()) return 0;  // every rank holds the records; rank 0 writes them
-
   ResultFileOptions file_options;
   file_options.wall_time = args.count("no-wall-time") == 0;
-  write_episodes_csv(stage / "episodes.csv", records, file_options);
-  if (traces) write_traces_csv(stage / "traces.csv", records, trace_slots);
+  EpisodeFileStream files(stage, episodes, traces, file_options);
+  Progress progress("evaluate " + driver.name, episodes);
+  std::vector<EpisodeDetail> details;
+  const ParallelSummary run = run_in_chunks(
+      episodes, chunk, traces, DetailRequest{detail_episodes, &details},
+      [&](int first, int count, std::vector<std::vector<TraceRow>>* trace_slots,
+          const std::function<void(int)>& done, ParallelSummary* summary, const DetailRequest& chunk_detail) {
+        return run_robot_episodes(env, driver, Opponent::cei, common.seed, first, count, common.threads,
+                                  "evaluation", trace_slots, done, summary, chunk_detail);
+      },
+      [&](EpisodeChunk& c) { files.consume(c); }, [&](int done) { progress.update(done); });
+  progress.finish();
+  if (!mpi::is_root()) return 0;  // rank 0 alone wrote the rows and kept the records
+
+  const std::vector<EpisodeRecord>& records = files.commit();
   write_trace_detail_file(stage, trace_detail_header(env.world, env.cei, env.bicycle.wheelbase_m), records,
                           details);
   EvaluationSummary summary = summarise_evaluation(records);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "episode_stream.hpp"
 #include "salsa/core/mpi.hpp"
 #include "salsa/eval/result_files.hpp"
 #include "salsa/eval/statistics.hpp"
@@ -119,11 +121,9 @@ int run_simulate(int argc, char** argv) {
                      " scenarios x " + std::to_string(episodes) + " = " + std::to_string(total_long) +
                      " episodes, more than the " + std::to_string(std::numeric_limits<int>::max()) +
                      " one run can count; lower --episodes");
-  const double per_episode = episode_memory_bytes(world.max_steps(), traces);
-  check_memory("--episodes " + std::to_string(episodes), static_cast<double>(total_long) * per_episode,
-               std::to_string(total_long) + " episodes held until the files are written, up to " +
-                   format_bytes(per_episode) + " each" + (traces ? " with traces" : ""),
-               traces ? "lower --episodes, or pass --no-traces" : "lower --episodes");
+  const int chunk = episode_chunk();
+  check_episode_memory("--episodes " + std::to_string(episodes), total_long, chunk, world.max_steps(),
+                       traces);
   OutputFolder folder(common.out, "salsa simulate");
   const std::filesystem::path& stage = folder.staging();
 
@@ -140,23 +140,26 @@ int run_simulate(int argc, char** argv) {
   if (mpi::is_root()) write_json(stage / "config.json", config);  // rank 0 alone writes
 
   const int total = static_cast<int>(total_long);
-  std::vector<std::vector<TraceRow>> trace_slots;
+  ResultFileOptions file_options;
+  file_options.wall_time = args.count("no-wall-time") == 0;
+  EpisodeFileStream files(stage, total, traces, file_options);
   Progress progress("simulate", total);
-  ParallelSummary run;
   std::vector<EpisodeDetail> details;
   DetailRequest detail{{}, &details};
   for (std::size_t s = 0; s < scenarios.size(); ++s)
     for (int e : detail_episodes) detail.slots.push_back(static_cast<int>(s) * episodes + e);
-  const std::vector<EpisodeRecord> records = run_pedestrian_episodes(
-      world, cei, scenarios, episodes, common.seed, common.threads, traces ? &trace_slots : nullptr,
-      [&](int done) { progress.update(done); }, &run, detail);
+  const ParallelSummary run = run_in_chunks(
+      total, chunk, traces, detail,
+      [&](int first, int count, std::vector<std::vector<TraceRow>>* trace_slots,
+          const std::function<void(int)>& done, ParallelSummary* summary, const DetailRequest& chunk_detail) {
+        return run_pedestrian_episode_slots(world, cei, scenarios, episodes, common.seed, first, count,
+                                            common.threads, trace_slots, done, summary, chunk_detail);
+      },
+      [&](EpisodeChunk& c) { files.consume(c); }, [&](int done) { progress.update(done); });
   progress.finish();
-  if (!mpi::is_root()) return 0;  // every rank holds the records; rank 0 writes them
+  if (!mpi::is_root()) return 0;  // rank 0 alone wrote the rows and kept the records
 
-  ResultFileOptions file_options;
-  file_options.wall_time = args.count("no-wall-time") == 0;
-  write_episodes_csv(stage / "episodes.csv", records, file_options);
-  if (traces) write_traces_csv(stage / "traces.csv", records, trace_slots);
+  const std::vector<EpisodeRecord>& records = files.commit();
   write_trace_detail_file(stage, trace_detail_header(world, cei, BicycleParams{}.wheelbase_m), records,
                           details);
   const std::string table = summary_table(scenarios, records, file_options.wall_time);

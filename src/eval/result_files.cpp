@@ -115,38 +115,57 @@ void append_reward_fields(std::vector<CsvField>& row, const RewardTotals& totals
   for (const RewardTerm& t : reward_terms()) row.emplace_back(totals.*t.total);
 }
 
+EpisodesCsvWriter::EpisodesCsvWriter(const std::filesystem::path& path, const ResultFileOptions& options)
+    : out_(path, episode_columns()), options_(options) {}
+
+void EpisodesCsvWriter::write(const EpisodeRecord& r) {
+  std::vector<CsvField> row;
+  row.reserve(episode_columns().size());
+  row.emplace_back(r.episode);
+  row.emplace_back(std::to_string(r.seed));
+  row.emplace_back(r.robot);
+  row.emplace_back(r.scenario);
+  row.emplace_back(std::string(to_string(r.end_state)));
+  row.push_back(r.failed_agent >= 0 ? CsvField(r.failed_agent) : CsvField(std::nullopt));
+  row.emplace_back(r.duration_s);
+  append_cei(row, r.cei[0]);
+  append_cei(row, r.cei[1]);
+  row.push_back(r.cei[0] ? CsvField(r.cei[0]->switches) : CsvField(std::nullopt));
+  row.push_back(r.cei[1] ? CsvField(r.cei[1]->switches) : CsvField(std::nullopt));
+  row.push_back(number_or_empty(r.min_distance_m));
+  row.push_back(number_or_empty(r.lateral_distance_at_pass_m));
+  row.push_back(number_or_empty(r.lateral_difference_at_pass_m));
+  row.push_back(number_or_empty(r.robot_finish_s));
+  row.push_back(options_.wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt));
+  if (r.rewards) {
+    row.emplace_back(r.rewards->total());
+    append_reward_fields(row, *r.rewards);
+  } else {
+    row.insert(row.end(), 1 + kRewardTermCount, CsvField(std::nullopt));  // return, reward_*
+  }
+  append_extra_cei(row, r.cei[0]);
+  append_extra_cei(row, r.cei[1]);
+  out_.write_row(row);
+}
+
+TracesCsvWriter::TracesCsvWriter(const std::filesystem::path& path)
+    : out_(path, {"scenario", "robot", "episode", "step", "t", "agent", "x", "y", "heading", "v_lon", "v_lat",
+                  "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"}) {}
+
+void TracesCsvWriter::write(const EpisodeRecord& record, const std::vector<TraceRow>& trace) {
+  for (const TraceRow& r : trace) {
+    out_.write_row({record.scenario, record.robot, r.episode, r.step, rounded(r.t_s), r.agent, rounded(r.x),
+                    rounded(r.y), rounded(r.heading), rounded(r.v_lon), rounded(r.v_lat), rounded(r.u0),
+                    rounded(r.u1), rounded(r.u2), rounded(r.risk_before), rounded(r.risk_after),
+                    r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
+                    rounded(r.plan_mean_x)});
+  }
+}
+
 void write_episodes_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                         const ResultFileOptions& options) {
-  CsvWriter out(path, episode_columns());
-  for (const EpisodeRecord& r : records) {
-    std::vector<CsvField> row;
-    row.reserve(episode_columns().size());
-    row.emplace_back(r.episode);
-    row.emplace_back(std::to_string(r.seed));
-    row.emplace_back(r.robot);
-    row.emplace_back(r.scenario);
-    row.emplace_back(std::string(to_string(r.end_state)));
-    row.push_back(r.failed_agent >= 0 ? CsvField(r.failed_agent) : CsvField(std::nullopt));
-    row.emplace_back(r.duration_s);
-    append_cei(row, r.cei[0]);
-    append_cei(row, r.cei[1]);
-    row.push_back(r.cei[0] ? CsvField(r.cei[0]->switches) : CsvField(std::nullopt));
-    row.push_back(r.cei[1] ? CsvField(r.cei[1]->switches) : CsvField(std::nullopt));
-    row.push_back(number_or_empty(r.min_distance_m));
-    row.push_back(number_or_empty(r.lateral_distance_at_pass_m));
-    row.push_back(number_or_empty(r.lateral_difference_at_pass_m));
-    row.push_back(number_or_empty(r.robot_finish_s));
-    row.push_back(options.wall_time ? CsvField(r.wall_s) : CsvField(std::nullopt));
-    if (r.rewards) {
-      row.emplace_back(r.rewards->total());
-      append_reward_fields(row, *r.rewards);
-    } else {
-      row.insert(row.end(), 1 + kRewardTermCount, CsvField(std::nullopt));  // return, reward_*
-    }
-    append_extra_cei(row, r.cei[0]);
-    append_extra_cei(row, r.cei[1]);
-    out.write_row(row);
-  }
+  EpisodesCsvWriter out(path, options);
+  for (const EpisodeRecord& r : records) out.write(r);
   out.commit();
 }
 
@@ -155,17 +174,8 @@ void write_traces_csv(const std::filesystem::path& path, const std::vector<Episo
   if (records.size() != traces.size())
     throw std::invalid_argument("write_traces_csv: " + std::to_string(traces.size()) + " traces for " +
                                 std::to_string(records.size()) + " episodes");
-  CsvWriter out(path, {"scenario", "robot", "episode", "step", "t", "agent", "x", "y", "heading", "v_lon",
-                       "v_lat", "u0", "u1", "u2", "risk_before", "risk_after", "replanned", "plan_mean_x"});
-  for (size_t k = 0; k < records.size(); ++k) {
-    for (const TraceRow& r : traces[k]) {
-      out.write_row({records[k].scenario, records[k].robot, r.episode, r.step, rounded(r.t_s), r.agent,
-                     rounded(r.x), rounded(r.y), rounded(r.heading), rounded(r.v_lon), rounded(r.v_lat),
-                     rounded(r.u0), rounded(r.u1), rounded(r.u2), rounded(r.risk_before),
-                     rounded(r.risk_after), r.replanned >= 0 ? CsvField(r.replanned) : CsvField(std::nullopt),
-                     rounded(r.plan_mean_x)});
-    }
-  }
+  TracesCsvWriter out(path);
+  for (std::size_t k = 0; k < records.size(); ++k) out.write(records[k], traces[k]);
   out.commit();
 }
 

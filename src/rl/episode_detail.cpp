@@ -1,6 +1,7 @@
 #include "salsa/rl/episode_detail.hpp"
 
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 namespace salsa {
@@ -22,18 +23,22 @@ std::vector<float> flatten_belief(const std::vector<BeliefPoint>& belief) {
 
 }  // namespace
 
-std::vector<int> prepare_detail(const DetailRequest& request, int total) {
-  std::vector<int> entry(static_cast<std::size_t>(std::max(total, 0)), -1);
-  if (request.out == nullptr) return entry;
-  for (std::size_t i = 0; i < request.slots.size(); ++i) {
-    const int slot = request.slots[i];
+void check_detail_slots(const std::vector<int>& slots, int total) {
+  std::set<int> seen;
+  for (const int slot : slots) {
     if (slot < 0 || slot >= total)
       throw std::invalid_argument("detailed trace: slot " + std::to_string(slot) + " is not in the run's " +
                                   std::to_string(total) + " episodes");
-    if (entry[slot] >= 0)
+    if (!seen.insert(slot).second)
       throw std::invalid_argument("detailed trace: slot " + std::to_string(slot) + " is listed twice");
-    entry[slot] = static_cast<int>(i);
   }
+}
+
+std::vector<int> prepare_detail(const DetailRequest& request, int total) {
+  std::vector<int> entry(static_cast<std::size_t>(std::max(total, 0)), -1);
+  if (request.out == nullptr) return entry;
+  check_detail_slots(request.slots, total);
+  for (std::size_t i = 0; i < request.slots.size(); ++i) entry[request.slots[i]] = static_cast<int>(i);
   request.out->assign(request.slots.size(), {});
   for (std::size_t i = 0; i < request.slots.size(); ++i) (*request.out)[i].slot = request.slots[i];
   return entry;

@@ -102,29 +102,37 @@ std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, 
                                                    std::vector<std::vector<TraceRow>>* traces,
                                                    const std::function<void(int)>& progress,
                                                    ParallelSummary* summary, const DetailRequest& detail) {
-  const int total = episodes * static_cast<int>(scenarios.size());
-  const std::vector<int> detail_entry = prepare_detail(detail, total);
-  std::vector<EpisodeRecord> records(total);
-  if (traces != nullptr) traces->assign(total, {});
+  return run_pedestrian_episode_slots(world, base, scenarios, episodes, run_seed, 0,
+                                      episodes * static_cast<int>(scenarios.size()), threads, traces,
+                                      progress, summary, detail);
+}
+
+std::vector<EpisodeRecord> run_pedestrian_episode_slots(
+    const SidewalkParams& world, const CeiParams& base, const std::vector<PedestrianScenario>& scenarios,
+    int episodes, std::uint64_t run_seed, int first_slot, int count, int threads,
+    std::vector<std::vector<TraceRow>>* traces, const std::function<void(int)>& progress,
+    ParallelSummary* summary, const DetailRequest& detail) {
+  const long total = static_cast<long>(episodes) * static_cast<long>(scenarios.size());
+  if (first_slot < 0 || count < 0 || first_slot + static_cast<long>(count) > total)
+    throw std::invalid_argument("run_pedestrian_episode_slots: slots " + std::to_string(first_slot) + " .. " +
+                                std::to_string(first_slot + static_cast<long>(count) - 1) +
+                                " are not all in the run's " + std::to_string(total) + " slots");
+  const std::vector<int> detail_entry = prepare_detail(detail, count);
+  std::vector<EpisodeRecord> records(count);
+  if (traces != nullptr) traces->assign(count, {});
   refuse_on_ranks(!detail.slots.empty(), "detailed traces (--trace-detail)");
+  const EpisodeSlotCodec codec = episode_slot_codec(records, traces);
   const ParallelSummary run = distributed_for(
-      total, threads,
+      count, threads,
       [&](int k) {
+        const int slot = first_slot + k;
         EpisodeDetail* d = detail_entry[k] >= 0 ? &(*detail.out)[detail_entry[k]] : nullptr;
-        records[k] = run_pedestrian_episode(world, base, scenarios[k / episodes], run_seed, k % episodes,
-                                            traces != nullptr ? &(*traces)[k] : nullptr,
+        records[k] = run_pedestrian_episode(world, base, scenarios[slot / episodes], run_seed,
+                                            slot % episodes, traces != nullptr ? &(*traces)[k] : nullptr,
                                             d != nullptr ? &d->steps : nullptr);
         if (d != nullptr) d->kinds = {"cei", "cei"};
       },
-      [&](int k, mpi::ByteWriter& w) {
-        put_record(w, records[k]);
-        if (traces != nullptr) w.put_vector((*traces)[k]);
-      },
-      [&](int k, mpi::ByteReader& r) {
-        records[k] = get_record(r);
-        if (traces != nullptr) (*traces)[k] = r.get_vector<TraceRow>();
-      },
-      progress);
+      codec.pack, codec.unpack, progress);
   if (summary != nullptr) *summary = run;
   return records;
 }

@@ -88,6 +88,20 @@ EpisodeRecord get_record(mpi::ByteReader& r) {
   return e;
 }
 
+EpisodeSlotCodec episode_slot_codec(std::vector<EpisodeRecord>& records,
+                                    std::vector<std::vector<TraceRow>>* traces) {
+  EpisodeSlotCodec c;
+  c.pack = [&records, traces](int k, mpi::ByteWriter& w) {
+    put_record(w, records[k]);
+    if (traces != nullptr) w.put_vector((*traces)[k]);
+  };
+  c.unpack = [&records, traces](int k, mpi::ByteReader& r) {
+    records[k] = get_record(r);
+    if (traces != nullptr) (*traces)[k] = r.get_vector<TraceRow>();
+  };
+  return c;
+}
+
 void put_rollout_result(mpi::ByteWriter& w, const RolloutResult& r) {
   w.put(r.candidate);
   w.put(r.episode);

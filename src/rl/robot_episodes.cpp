@@ -29,6 +29,7 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
   std::vector<EpisodeRecord> records(count);
   if (traces != nullptr) traces->assign(count, {});
   refuse_on_ranks(!detail.slots.empty(), "detailed traces (--trace-detail)");
+  const EpisodeSlotCodec codec = episode_slot_codec(records, traces);
   const ParallelSummary s = distributed_for(
       count, threads,
       [&](int k) {
@@ -43,15 +44,7 @@ std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const Rob
                               d != nullptr ? &d->steps : nullptr);
         if (d != nullptr) d->kinds = detail_kinds(spec);
       },
-      [&](int k, mpi::ByteWriter& w) {
-        put_record(w, records[k]);
-        if (traces != nullptr) w.put_vector((*traces)[k]);
-      },
-      [&](int k, mpi::ByteReader& r) {
-        records[k] = get_record(r);
-        if (traces != nullptr) (*traces)[k] = r.get_vector<TraceRow>();
-      },
-      progress);
+      codec.pack, codec.unpack, progress);
   if (summary != nullptr) *summary = s;
   return records;
 }

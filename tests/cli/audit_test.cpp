@@ -94,7 +94,8 @@ TEST_CASE("audit 2: sizes out of reach are refused with the estimate and the lim
                           dir);
   check_refused_untouched("simulate --scenario symmetric --episodes 2000000000",
                           "--episodes 2000000000: needs about ", dir);
-  check_refused_untouched("evaluate --episodes 2147483647", "of memory (2147483647 episodes held", dir);
+  check_refused_untouched("evaluate --episodes 2147483647",
+                          "of memory (2147483647 episode records kept for summary.md", dir);
   check_refused_untouched("train --hidden 100000,100000", "--hidden 100000,100000: needs about ", dir);
   const auto r = test::run_salsa("train --hidden 100000,100000" + out_arg(dir / "o"), dir);
   CHECK(r.err.find("of this machine; use fewer or narrower layers") != std::string::npos);

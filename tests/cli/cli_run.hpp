@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <sys/wait.h>
 
 #include <doctest/doctest.h>
@@ -46,6 +47,25 @@ inline CommandResult run_salsa(const std::string& args, const std::filesystem::p
   r.err = read_file(err);
   return r;
 }
+
+// Sets the environment variable `name` to `value` while alive (the salsa
+// processes a test starts inherit it), then unsets it.
+class ScopedEnv {
+ public:
+  ScopedEnv(std::string name, const std::string& value) : name_(std::move(name)) {
+    setenv(name_.c_str(), value.c_str(), 1);
+  }
+  ~ScopedEnv() { unsetenv(name_.c_str()); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+};
+
+// The files a run writes whose bytes are its results (config.json aside: it records --threads).
+inline constexpr const char* kEpisodeResultFiles[] = {"episodes.csv", "traces.csv", "summary.md",
+                                                      "trace_detail.bin"};
 
 // Number of lines of text that are not empty.
 inline int line_count(const std::string& s) {

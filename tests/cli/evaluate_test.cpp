@@ -30,6 +30,32 @@ TEST_CASE("evaluate social-forces writes the contract's files, thread count chan
   CHECK(fs::exists(dir / "t1" / "summary.md"));
 }
 
+TEST_CASE(
+    "evaluate in chunks of 3 and of 1024, on 1 and 2 threads: the same bytes, traces and detail included") {
+  const fs::path dir = test::scratch_dir("evaluate_chunks");
+  // 7 episodes: chunks of 3, 3 and 1, a detailed trace in each.
+  const std::string common =
+      "evaluate --robot social-forces --episodes 7 --seed 2 --no-wall-time --trace-detail 1,3,6 ";
+  const auto whole = test::run_salsa(common + "--threads 1 --out '" + (dir / "whole").string() + "'", dir);
+  INFO(whole.err);
+  REQUIRE(whole.exit_code == 0);
+  const test::ScopedEnv chunk("SALSA_EPISODE_CHUNK", "3");
+  for (const char* threads : {"1", "2"}) {
+    const fs::path out = dir / (std::string("chunks_t") + threads);
+    const auto r = test::run_salsa(common + "--threads " + threads + " --out '" + out.string() + "'", dir);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    for (const char* f : test::kEpisodeResultFiles) {
+      INFO(f << ", threads " << threads);
+      const std::string expected = test::read_file(dir / "whole" / f);
+      CHECK(expected.size() > 100);
+      CHECK(test::read_file(out / f) == expected);
+    }
+  }
+  CHECK(test::read_file(dir / "chunks_t1" / "config.json") == test::read_file(dir / "whole" / "config.json"));
+  CHECK(CsvTable::read(dir / "whole" / "episodes.csv").row_count() == 7);
+}
+
 TEST_CASE("evaluate refuses an unknown robot and bad counts with one line") {
   const fs::path dir = test::scratch_dir("evaluate_bad");
   const std::pair<std::string, std::string> cases[] = {

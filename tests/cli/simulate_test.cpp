@@ -53,6 +53,39 @@ TEST_CASE("simulate with 1 and 2 threads gives byte-identical episodes.csv") {
   CHECK(e1 != test::read_file(dir / "s6" / "episodes.csv"));
 }
 
+TEST_CASE(
+    "simulate in chunks of 3 and of 1024, on 1 and 2 threads: the same bytes, traces and detail included") {
+  const fs::path dir = test::scratch_dir("simulate_chunks");
+  // 5 scenarios x 2 = 10 slots: chunks of 3, 3, 3 and 1; episode 1 of each scenario is slot 1, 3, 5, 7, 9.
+  const std::string common =
+      "simulate --scenario all --episodes 2 --seed 5 --no-wall-time --trace-detail 1-1 ";
+  const auto whole = test::run_salsa(common + "--threads 1 --out '" + (dir / "whole").string() + "'", dir);
+  INFO(whole.err);
+  REQUIRE(whole.exit_code == 0);
+  {
+    const test::ScopedEnv chunk("SALSA_EPISODE_CHUNK", "3");
+    for (const char* threads : {"1", "2"}) {
+      const fs::path out = dir / (std::string("chunks_t") + threads);
+      const auto r = test::run_salsa(common + "--threads " + threads + " --out '" + out.string() + "'", dir);
+      INFO(r.err);
+      REQUIRE(r.exit_code == 0);
+      for (const char* f : test::kEpisodeResultFiles) {
+        INFO(f << ", threads " << threads);
+        const std::string expected = test::read_file(dir / "whole" / f);
+        CHECK(expected.size() > 100);
+        CHECK(test::read_file(out / f) == expected);
+      }
+    }
+  }
+  CHECK(test::read_file(dir / "chunks_t1" / "config.json") == test::read_file(dir / "whole" / "config.json"));
+  CHECK(CsvTable::read(dir / "whole" / "episodes.csv").row_count() == 10);
+  // The switch is checked: a bad value is refused with one line.
+  const test::ScopedEnv bad("SALSA_EPISODE_CHUNK", "0");
+  test::check_refused("simulate --scenario symmetric --episodes 1 --out '" + (dir / "bad").string() + "'",
+                      "SALSA_EPISODE_CHUNK '0': must be a positive number of episodes", dir);
+  CHECK_FALSE(fs::exists(dir / "bad"));
+}
+
 #ifdef SALSA_HAVE_IPOPT
 TEST_CASE("simulate --planner ipopt runs every scenario, silently, the same on 1 and 2 threads") {
   const fs::path dir = test::scratch_dir("simulate_ipopt");

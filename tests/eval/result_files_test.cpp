@@ -197,6 +197,54 @@ TEST_CASE("result files: traces.csv rows name their episode's scenario and robot
   CHECK_FALSE(fs::exists(dir / "t2.csv.tmp"));
 }
 
+TEST_CASE("result files: the streaming writers give the bytes of the whole-run writers, and commit") {
+  const fs::path dir = fresh_dir("streaming");
+  std::vector<EpisodeRecord> records = {robot_record(), robot_record(), robot_record()};
+  records[1].episode = 5;
+  records[1].cei[0].reset();
+  records[1].rewards.reset();
+  records[2].scenario = "other";
+  records[2].wall_s = 0.75;
+  std::vector<std::vector<TraceRow>> traces(3);
+  for (int k = 0; k < 3; ++k)
+    for (int step = 0; step <= k; ++step) {
+      TraceRow row;
+      row.episode = records[k].episode;
+      row.step = step;
+      row.y = 0.5f * static_cast<float>(step);
+      row.replanned = step % 2;
+      traces[k].push_back(row);
+    }
+  ResultFileOptions no_wall;
+  no_wall.wall_time = false;
+  for (const ResultFileOptions& options : {ResultFileOptions{}, no_wall}) {
+    fs::remove(dir / "episodes.csv");  // the last round's
+    fs::remove(dir / "traces.csv");
+    write_episodes_csv(dir / "whole_episodes.csv", records, options);
+    write_traces_csv(dir / "whole_traces.csv", records, traces);
+    EpisodesCsvWriter episodes(dir / "episodes.csv", options);
+    TracesCsvWriter trace_rows(dir / "traces.csv");
+    for (int k = 0; k < 3; ++k) {  // one record at a time, as a run in chunks hands them over
+      episodes.write(records[k]);
+      trace_rows.write(records[k], traces[k]);
+    }
+    CHECK_FALSE(fs::exists(dir / "episodes.csv"));  // nothing in place before commit()
+    CHECK(fs::exists(dir / "episodes.csv.tmp"));
+    episodes.commit();
+    trace_rows.commit();
+    CHECK(read_text(dir / "episodes.csv") == read_text(dir / "whole_episodes.csv"));
+    CHECK(read_text(dir / "traces.csv") == read_text(dir / "whole_traces.csv"));
+    CHECK(CsvTable::read(dir / "traces.csv").row_count() == 6);
+    CHECK(CsvTable::read(dir / "episodes.csv").column("wall_s")[2] == (options.wall_time ? "0.75" : ""));
+  }
+  {
+    EpisodesCsvWriter abandoned(dir / "abandoned.csv");
+    abandoned.write(records[0]);
+  }  // no commit(): no file, no temporary
+  CHECK_FALSE(fs::exists(dir / "abandoned.csv"));
+  CHECK_FALSE(fs::exists(dir / "abandoned.csv.tmp"));
+}
+
 TEST_CASE("result files: the reward weights' JSON is the table's, byte for byte the hand-written one") {
   RewardWeights w;
   w.risk_averse = true;

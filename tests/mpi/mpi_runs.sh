@@ -88,6 +88,7 @@ PY
 }
 
 # Runs PROGRAM ARGS... --threads T --out DIR in one process and on 2 and 3 ranks (T threads each); compares.
+# MPI_EXPORT=VAR passes the environment variable VAR to the ranks (mpirun -x VAR).
 # config.json records --threads, so both sides use the same T; other tests show T does not matter.
 # Every run writes into the same --out (then moved aside), since files record their own paths.
 compare_ranks() {
@@ -99,7 +100,8 @@ compare_ranks() {
   "$program" "$@" --threads "$threads" --out "$out" >"$tmp/$name-1.log" 2>&1 || { cat "$tmp/$name-1.log"; exit 1; }
   mv "$out" "$tmp/$name-1"
   for r in 2 3; do
-    "${mpi[@]}" -np $r "$program" "$@" --threads "$threads" --out "$out" >"$tmp/$name-np$r.log" 2>&1 ||
+    "${mpi[@]}" ${MPI_EXPORT:+-x "$MPI_EXPORT"} -np $r "$program" "$@" --threads "$threads" --out "$out" \
+      >"$tmp/$name-np$r.log" 2>&1 ||
       { cat "$tmp/$name-np$r.log"; exit 1; }
     mv "$out" "$tmp/$name-np$r"
     $compare "$tmp/$name-1" "$tmp/$name-np$r"
@@ -111,9 +113,20 @@ tiny_search=(train --reward basic --hidden 8 --no-wall-time --seed 3 --eval-epis
 
 case "$case_name" in
   simulate)
-    compare_ranks simulate 1 "$salsa" simulate --episodes 3 --no-wall-time --seed 5 ;;
+    compare_ranks simulate 1 "$salsa" simulate --episodes 3 --no-wall-time --seed 5
+    # In chunks of 2 (15 slots, 8 chunks; on 3 ranks a chunk leaves a rank without an episode): the
+    # bytes of one chunk in one process.
+    export SALSA_EPISODE_CHUNK=2
+    MPI_EXPORT=SALSA_EPISODE_CHUNK compare_ranks simulate-chunks 1 "$salsa" simulate --episodes 3 --no-wall-time --seed 5
+    unset SALSA_EPISODE_CHUNK
+    same_files "$tmp/simulate-1" "$tmp/simulate-chunks-1" ;;
   evaluate)
-    compare_ranks evaluate 1 "$salsa" evaluate --robot social-forces --episodes 7 --no-wall-time --seed 5 ;;
+    compare_ranks evaluate 1 "$salsa" evaluate --robot social-forces --episodes 7 --no-wall-time --seed 5
+    export SALSA_EPISODE_CHUNK=3  # chunks of 3, 3 and 1
+    MPI_EXPORT=SALSA_EPISODE_CHUNK compare_ranks evaluate-chunks 1 "$salsa" evaluate --robot social-forces \
+      --episodes 7 --no-wall-time --seed 5
+    unset SALSA_EPISODE_CHUNK
+    same_files "$tmp/evaluate-1" "$tmp/evaluate-chunks-1" ;;
   reinforce)
     compare_ranks reinforce 1 "$salsa" "${tiny_reinforce[@]}" --episodes 30
     compare_ranks reinforce-2threads 2 "$salsa" "${tiny_reinforce[@]}" --episodes 30 ;;

@@ -160,6 +160,18 @@ TEST_CASE("prepare_detail maps slots to entries and refuses a slot out of range 
         }) == "detailed trace: slot 1 is listed twice");
 }
 
+TEST_CASE("check_detail_slots names the first slot out of range or listed twice, in request order") {
+  CHECK_NOTHROW(check_detail_slots({4, 0, 2}, 5));
+  CHECK_NOTHROW(check_detail_slots({}, 0));
+  CHECK(test::error_of([] {
+          check_detail_slots({2, -1}, 5);
+        }) == "detailed trace: slot -1 is not in the run's 5 episodes");
+  CHECK(test::error_of([] { check_detail_slots({2, 2, 9}, 5); }) == "detailed trace: slot 2 is listed twice");
+  CHECK(test::error_of([] {
+          check_detail_slots({9, 2, 2}, 5);
+        }) == "detailed trace: slot 9 is not in the run's 5 episodes");
+}
+
 TEST_CASE("detail_kinds names both agents of a spec") {
   CHECK(detail_kinds({1, 0, Opponent::cei, RobotKind::bicycle}) ==
         std::array<std::string, 2>{"cei", "bicycle"});

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "salsa/rl/seeding.hpp"
+#include "test_util.hpp"
 
 using namespace salsa;
 
@@ -66,6 +67,41 @@ TEST_CASE("run_pedestrian_episodes: slot s * episodes + e, the same records on 1
   }
   CHECK(one[0].cei[0]->steer_input ==
         run_pedestrian_episode(world, cei, scenarios[0], 9, 0, nullptr).cei[0]->steer_input);
+}
+
+TEST_CASE("run_pedestrian_episode_slots: a range of the slots is that part of the whole run") {
+  SidewalkParams world;
+  CeiParams cei;
+  const std::vector<PedestrianScenario> scenarios = {find_pedestrian_scenario("different_sides"),
+                                                     find_pedestrian_scenario("symmetric")};
+  std::vector<std::vector<TraceRow>> traces, part_traces;
+  std::vector<EpisodeDetail> whole_detail, detail;
+  const auto whole =
+      run_pedestrian_episodes(world, cei, scenarios, 2, 9, 1, &traces, {}, nullptr, {{2}, &whole_detail});
+  std::vector<int> progress;
+  const auto part = run_pedestrian_episode_slots(
+      world, cei, scenarios, 2, 9, 1, 2, 2, &part_traces, [&](int done) { progress.push_back(done); },
+      nullptr, DetailRequest{{1}, &detail});
+  REQUIRE(part.size() == 2);
+  REQUIRE(part_traces.size() == 2);
+  CHECK(progress.size() == 2);
+  for (int k = 0; k < 2; ++k) {  // slots 1, 2: episode 1 of different_sides, episode 0 of symmetric
+    CHECK(part[k].scenario == whole[1 + k].scenario);
+    CHECK(part[k].episode == whole[1 + k].episode);
+    CHECK(part[k].seed == whole[1 + k].seed);
+    CHECK(part[k].duration_s == whole[1 + k].duration_s);
+    CHECK(part[k].cei[1]->steer_input == whole[1 + k].cei[1]->steer_input);
+    CHECK(part_traces[k].size() == traces[1 + k].size());
+  }
+  CHECK(part[1].scenario == "symmetric");
+  REQUIRE(detail.size() == 1);
+  CHECK(detail[0].slot == 1);  // counted from first_slot: run slot 2
+  CHECK(detail[0].steps.size() == whole_detail[0].steps.size());
+  REQUIRE_FALSE(detail[0].steps.empty());
+  CHECK(detail[0].steps.back().agents[0].row.x == whole_detail[0].steps.back().agents[0].row.x);
+  CHECK(test::error_of([&] {
+          run_pedestrian_episode_slots(world, cei, scenarios, 2, 9, 3, 2, 1, nullptr);
+        }) == "run_pedestrian_episode_slots: slots 3 .. 4 are not all in the run's 4 slots");
 }
 
 TEST_CASE("a scenario episode starts both agents as MODEL 4 says") {

@@ -70,6 +70,48 @@ TEST_CASE("record_codec: an episode record reads back field by field") {
   CHECK(g.step_wall_us.empty());
 }
 
+TEST_CASE("record_codec: the episode slot codec carries records and traces into the same slots") {
+  std::vector<EpisodeRecord> records(3);
+  std::vector<std::vector<TraceRow>> traces(3);
+  for (int k = 0; k < 3; ++k) {
+    records[k] = sample_record();
+    records[k].episode = 10 + k;
+    TraceRow row;
+    row.episode = 10 + k;
+    row.step = k;
+    row.x = 0.25f * static_cast<float>(k);
+    traces[k].assign(static_cast<std::size_t>(k + 1), row);
+  }
+  for (const bool with_traces : {true, false}) {
+    INFO("traces " << with_traces);
+    const EpisodeSlotCodec send = episode_slot_codec(records, with_traces ? &traces : nullptr);
+    mpi::ByteWriter w;
+    send.pack(2, w);  // the slots of one rank, in item order, as distributed_for packs them
+    send.pack(0, w);
+    std::vector<EpisodeRecord> got(3);
+    std::vector<std::vector<TraceRow>> got_traces(3);
+    const EpisodeSlotCodec receive = episode_slot_codec(got, with_traces ? &got_traces : nullptr);
+    mpi::ByteReader in(w.bytes());
+    receive.unpack(2, in);
+    receive.unpack(0, in);
+    CHECK(in.at_end());
+    CHECK(got[2].episode == 12);
+    CHECK(got[0].episode == 10);
+    CHECK(got[1].episode == 0);  // not sent: untouched
+    CHECK(got[2].replan_wall_us == records[2].replan_wall_us);
+    CHECK(got[0].robot == "policy");
+    if (with_traces) {
+      REQUIRE(got_traces[2].size() == 3);
+      CHECK(got_traces[2][1].episode == 12);
+      CHECK(got_traces[2][1].x == 0.5f);
+      REQUIRE(got_traces[0].size() == 1);
+      CHECK(got_traces[1].empty());
+    } else {
+      CHECK(got_traces[2].empty());
+    }
+  }
+}
+
 TEST_CASE("record_codec: a rollout result and a trajectory read back") {
   RolloutResult x;
   x.candidate = 3;

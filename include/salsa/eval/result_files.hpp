@@ -21,6 +21,36 @@ struct ResultFileOptions {
   bool wall_time = true;  // [-] false writes the wall_s column empty (reproducibility checks)
 };
 
+// episodes.csv written as the episodes come (a run in chunks, rl/episode_chunks):
+// the header on construction, one row per write(), all into `path`.tmp, renamed
+// to `path` on commit(); without commit() `path` is not touched (CsvWriter).
+class EpisodesCsvWriter {
+ public:
+  explicit EpisodesCsvWriter(const std::filesystem::path& path, const ResultFileOptions& options = {});
+  // Appends the record's row (columns in DESIGN order).
+  void write(const EpisodeRecord& record);
+  // Closes and renames the file (CsvWriter::commit).
+  void commit() { out_.commit(); }
+
+ private:
+  CsvWriter out_;
+  ResultFileOptions options_;
+};
+
+// traces.csv written as the episodes come: one row per agent and step, values
+// rounded to 1e-5, `path`.tmp renamed to `path` on commit().
+class TracesCsvWriter {
+ public:
+  explicit TracesCsvWriter(const std::filesystem::path& path);
+  // Appends the rows of one episode's trace; its record names their scenario and robot.
+  void write(const EpisodeRecord& record, const std::vector<TraceRow>& trace);
+  // Closes and renames the file (CsvWriter::commit).
+  void commit() { out_.commit(); }
+
+ private:
+  CsvWriter out_;
+};
+
 // Writes one row per record (columns in DESIGN order), atomically (tmp + rename).
 void write_episodes_csv(const std::filesystem::path& path, const std::vector<EpisodeRecord>& records,
                         const ResultFileOptions& options = {});

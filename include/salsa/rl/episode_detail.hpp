@@ -64,6 +64,10 @@ struct DetailRequest {
   std::vector<EpisodeDetail>* out = nullptr;  // filled with one entry per slot, in `slots` order
 };
 
+// Throws std::invalid_argument for a slot of `slots` out of [0, total) or
+// listed twice (in `slots` order: the first offending entry is named).
+void check_detail_slots(const std::vector<int>& slots, int total);
+
 // Prepares request.out (one entry per slot, its slot set; nothing without an
 // `out`) and returns per result slot of a run of `total` its entry or -1.
 // Throws std::invalid_argument for a slot out of range or listed twice.

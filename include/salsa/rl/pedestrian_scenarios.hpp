@@ -55,4 +55,15 @@ std::vector<EpisodeRecord> run_pedestrian_episodes(const SidewalkParams& world, 
                                                    ParallelSummary* summary = nullptr,
                                                    const DetailRequest& detail = {});
 
+// Runs slots first_slot .. first_slot + count - 1 of that run (slot s * episodes
+// + e: episode e of scenarios[s]): records[k] and (*traces)[k] belong to slot
+// first_slot + k, and the slots of `detail` count from first_slot (0: slot
+// first_slot). Each slot's episode is the one of a whole run. Throws
+// std::invalid_argument for a range outside the run's slots.
+std::vector<EpisodeRecord> run_pedestrian_episode_slots(
+    const SidewalkParams& world, const CeiParams& base, const std::vector<PedestrianScenario>& scenarios,
+    int episodes, std::uint64_t run_seed, int first_slot, int count, int threads,
+    std::vector<std::vector<TraceRow>>* traces, const std::function<void(int)>& progress = {},
+    ParallelSummary* summary = nullptr, const DetailRequest& detail = {});
+
 }  // namespace salsa

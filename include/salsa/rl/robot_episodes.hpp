@@ -33,7 +33,7 @@ EpisodeRecord run_robot_episode(const EnvParams& params, const EpisodeSpec& spec
 
 // Runs episodes first_index .. first_index + count - 1 of a run in parallel.
 // traces (optional) gets one slot per episode; the slots of `detail` record
-// their detailed trace.
+// their detailed trace (slot k: episode first_index + k).
 std::vector<EpisodeRecord> run_robot_episodes(const EnvParams& params, const RobotDriver& driver,
                                               Opponent opponent, std::uint64_t run_seed, int first_index,
                                               int count, int threads, const std::string& scenario,
