@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -15,6 +16,15 @@ namespace {
 // [B] heap of one name longer than std::string's inline buffer: malloc's block
 // for up to 55 characters on glibc (the names of salsa are under 30).
 constexpr double kNameHeapBytes = 64;
+
+// "576 B", "82 kB": a per-episode size for a message (format_bytes starts at MB).
+std::string format_episode_bytes(double bytes) {
+  char buf[32];
+  if (bytes < 1e3) std::snprintf(buf, sizeof buf, "%.0f B", bytes);
+  else if (bytes < 1e6) std::snprintf(buf, sizeof buf, "%.0f kB", bytes / 1e3);
+  else return format_bytes(bytes);
+  return buf;
+}
 
 }  // namespace
 
@@ -43,9 +53,10 @@ void check_episode_memory(const std::string& what, long total, int chunk, int ma
   const long in_flight = std::min<long>(chunk, total);
   check_memory(what, chunked_run_memory_bytes(total, chunk, max_steps, traces),
                std::to_string(total) + " episode records kept for summary.md at " +
-                   format_bytes(kept_record_bytes()) + " each, and a chunk of " + std::to_string(in_flight) +
-                   " episodes in flight at up to " + format_bytes(episode_memory_bytes(max_steps, traces)) +
-                   " each" + (traces ? " with traces" : ""),
+                   format_episode_bytes(kept_record_bytes()) + " each, and a chunk of " +
+                   std::to_string(in_flight) + " episodes in flight at up to " +
+                   format_episode_bytes(episode_memory_bytes(max_steps, traces)) + " each" +
+                   (traces ? " with traces" : ""),
                "lower --episodes");
 }
 

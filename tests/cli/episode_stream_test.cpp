@@ -6,6 +6,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -99,11 +100,14 @@ TEST_CASE("check_episode_memory: a count out of reach names both parts of the es
       [&] { check_episode_memory("--episodes " + std::to_string(count), count, 1024, steps, true); });
   INFO(msg);
   CHECK(msg.find("--episodes " + std::to_string(count) + ": needs about ") == 0);
+  REQUIRE(kept_record_bytes() < 1e3);                 // written in B
+  REQUIRE(episode_memory_bytes(steps, true) >= 1e3);  // in kB
+  REQUIRE(episode_memory_bytes(steps, true) < 1e6);
+  const auto kept = static_cast<long>(std::lround(kept_record_bytes()));
+  const auto full = static_cast<long>(std::lround(episode_memory_bytes(steps, true) / 1e3));
   CHECK(msg.find("of memory (" + std::to_string(count) + " episode records kept for summary.md at " +
-                 format_bytes(kept_record_bytes()) +
-                 " each, and a chunk of 1024 episodes in flight at up to " +
-                 format_bytes(episode_memory_bytes(steps, true)) + " each with traces), more than the ") !=
-        std::string::npos);
+                 std::to_string(kept) + " B each, and a chunk of 1024 episodes in flight at up to " +
+                 std::to_string(full) + " kB each with traces), more than the ") != std::string::npos);
   CHECK(msg.find(" of this machine; lower --episodes") != std::string::npos);
 }
 
