@@ -10,9 +10,9 @@
 
 namespace salsa {
 
-NoiseTableSearch::NoiseTableSearch(const char* who, const std::string& options_error, const char* options_name,
-                                   const Eigen::VectorXd& x0, std::uint64_t seed, long table_size,
-                                   std::uint64_t table_salt)
+NoiseTableSearch::NoiseTableSearch(const char* who, const std::string& options_error,
+                                   const char* options_name, const Eigen::VectorXd& x0, std::uint64_t seed,
+                                   long table_size, std::uint64_t table_salt)
     : who_(who), rng_(seed) {
   const std::string w(who);
   if (!options_error.empty()) throw std::invalid_argument(w + ": " + options_error);
@@ -21,7 +21,8 @@ NoiseTableSearch::NoiseTableSearch(const char* who, const std::string& options_e
     throw std::invalid_argument(w + ": x0 has a non-finite entry; pass a finite initial point");
   const long n = x0.size();
   if (table_size > 0 && table_size < n)
-    throw std::invalid_argument(w + ": " + options_name + "::noise_table_size = " + std::to_string(table_size) +
+    throw std::invalid_argument(w + ": " + options_name +
+                                "::noise_table_size = " + std::to_string(table_size) +
                                 " is below n = " + std::to_string(n) + "; pass 0 (auto) or at least n");
   table_ = make_noise_table(table_size, n, mix_seed(seed ^ table_salt));
   progress_.best_x = x0;
@@ -57,13 +58,16 @@ void NoiseTableSearch::end_tell(bool finite, const std::string& failure, long ma
     stop_reason_ = failure + " at generation " + std::to_string(progress_.generations);
     return;
   }
-  termination_ = search_detail::budget_termination(progress_, max_evaluations, max_generations, target_fitness);
-  if (stop() && stop_reason_.empty()) stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
+  termination_ =
+      search_detail::budget_termination(progress_, max_evaluations, max_generations, target_fitness);
+  if (stop() && stop_reason_.empty())
+    stop_reason_ = search_detail::budget_stop_reason(termination_, progress_);
 }
 
 void NoiseTableSearch::put_pending(std::ostream& out) const {
   search_detail::put(out, pending_);
-  if (pending_) search_detail::put_longs(out, offsets_);  // the offsets are state only while an ask() is pending
+  if (pending_)
+    search_detail::put_longs(out, offsets_);  // the offsets are state only while an ask() is pending
 }
 
 void NoiseTableSearch::get_pending(std::istream& in, std::size_t count, long n) {

@@ -51,7 +51,8 @@ class Toy final : public NoiseTableSearch {
     fitness.minCoeff(&best);
     x_ += options_.scale * window(static_cast<std::size_t>(best), x_.size()).cast<double>();
     if (std::isinf(fitness(best))) x_.setConstant(std::numeric_limits<double>::infinity());
-    end_tell(x_.allFinite(), "x became non-finite", 0, max_generations_, -std::numeric_limits<double>::infinity());
+    end_tell(x_.allFinite(), "x became non-finite", 0, max_generations_,
+             -std::numeric_limits<double>::infinity());
   }
   const Eigen::VectorXd& mean() const override { return x_; }
   double sigma() const override { return options_.scale; }
@@ -124,7 +125,8 @@ TEST_CASE("noise_table_search: tell needs a pending ask and one valid value per 
   CHECK(message_of([&] { t.tell(Eigen::VectorXd::Zero(3)); }) ==
         "Toy::tell: no pending ask(); call ask() first");
   t.ask();
-  CHECK(message_of([&] { t.tell(Eigen::VectorXd::Zero(2)); }).find("fitness has 2 values") != std::string::npos);
+  CHECK(message_of([&] { t.tell(Eigen::VectorXd::Zero(2)); }).find("fitness has 2 values") !=
+        std::string::npos);
   Eigen::VectorXd with_nan = Eigen::VectorXd::Zero(3);
   with_nan(1) = std::nan("");
   CHECK(message_of([&] { t.tell(with_nan); }).find("fitness(1) is NaN") != std::string::npos);
