@@ -228,11 +228,13 @@ RewardWeights reward_weights_from_json(const nlohmann::json& j) {
   std::string valid;  // the keys to_json writes
   for (const RewardTerm& t : reward_terms()) valid += std::string(t.weight_name) + ", ";
   valid += "risk_averse, target_speed_mps";
-  for (const auto& [key, value] : j.items())
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
     if (key != "risk_averse" && key != "target_speed_mps" &&
         std::none_of(reward_terms().begin(), reward_terms().end(),
                      [&key](const RewardTerm& t) { return t.weight_name == key; }))
       throw std::invalid_argument("reward weights: unknown key '" + key + "'; valid: " + valid);
+  }
   RewardWeights w;
   for (const RewardTerm& t : reward_terms()) w.*t.weight = json_number(j, std::string(t.weight_name));
   w.target_speed_mps = json_number(j, "target_speed_mps");
