@@ -8,10 +8,9 @@
 #   bash benchmarks/soak.sh --scenario-episodes 20 --sf-episodes 50 --out /tmp/soak   # a check (100 + 50)
 #
 # Writes OUT/soak.md and OUT/soak.csv (default OUT: results/soak) and prints
-# the table. Exits 1 when a check fails. Long: a scenario episode costs about
-# 0.27 s of CPU with the SQP (268 s for 1000 in results/scenarios/fidelity), so
-# the full soak is about 45 CPU-minutes for the scenarios alone; run it on a
-# machine nobody else needs (a try at load 5 ran 1000 episodes in 603 s).
+# the table. Exits 1 when a check fails. The full soak took 5:37 for the
+# scenarios and 0:19 for social forces on 2 cores (results/soak, 2026-12-17):
+# about 0.07 s of CPU per scenario episode with the SQP.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,7 +28,7 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
