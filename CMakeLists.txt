@@ -180,7 +180,9 @@ foreach(layer core world agents nn rl train eval cli)
       SALSA_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data"
       SALSA_BINARY="$<TARGET_FILE:salsa>"
       SALSA_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
-    add_dependencies(salsa_${layer}_tests salsa)
+    if(layer STREQUAL "cli")  # only the cli tests run the binary; the sanitizer's unit stage skips it
+      add_dependencies(salsa_${layer}_tests salsa)
+    endif()
     doctest_discover_tests(salsa_${layer}_tests TEST_PREFIX "${layer}: "
                            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   endif()

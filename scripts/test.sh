@@ -15,13 +15,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir="${SALSA_BUILD_DIR:-build}"
 jobs="${SALSA_JOBS:-2}"
-ctest --test-dir "$build_dir" -j"$jobs" --output-on-failure
+ctest --test-dir "$build_dir" -j"$jobs" --output-on-failure --no-tests=error
 suite="${SALSA_SANITIZE_SUITE:-units}"
 case "$suite" in
   0) exit 0 ;;
   units) targets=(--target salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests salsa_rl_tests
                   salsa_train_tests salsa_eval_tests)
-         filter=(-R '^(core|world|agents|nn|rl|train|eval): ') ;;
+         filter=(-R '^(core|world|agents|nn|rl|train|eval):') ;;
   full) targets=() filter=() ;;
   *) echo "test: SALSA_SANITIZE_SUITE must be units, full or 0 (got '$suite')" >&2; exit 2 ;;
 esac
@@ -35,4 +35,4 @@ cmake --build build-sanitize -j"$jobs" "${targets[@]}"
 # halt_on_error: the first report fails the test; detect_leaks: leaks are reports too.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-ctest --test-dir build-sanitize -j"$jobs" --output-on-failure "${filter[@]}"
+ctest --test-dir build-sanitize -j"$jobs" --output-on-failure --no-tests=error "${filter[@]}"

@@ -34,4 +34,4 @@ launcher=$(sed -n 's/^CMAKE_CXX_COMPILER_LAUNCHER:[A-Z]*=//p' build/CMakeCache.t
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSALSA_TSAN=ON -DCMAKE_CXX_COMPILER="$cxx" \
   -DSALSA_MPI=OFF ${launcher:+-DCMAKE_CXX_COMPILER_LAUNCHER="$launcher"} >/dev/null
 cmake --build "$dir" -j"$jobs" --target salsa_rl_tests salsa_train_tests
-ctest --test-dir "$dir" -j"$jobs" -R '^(rl|train):' --output-on-failure
+ctest --test-dir "$dir" -j"$jobs" -R '^(rl|train):' --no-tests=error --output-on-failure
