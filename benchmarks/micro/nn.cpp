@@ -7,7 +7,9 @@
 
 // GCC 12 reports false -Wmaybe-uninitialized warnings inside Eigen's AVX-512
 // packet code (GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <algorithm>
 #include <chrono>
 #include <ctime>

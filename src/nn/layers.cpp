@@ -1,6 +1,8 @@
 // GCC 12 reports false -Wmaybe-uninitialized warnings inside Eigen's AVX-512
 // packet code (GCC bug 105593); they are not about this file.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include "salsa/nn/layers.hpp"
 

@@ -67,6 +67,29 @@ class ScopedEnv {
 inline constexpr const char* kEpisodeResultFiles[] = {"episodes.csv", "traces.csv", "summary.md",
                                                       "trace_detail.bin"};
 
+// Runs `salsa COMMON --threads 1` into DIR/whole, then with SALSA_EPISODE_CHUNK=3
+// on 1 and 2 threads into DIR/chunks_t1 and DIR/chunks_t2, and checks that every
+// result file has the whole run's bytes (config.json too at 1 thread).
+inline void check_chunks_match_whole_run(const std::string& common, const std::filesystem::path& dir) {
+  const auto whole = run_salsa(common + "--threads 1 --out '" + (dir / "whole").string() + "'", dir);
+  INFO(whole.err);
+  REQUIRE(whole.exit_code == 0);
+  const ScopedEnv chunk("SALSA_EPISODE_CHUNK", "3");
+  for (const char* threads : {"1", "2"}) {
+    const std::filesystem::path out = dir / (std::string("chunks_t") + threads);
+    const auto r = run_salsa(common + "--threads " + threads + " --out '" + out.string() + "'", dir);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    for (const char* f : kEpisodeResultFiles) {
+      INFO(f << ", threads " << threads);
+      const std::string expected = read_file(dir / "whole" / f);
+      CHECK(expected.size() > 100);
+      CHECK(read_file(out / f) == expected);
+    }
+  }
+  CHECK(read_file(dir / "chunks_t1" / "config.json") == read_file(dir / "whole" / "config.json"));
+}
+
 // Number of lines of text that are not empty.
 inline int line_count(const std::string& s) {
   int n = 0;

@@ -36,23 +36,7 @@ TEST_CASE(
   // 7 episodes: chunks of 3, 3 and 1, a detailed trace in each.
   const std::string common =
       "evaluate --robot social-forces --episodes 7 --seed 2 --no-wall-time --trace-detail 1,3,6 ";
-  const auto whole = test::run_salsa(common + "--threads 1 --out '" + (dir / "whole").string() + "'", dir);
-  INFO(whole.err);
-  REQUIRE(whole.exit_code == 0);
-  const test::ScopedEnv chunk("SALSA_EPISODE_CHUNK", "3");
-  for (const char* threads : {"1", "2"}) {
-    const fs::path out = dir / (std::string("chunks_t") + threads);
-    const auto r = test::run_salsa(common + "--threads " + threads + " --out '" + out.string() + "'", dir);
-    INFO(r.err);
-    REQUIRE(r.exit_code == 0);
-    for (const char* f : test::kEpisodeResultFiles) {
-      INFO(f << ", threads " << threads);
-      const std::string expected = test::read_file(dir / "whole" / f);
-      CHECK(expected.size() > 100);
-      CHECK(test::read_file(out / f) == expected);
-    }
-  }
-  CHECK(test::read_file(dir / "chunks_t1" / "config.json") == test::read_file(dir / "whole" / "config.json"));
+  test::check_chunks_match_whole_run(common, dir);
   CHECK(CsvTable::read(dir / "whole" / "episodes.csv").row_count() == 7);
 }
 

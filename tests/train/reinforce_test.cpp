@@ -89,7 +89,9 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
       {[](ReinforceOptions& o) { o.eval_every = -1; }, "ReinforceOptions::eval_every"},
       {[](ReinforceOptions& o) { o.eval_size = 0; }, "ReinforceOptions::eval_size"},
   };
-  for (const auto& [breaks, field] : rules) {
+  for (const auto& rule : rules) {  // no structured binding: clang 14 cannot capture one in INFO
+    const auto& breaks = rule.first;
+    const std::string field = rule.second;
     ReinforceOptions o;
     breaks(o);
     INFO(field);

@@ -56,7 +56,9 @@ TEST_CASE("--space errors name the text and the valid syntax") {
       {"subspace:abc", "D must be an integer >= 1"},
       {"subspace:", "D must be an integer >= 1"},
   };
-  for (const auto& [text, expected] : cases) {
+  for (const auto& c : cases) {  // no structured binding: clang 14 cannot capture one in a lambda
+    const auto& text = c.first;
+    const auto& expected = c.second;
     const std::string e = error_of([&] { parse_search_space(text); });
     INFO(text << " -> " << e);
     CHECK(e.find(expected) != std::string::npos);

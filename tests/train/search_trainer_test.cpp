@@ -227,7 +227,9 @@ TEST_CASE("resume through the state file continues bit for bit (every strategy f
       {"cmaes", "subspace:5"},  {"nlopt:LN_SBPLX", "subspace:3"},
       {"ars", "full"},          {"snes", "full"},
       {"ars+obs-norm", "full"}, {"sep-cmaes+obs-norm", "layers:head"}};
-  for (const auto& [name, space] : cases) {
+  for (const auto& c : cases) {  // no structured binding: clang 14 cannot capture one in CAPTURE
+    const auto& name = c.first;
+    const auto& space = c.second;
     CAPTURE(name);
     const std::string label = name, trainer = label.substr(0, label.find('+'));
     TrainerConfig o = tiny(trainer, 24);
