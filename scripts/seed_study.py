@@ -3,6 +3,10 @@
 
 usage: seed_study.py sweep RUNS_CSV [RUNS_CSV ...]
        seed_study.py reproduce SEEDS_CSV
+       seed_study.py points SWEEP_OUT
+
+`points` reads a sweep's output folder itself (SWEEP_OUT/points/<point>/seed-<s>/eval/episodes.csv),
+so that a sweep still running, or interrupted, is counted over the seeds it has evaluated.
 
 A policy "holds" when it finishes at least 95 % of its MODEL 7 evaluation
 episodes with no collision (issue 12's target). For each point of a sweep
@@ -13,7 +17,9 @@ over seeds of the success rate, the collision rate and the normalised max
 risk. Standard library only: any python3 runs it.
 """
 import csv
+import glob
 import math
+import os
 import statistics
 import sys
 from collections import OrderedDict
@@ -55,6 +61,22 @@ def sweep(paths):
                       [float(r["max_norm_risk"]) for r in rows if r["max_norm_risk"]]))
 
 
+def points(folder):
+    print(HEADER.format(what="point"))
+    for point in sorted(glob.glob(os.path.join(folder, "points", "*"))):
+        seeds = sorted(glob.glob(os.path.join(point, "seed-*", "eval", "episodes.csv")),
+                       key=lambda p: int(p.split(os.sep)[-3].split("-")[1]))
+        fin, col, risk = [], [], []
+        for path in seeds:
+            with open(path, newline="") as f:
+                rows = list(csv.DictReader(f))
+            fin.append(sum(r["end_state"] == "finished" for r in rows) / len(rows))
+            col.append(sum(r["end_state"] == "collision" for r in rows) / len(rows))
+            risk.append(statistics.median(float(r["max_norm_risk_0"]) for r in rows))
+        if seeds:
+            print(row(os.path.basename(point), [f >= 0.95 and c == 0 for f, c in zip(fin, col)], fin, col, risk))
+
+
 def reproduce(path):
     print(HEADER.format(what="agent"))
     groups = OrderedDict()
@@ -72,9 +94,10 @@ def reproduce(path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce", "points"):
         sys.exit(__doc__.strip().splitlines()[2])
     try:
-        sweep(sys.argv[2:]) if sys.argv[1] == "sweep" else reproduce(sys.argv[2])
+        {"sweep": lambda: sweep(sys.argv[2:]), "reproduce": lambda: reproduce(sys.argv[2]),
+         "points": lambda: points(sys.argv[2])}[sys.argv[1]]()
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"seed_study: {e}")
