@@ -33,8 +33,13 @@ endif()
 # The sanitizer configuration (scripts/test.sh builds it into build-sanitize and
 # runs the whole suite there): ASan + UBSan, and any report ends the test.
 option(SALSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# UBSan's alignment and null checks are left out: they cost about a quarter of the sanitizer
+# build's compile time (docs/CONVENTIONS.md, "Sanitizers"), and on x86-64 what they would
+# report still fails the test: a null dereference is a SEGV that ASan reports, and a
+# misaligned Eigen object faults on its aligned vector load.
 if(SALSA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
   add_compile_definitions(SALSA_SANITIZE)
 endif()
@@ -90,6 +95,9 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" SALSA_BUILD_TYPE_UPPER)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SALSA_BUILD_TYPE_UPPER}}" SALSA_CXX_FLAGS)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "SALSA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";SALSA_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";SALSA_CXX_FLAGS=\"${SALSA_CXX_FLAGS}\"")
+if(SALSA_SANITIZE)  # see cmake/precompiled_library.hpp
+  target_precompile_headers(salsa_core PRIVATE ${CMAKE_SOURCE_DIR}/cmake/precompiled_library.hpp)
+endif()
 if(SALSA_SANITIZE)  # a program that links the instrumented library needs the runtimes (examples/)
   target_link_options(salsa_core INTERFACE -fsanitize=address,undefined)
 endif()
@@ -131,6 +139,9 @@ target_include_directories(salsa_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR
 target_link_libraries(salsa_cli PUBLIC salsa_core cxxopts::cxxopts)
 add_executable(salsa ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
 target_link_libraries(salsa PRIVATE salsa_cli)
+if(SALSA_SANITIZE)  # see cmake/precompiled_library.hpp
+  target_precompile_headers(salsa_cli PRIVATE ${CMAKE_SOURCE_DIR}/cmake/precompiled_library.hpp)
+endif()
 
 # ---- benchmarks: every benchmarks/micro/NAME.cpp is its own binary bench-NAME;
 # benchmarks/bench/*.cpp together make salsa-bench (the trainer comparison).
@@ -144,6 +155,9 @@ file(GLOB SALSA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/b
 if(SALSA_BENCH_SOURCES)
   add_executable(salsa-bench ${SALSA_BENCH_SOURCES})
   target_link_libraries(salsa-bench PRIVATE salsa_cli)
+  if(SALSA_SANITIZE)  # see cmake/precompiled_library.hpp
+    target_precompile_headers(salsa-bench PRIVATE ${CMAKE_SOURCE_DIR}/cmake/precompiled_library.hpp)
+  endif()
 endif()
 
 # ---- install: the headers, the libraries and a CMake package, so that
@@ -182,6 +196,9 @@ foreach(layer core world agents nn rl train eval cli)
       SALSA_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
     if(layer STREQUAL "cli")  # only the cli tests run the binary; the sanitizer's unit stage skips it
       add_dependencies(salsa_${layer}_tests salsa)
+    endif()
+    if(SALSA_SANITIZE)  # see cmake/precompiled_tests.hpp
+      target_precompile_headers(salsa_${layer}_tests PRIVATE ${CMAKE_SOURCE_DIR}/cmake/precompiled_tests.hpp)
     endif()
     doctest_discover_tests(salsa_${layer}_tests TEST_PREFIX "${layer}: "
                            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

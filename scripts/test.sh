@@ -22,7 +22,9 @@ case "$suite" in
   units) targets=(--target salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests salsa_rl_tests
                   salsa_train_tests salsa_eval_tests)
          filter=(-R '^(core|world|agents|nn|rl|train|eval):') ;;
-  full) targets=() filter=() ;;
+  full) targets=(--target salsa salsa-bench salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests
+                 salsa_rl_tests salsa_train_tests salsa_eval_tests salsa_cli_tests)  # all but the micro benchmarks
+        filter=() ;;
   *) echo "test: SALSA_SANITIZE_SUITE must be units, full or 0 (got '$suite')" >&2; exit 2 ;;
 esac
 
