@@ -7,17 +7,8 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <functional>
-#include <limits>
 #include <random>
-#include <sstream>
-#include <stdexcept>
-#include <string>
-#include <vector>
 
-#include <nlohmann/json.hpp>
+#include "precompiled_library.hpp"  // the standard headers, Eigen/Core and nlohmann/json

@@ -17,13 +17,13 @@ build_dir="${SALSA_BUILD_DIR:-build}"
 jobs="${SALSA_JOBS:-2}"
 ctest --test-dir "$build_dir" -j"$jobs" --output-on-failure --no-tests=error
 suite="${SALSA_SANITIZE_SUITE:-units}"
+unit_targets=(salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests salsa_rl_tests
+              salsa_train_tests salsa_eval_tests)
 case "$suite" in
   0) exit 0 ;;
-  units) targets=(--target salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests salsa_rl_tests
-                  salsa_train_tests salsa_eval_tests)
+  units) targets=(--target "${unit_targets[@]}")
          filter=(-R '^(core|world|agents|nn|rl|train|eval):') ;;
-  full) targets=(--target salsa salsa-bench salsa_core_tests salsa_world_tests salsa_agents_tests salsa_nn_tests
-                 salsa_rl_tests salsa_train_tests salsa_eval_tests salsa_cli_tests)  # all but the micro benchmarks
+  full) targets=(--target salsa salsa-bench "${unit_targets[@]}" salsa_cli_tests)  # all but the micro benchmarks
         filter=() ;;
   *) echo "test: SALSA_SANITIZE_SUITE must be units, full or 0 (got '$suite')" >&2; exit 2 ;;
 esac
