@@ -30,8 +30,9 @@ add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict -Wno-array-bounds)
 endif()
-# The sanitizer configuration (scripts/test.sh builds it into build-sanitize and
-# runs the whole suite there): ASan + UBSan, and any report ends the test.
+# The sanitizer configuration (scripts/test.sh builds it into build-sanitize and runs
+# the unit tests there, or every entry with SALSA_SANITIZE_SUITE=full): ASan + UBSan,
+# and any report ends the test.
 option(SALSA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # UBSan's alignment and null checks are left out: they cost about a quarter of the sanitizer
 # build's compile time (docs/CONVENTIONS.md, "Sanitizers"), and on x86-64 what they would
