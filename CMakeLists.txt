@@ -8,14 +8,25 @@ endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+# The instruction set is fixed, not -march=native: Eigen sums in the order its vector width
+# gives and GCC's tuning decides where it fuses multiply-adds, so an AVX-512 machine and an AVX2
+# one would write different bytes. AVX2 + FMA (x86-64-v3) tuned for Zen 3, the machine that made
+# the committed results, runs on any x86-64-v3 CPU and writes those results' bytes on each
+# (docs/CONVENTIONS.md, "Reproducibility"); -DSALSA_ARCH_FLAGS=-march=native trades that for
+# the machine's widest vectors.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(SALSA_ARCH_FLAGS "-march=x86-64-v3 -mtune=znver3" CACHE STRING "instruction set and tuning of every target")
+else()
+  set(SALSA_ARCH_FLAGS "-march=native" CACHE STRING "instruction set and tuning of every target")
+endif()
+separate_arguments(SALSA_ARCH_FLAG_LIST UNIX_COMMAND "${SALSA_ARCH_FLAGS}")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 ${SALSA_ARCH_FLAGS} -DNDEBUG")
 # The sanitizer build (SALSA_SANITIZE, built as RelWithDebInfo by scripts/test.sh) compiles at -O1
 # without -g: about half the compile time of -O2 -g (docs/CONVENTIONS.md, "Sanitizers").
-# -march=native stays: Eigen's alignment must agree with what links the library (examples/).
 if(SALSA_SANITIZE OR SALSA_TSAN)
-  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -march=native -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 ${SALSA_ARCH_FLAGS} -DNDEBUG")
 else()
-  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -march=native -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g ${SALSA_ARCH_FLAGS} -DNDEBUG")
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
@@ -89,6 +100,9 @@ target_include_directories(salsa_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DI
                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(salsa_core PUBLIC Eigen3::Eigen NLopt::nlopt OpenMP::OpenMP_CXX
                       nlohmann_json::nlohmann_json Boost::boost Threads::Threads)
+# A program that links the installed library compiles for the same instruction set: Eigen's
+# alignment must agree across the library boundary (examples/).
+target_compile_options(salsa_core INTERFACE "$<INSTALL_INTERFACE:${SALSA_ARCH_FLAG_LIST}>")
 target_compile_definitions(salsa_core PUBLIC SALSA_VERSION="${PROJECT_VERSION}"
                            SALSA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The build that made a binary, recorded in every config.json (docs/CONVENTIONS.md, Reproducibility).

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs every dependency from Debian's archive, configures and builds salsa
-# (Release: -O3 -march=native) into build/. Idempotent: a second run installs
+# (Release: -O3, AVX2 + FMA: docs/CONVENTIONS.md) into build/. Idempotent: a second run installs
 # nothing new and rebuilds only what changed.
 #   usage: bash scripts/setup.sh            (as root, or with sudo available)
 #   env:   SALSA_BUILD_DIR (default build), SALSA_JOBS (default 2)

@@ -26,6 +26,7 @@
 #include <cxxopts.hpp>
 
 #include "salsa/train/search_trainer.hpp"
+#include "salsa/core/clock.hpp"
 #include "salsa/train/trainer_registry.hpp"
 
 using namespace salsa;
@@ -41,10 +42,6 @@ struct Row {
   double mean_ms = 0.0;         // [ms] mean per generation
   double per_episode_ms = 0.0;  // [ms] mean per generation / (population x K)
 };
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Runs generations until `max_seconds` or `max_generations` (after one warm-up).
 Row measure(const std::string& trainer, const std::string& space, int k, double max_seconds,

@@ -9,8 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-# salsa is built with -march=native: Eigen's alignment must agree across the library boundary.
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+# No -march here: salsa::salsa_core passes the instruction set salsa was built for (SALSA_ARCH_FLAGS), since
+# Eigen's alignment must agree across the library boundary.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 find_package(salsa REQUIRED)
 

@@ -1,4 +1,5 @@
 #include "salsa/agents/cei_ipopt.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -21,11 +22,6 @@ namespace salsa {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Seconds since t0.
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Adds obj_factor times the exact cost Hessian (MODEL 3.4) at the states of
 // `eval`. Velocities and heading are linear in the inputs, so each channel's

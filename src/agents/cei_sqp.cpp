@@ -1,4 +1,5 @@
 #include "salsa/agents/cei_sqp.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -398,7 +399,7 @@ SqpSummary solve_replan_sqp(const PlannerProblem& problem, const PlannerOptions&
   std::copy(chosen->data(), chosen->data() + s.n, z.begin());
   s.summary.feasible = s.summary.max_violation <= options.constraint_tolerance;
   s.summary.penalty = s.rho;
-  s.summary.wall_s = std::chrono::duration<double>(Clock::now() - s.start).count();
+  s.summary.wall_s = seconds_since(s.start);
   return s.summary;
 }
 

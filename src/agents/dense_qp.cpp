@@ -1,4 +1,5 @@
 #include "salsa/agents/dense_qp.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -367,7 +368,7 @@ DenseQpSummary solve_dense_qp(const DenseQpProblem& pb, const DenseQpOptions& o,
     solution.bound_multipliers = Eigen::VectorXd::Zero(pb.gradient.size());
     solution.active.clear();
   }
-  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.wall_s = seconds_since(t0);
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "salsa/agents/cei_ipopt.hpp"
+#include "salsa/core/clock.hpp"
 #include "salsa/core/build_info.hpp"
 #include "salsa/core/mpi.hpp"
 #include "salsa/rl/episode_record.hpp"
@@ -350,7 +351,7 @@ void Progress::finish(const std::string& extra) {
 }
 
 void Progress::print(long done, const std::string& extra, bool final_line) {
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = seconds_since(start_);
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
   const double eta = rate > 0 ? static_cast<double>(std::max(0L, total_ - done)) / rate : 0.0;
   std::fprintf(stderr, "%s[%s] %ld/%ld  %.1f/s  elapsed %.0f s  ETA %.0f s%s%s%s", tty_ ? "\r" : "",

@@ -13,6 +13,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "salsa/core/mpi.hpp"
+#include "salsa/core/clock.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/result_files.hpp"
 
@@ -119,7 +120,7 @@ RunOutcome run_or_reuse(const RunSpec& s, const RunContext& c) {
   std::fprintf(stderr, "[%s] evaluating: salsa evaluate %s\n", what.c_str(), shell_join(eargs).c_str());
   const auto start = std::chrono::steady_clock::now();
   out.exit_code = call_command(run_evaluate, "evaluate", eargs, what);
-  out.eval_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.eval_wall_s = seconds_since(start);
   if (out.exit_code != 0) return out;
   out.metrics = read_run_metrics(s, c);
   write_json(s.dir / "run.json", {{"label", s.label},

@@ -23,6 +23,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "salsa/core/hash.hpp"
+#include "salsa/core/clock.hpp"
 #include "salsa/eval/csv.hpp"
 #include "salsa/eval/paper_claims.hpp"
 #include "salsa/eval/result_files.hpp"
@@ -185,7 +186,7 @@ class StageRunner {
     ledger_.forget(name);
     const auto t0 = std::chrono::steady_clock::now();
     const int code = with_stdout_to(a_.common.out / "logs" / (name + ".log"), run);
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.wall_s = seconds_since(t0);
     if (code != 0)
       throw std::runtime_error("stage " + name + " stopped with exit code " + std::to_string(code) +
                                "; rerun `salsa reproduce` with the same options to continue");
@@ -618,7 +619,7 @@ SeedOutcome run_pipeline(const ReproduceArgs& a, const std::vector<std::string>&
       read_training_metrics(CsvTable::read(out / ("train-" + r.label) / "curve.csv"), 0.95, m);
       training.push_back(m);
     }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total = seconds_since(t0);
   std::vector<RiskPeak> peaks;
   for (const auto& d : eval_dirs) peaks.push_back(read_risk_peak(d / "traces.csv"));
   write_text(out / "report.md",
@@ -798,7 +799,7 @@ int run_seeds(const ReproduceArgs& a, const std::vector<std::string>& argv_words
   write_claims_csv(out / "claims.csv", tallies);
   if (a.figures && run_plot_script("plot_seeds.py", out) != 0)
     throw std::runtime_error("scripts/plot_seeds.py failed; rerun with --no-figures to skip the figure");
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total = seconds_since(t0);
   write_text(out / "report.md",
              seeds_report_markdown(a, argv_words, outcomes, claims, tallies, pooled, seed_wall_s, total));
   int all_held = 0;

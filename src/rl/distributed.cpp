@@ -1,4 +1,5 @@
 #include "salsa/rl/distributed.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <chrono>
 #include <cstdlib>
@@ -67,7 +68,7 @@ ParallelSummary distributed_for(int count, int threads, const std::function<void
       throw std::runtime_error("MPI: the results of rank " + std::to_string(r) + " have " +
                                "bytes left over after their items; the ranks run different binaries?");
   }
-  summary.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.wall_s += seconds_since(t0);
   if (progress) progress(count);
   return summary;
 }

@@ -1,4 +1,5 @@
 #include "salsa/rl/episode_loop.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <chrono>
 
@@ -37,7 +38,7 @@ EpisodeTotals run_episode(const EnvParams& params, EnvState& s, const EpisodeHoo
     done = r.done;
   }
   totals.mean_cei_risk = risk_steps > 0 ? risk_sum / risk_steps : kNotApplicable;
-  s.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.wall_s += seconds_since(t0);
   return totals;
 }
 

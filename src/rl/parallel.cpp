@@ -1,4 +1,5 @@
 #include "salsa/rl/parallel.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -45,7 +46,7 @@ ParallelSummary parallel_for(int count, int threads, const std::function<void(in
     }
   }
   summary.threads_used = threads_seen;
-  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.wall_s = seconds_since(t0);
   if (first_error) std::rethrow_exception(first_error);
   return summary;
 }

@@ -4,6 +4,7 @@
 // part of the state file, 9. the registry entry. The loop, the log and
 // train_state.bin are the shared ones (trainer.cpp).
 #include "salsa/train/reinforce.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -378,7 +379,7 @@ StepResult ReinforceTrainer::step(const EnvParams& env, int threads, const Train
   double baseline = baseline_;
   const UpdateResult r = update_from_batch(policy_, options_, batch, threads, learning_rate(state.episodes),
                                            baseline, *buffers_, params_, optimiser_);
-  out.overhead_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
+  out.overhead_wall_s = seconds_since(u0);
   if (!r.failure.empty()) {
     out.failure = update_label(state.steps + 1) + r.failure + "; training stopped, the state keeps update " +
                   std::to_string(state.steps);

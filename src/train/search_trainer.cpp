@@ -3,6 +3,7 @@
 // strategy), 3. one generation (ask, z -> theta, rollouts with common random
 // numbers, tell), 4. config.json and the state bytes, 5. the registry entry.
 #include "salsa/train/search_trainer.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -211,11 +212,6 @@ void update_normaliser(ObservationNormaliser& normaliser, const RolloutBatch& ba
     steps.push_back(t.steps);
   }
   normaliser.add_all(observations, steps);
-}
-
-// Seconds since t0.
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // checks before a step, 3. the loop, 4. the state file (header, log, the
 // trainer's bytes).
 #include "salsa/train/trainer.hpp"
+#include "salsa/core/clock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -108,11 +109,6 @@ std::string stop_before_step(const Trainer& trainer, const TrainState& s, const 
            " remain; stopped at " + std::to_string(s.episodes);
   }
   return "";
-}
-
-// Seconds since t0.
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // Counts an applied step in the state (its row) and the summary.

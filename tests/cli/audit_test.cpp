@@ -327,13 +327,15 @@ TEST_CASE(
   INFO(err);
   CHECK(code == 143);
   CHECK(err.find("interrupted; checkpoint written at update") != std::string::npos);
-  const auto resume = test::run_salsa(slow_run + " --resume --episodes 60" + out_arg(dir / "term"), dir);
+  // Past what the run can train between update 2 and the signal (over 1500 episodes/s here).
+  const auto resume = test::run_salsa(slow_run + " --resume --episodes 4000" + out_arg(dir / "term"), dir);
   INFO(resume.err);
   CHECK(resume.exit_code == 0);
   // Two SIGINTs during a long first update: the second exits at once and says what the folder keeps.
+  // 4000 episodes: over 2 s on a machine that runs 1600 episodes/s, so both signals land in it.
   const std::string long_update = kTinyAnyNet +
                                   "--hidden 16 --curriculum-none 0 --curriculum-stationary 0 "
-                                  "--batch 400 --episodes 100000 --threads 2";
+                                  "--batch 4000 --episodes 100000 --threads 2";
   code = run_bash(
       dir, kBin + long_update + out_arg(dir / "twice") + " >/dev/null 2>" + q(dir / "twice.err") +
                " &\npid=$!\nuntil [ -e " + q(dir / "twice" / "curve.csv") +
