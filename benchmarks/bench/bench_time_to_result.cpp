@@ -1,5 +1,5 @@
-// Time to the paper's result: 1. the values of a metric with censored runs as
-// +inf, 2. the per-trainer file and table, 3. the per-run file.
+// Time to 95 % evaluation success (the success half of the paper's result): 1. the values of a metric with
+// censored runs as +inf, 2. the per-trainer file and table, 3. the per-run file.
 #include "bench_time_to_result.hpp"
 
 #include <cmath>
@@ -80,7 +80,7 @@ std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerT
   CsvWriter out(dir / "time_to_result.csv", {"trainer", "metric", "statistic", "estimate", "lower", "upper",
                                              "reached", "censored", "runs"});
   std::string md =
-      "## Wall time to the paper's result\n\n"
+      "## Wall time to 95 % evaluation success\n\n"
       "| trainer | reached | censored | median train wall s [95 % CI] | median env steps [95 % CI] |\n"
       "|---|---|---|---|---|\n";
   for (const TrainerTimes& t : trainers) {

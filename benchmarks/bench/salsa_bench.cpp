@@ -168,7 +168,7 @@ void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
                     "every run, 'search': every search-family trainer), e.g. 'cmaes=--hidden 16,16 --population "
                     "20'; repeatable; applied all, search, name, label (a later value wins)", cxxopts::value<std::string>())
       ("eval-every", "pass --eval-every K to every trainer (periodic evaluation every K updates or generations) "
-                     "and report the wall time to the paper's result (time_to_result.csv; 0: off)",
+                     "and report the wall time to 95 % evaluation success (time_to_result.csv; 0: off)",
                      cxxopts::value<int>()->default_value("0"))
       ("eval-episodes", "evaluation episodes of the final policy (MODEL 7: 200)", cxxopts::value<int>()->default_value("200"))
       ("eval-seed", "evaluation seed (the same evaluation worlds for every run)", cxxopts::value<std::uint64_t>()->default_value("1"))
@@ -409,7 +409,7 @@ std::vector<TrainerRuns> runs_by_trainer(const BenchArgs& b, const std::vector<B
   return out;
 }
 
-// Each trainer's time to the paper's result, from its runs' curve.csv (--eval-every on).
+// Each trainer's time to 95 % evaluation success, from its runs' curve.csv (--eval-every on).
 std::vector<TrainerTimes> times_by_trainer(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   std::vector<TrainerTimes> out;
   for (const TrainerSpec& t : b.trainers) {

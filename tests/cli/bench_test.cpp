@@ -107,7 +107,7 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
   CHECK(summary.find("## Interval estimates over seeds") != std::string::npos);
   // Without --eval-every: no time to result (the outputs of earlier comparisons).
   CHECK_FALSE(fs::exists(dir / "out" / "time_to_result.csv"));
-  CHECK(summary.find("Wall time to the paper's result") == std::string::npos);
+  CHECK(summary.find("Wall time to 95 % evaluation success") == std::string::npos);
   CHECK(summary.find("2000 resamples, seed 1") != std::string::npos);
   CHECK(summary.find("| reinforce | openai-es@layers:head |") != std::string::npos);
 }
@@ -158,7 +158,7 @@ TEST_CASE(
     if (reached[k] < 2 && agg.column("metric")[i] == "env_steps") CHECK(agg.column("estimate")[i] == "inf");
   }
   const std::string summary = test::read_file(dir / "out" / "summary.md");
-  CHECK(summary.find("## Wall time to the paper's result") != std::string::npos);
+  CHECK(summary.find("## Wall time to 95 % evaluation success") != std::string::npos);
   CHECK(summary.find("eval_success_rate >= 0.95") != std::string::npos);
   CHECK(summary.find("--eval-every 1") != std::string::npos);
 }
