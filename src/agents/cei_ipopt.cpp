@@ -21,8 +21,6 @@ namespace salsa {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 // Adds obj_factor times the exact cost Hessian (MODEL 3.4) at the states of
 // `eval`. Velocities and heading are linear in the inputs, so each channel's
 // block is sum_i c_i a_i a_i' + 2 input I, a_i = d state_{i+1} / d u and c_i
@@ -308,7 +306,7 @@ class ReplanTnlp : public Ipopt::TNLP {
         }
       return true;
     }
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     try {
       replan_lagrangian_hessian(pb_, x, obj_factor, lambda, hess_);
     } catch (const std::exception&) {
@@ -333,7 +331,7 @@ class ReplanTnlp : public Ipopt::TNLP {
     const int nz = 3 * n_;
     const bool same = have_values_ && std::memcmp(x_.data(), x, sizeof(double) * nz) == 0;
     if (same && (have_derivatives_ || !derivatives)) return true;
-    const auto t0 = Clock::now();
+    const auto t0 = SteadyClock::now();
     try {
       std::copy(x, x + nz, x_.begin());
       have_values_ = have_derivatives_ = false;
@@ -396,7 +394,7 @@ double linear_solver_seconds(Ipopt::IpoptApplication& app) {
 
 IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOptions& options,
                                 std::vector<double>& z) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   IpoptSummary s;
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
   try {

@@ -15,7 +15,6 @@ namespace salsa {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -89,7 +88,7 @@ struct Sqp {
   const PlannerOptions* o = nullptr;
   int n = 0, m = 0;  // 3N controls, N constraints
   double rho = 0.0;  // penalty
-  Clock::time_point start;
+  SteadyClock::time_point start;
   SqpSummary summary;
   DenseQpProblem qp;  // (3N + 1) variables: the step and the elastic slack
   DenseQpSolution sol;
@@ -225,7 +224,7 @@ bool out_of_budget(Sqp& s) {
     s.summary.termination = SqpTermination::evaluation_limit;
     return true;
   }
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - s.start).count();
+  const double ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - s.start).count();
   if (s.o->max_time_ms > 0.0 && ms >= s.o->max_time_ms) {
     s.summary.termination = SqpTermination::time_limit;
     return true;
@@ -367,7 +366,7 @@ void replan_cost_hessian(const PlannerProblem& pb, const NlpEvaluation& eval, Ei
 SqpSummary solve_replan_sqp(const PlannerProblem& problem, const PlannerOptions& options,
                             std::vector<double>& z) {
   Sqp s;
-  s.start = Clock::now();
+  s.start = SteadyClock::now();
   s.pb = &problem;
   s.o = &options;
   s.m = problem.params->belief_points();
