@@ -292,11 +292,14 @@ TEST_CASE("audit 10: a second writer of --out is refused, naming the holder's PI
   check_refused_untouched("evaluate --episodes 1", busy, dir);
   close(fd);
   fs::remove(dir / "o" / ".salsa-lock");
-  // Two trainings started together into one folder: one trains, the other is refused.
+  // Two trainings started together into one folder: one trains, the other is refused. The second
+  // starts once the first holds the lock; 4000 episodes (2000 of them with the CEI pedestrian, about
+  // 1 s here) keep the first running past that, where 2000 of the two cheap stages ended in 0.12 s.
   const int code =
-      run_bash(dir, kBin + kTiny + "--episodes 2000" + out_arg(dir / "two") + " >/dev/null 2>" +
-                        q(dir / "a.err") + " & a=$!\nsleep 0.3\n" + kBin + kTiny + "--episodes 2000" +
-                        out_arg(dir / "two") + " >/dev/null 2>" + q(dir / "b.err") +
+      run_bash(dir, kBin + kTiny + "--episodes 4000" + out_arg(dir / "two") + " >/dev/null 2>" +
+                        q(dir / "a.err") + " & a=$!\nfor i in $(seq 1000); do [ -e " +
+                        q(dir / "two" / ".salsa-lock") + " ] && break; sleep 0.01; done\n" + kBin + kTiny +
+                        "--episodes 2000" + out_arg(dir / "two") + " >/dev/null 2>" + q(dir / "b.err") +
                         "; b=$?\nwait $a; a=$?\necho \"$a $b\" > " + q(dir / "codes") + "\n");
   CHECK(code == 0);
   const std::string codes = test::read_file(dir / "codes");
@@ -304,7 +307,7 @@ TEST_CASE("audit 10: a second writer of --out is refused, naming the holder's PI
   CHECK(codes == "0 2\n");
   CHECK(test::read_file(dir / "b.err").find("is in use by another salsa process (PID ") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "two" / ".salsa-lock"));
-  const auto resume = test::run_salsa(kTiny + "--episodes 2020 --resume" + out_arg(dir / "two"), dir);
+  const auto resume = test::run_salsa(kTiny + "--episodes 4020 --resume" + out_arg(dir / "two"), dir);
   CHECK(resume.exit_code == 0);
 }
 
