@@ -1,4 +1,4 @@
-// Time to 95 % evaluation success (the success half of the paper's result): 1. the values of a metric with
+// Time to the paper's result in the periodic evaluation: 1. the values of a metric with
 // censored runs as +inf, 2. the per-trainer file and table, 3. the per-run file.
 #include "bench_time_to_result.hpp"
 
@@ -75,12 +75,12 @@ void write_runs(const fs::path& path, const std::vector<TrainerTimes>& trainers)
 }  // namespace
 
 std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerTimes>& trainers,
-                                 const BootstrapOptions& options) {
+                                 const ResultCriterion& criterion, const BootstrapOptions& options) {
   write_runs(dir / "time_to_result_runs.csv", trainers);
   CsvWriter out(dir / "time_to_result.csv", {"trainer", "metric", "statistic", "estimate", "lower", "upper",
                                              "reached", "censored", "runs"});
   std::string md =
-      "## Wall time to 95 % evaluation success\n\n"
+      "## Wall time to the paper's result\n\n"
       "| trainer | reached | censored | median train wall s [95 % CI] | median env steps [95 % CI] |\n"
       "|---|---|---|---|---|\n";
   for (const TrainerTimes& t : trainers) {
@@ -96,20 +96,22 @@ std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerT
     md += " |\n";
   }
   out.commit();
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f", kTimeToResultTarget);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "eval_success_rate >= %.2f and eval_threshold_reached_rate <= %.2f",
+                criterion.min_success_rate, criterion.max_threshold_reached_rate);
   return md +
          "\nPer run: the training wall time (`wall_s`, summed over resumed sessions) and env steps of "
          "the first curve.csv row whose periodic evaluation (`--eval-every`: mean action, the run's "
-         "fixed evaluation episodes, not in the budget) has eval_success_rate >= " +
+         "fixed evaluation episodes, not in the budget) has " +
          std::string(buf) +
-         "; a run with no such row is censored at the end of its training. Per trainer: the median over "
+         " (the paper's result, as the final criterion above reads it); a run with no such row is "
+         "censored at the end of its training. Per trainer: the median over "
          "seeds with censored runs counted as +inf (so it is censored itself once half the seeds, or more "
          "than half for an odd count, are), and its " +
          std::to_string(options.resamples) + "-resample percentile bootstrap 95 % interval (seed " +
          std::to_string(options.seed) +
-         "), whose bound is inf where it falls on a censored resample. The final criterion (paper's "
-         "result above) is unchanged. Per run: time_to_result_runs.csv; per trainer: time_to_result.csv.\n";
+         "), whose bound is inf where it falls on a censored resample. Per run: time_to_result_runs.csv; "
+         "per trainer: time_to_result.csv.\n";
 }
 
 }  // namespace salsa::cli

@@ -168,7 +168,7 @@ void add_bench_options(cxxopts::Options& o, const TrainerRegistry& registry) {
                     "every run, 'search': every search-family trainer), e.g. 'cmaes=--hidden 16,16 --population "
                     "20'; repeatable; applied all, search, name, label (a later value wins)", cxxopts::value<std::string>())
       ("eval-every", "pass --eval-every K to every trainer (periodic evaluation every K updates or generations) "
-                     "and report the wall time to 95 % evaluation success (time_to_result.csv; 0: off)",
+                     "and report the wall time to the paper's result (time_to_result.csv; 0: off)",
                      cxxopts::value<int>()->default_value("0"))
       ("eval-episodes", "evaluation episodes of the final policy (MODEL 7: 200)", cxxopts::value<int>()->default_value("200"))
       ("eval-seed", "evaluation seed (the same evaluation worlds for every run)", cxxopts::value<std::uint64_t>()->default_value("1"))
@@ -327,11 +327,9 @@ std::string spread_text(const std::vector<double>& v) {
   return format_number(s.median) + " [" + format_number(s.q25) + ", " + format_number(s.q75) + "]";
 }
 
-// The paper's result for the risk-averse agent (MODEL 7): the robot finishes
-// (success >= 95 %) and the CEI pedestrian almost never reaches its threshold
-// (in <= 10 % of the evaluation episodes, as salsa reproduce reads "almost none").
+// The paper's result for the risk-averse agent (MODEL 7), for the final policy and in time.
 bool meets_paper_result(const RunMetrics& m) {
-  return m.success_rate >= 0.95 && m.threshold_reached_rate <= 0.10;
+  return ResultCriterion{}.met(m.success_rate, m.threshold_reached_rate);
 }
 
 // The per-trainer table of summary.md (and stdout).
@@ -409,7 +407,7 @@ std::vector<TrainerRuns> runs_by_trainer(const BenchArgs& b, const std::vector<B
   return out;
 }
 
-// Each trainer's time to 95 % evaluation success, from its runs' curve.csv (--eval-every on).
+// Each trainer's time to the paper's result, from its runs' curve.csv (--eval-every on).
 std::vector<TrainerTimes> times_by_trainer(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   std::vector<TrainerTimes> out;
   for (const TrainerSpec& t : b.trainers) {
@@ -418,8 +416,7 @@ std::vector<TrainerTimes> times_by_trainer(const BenchArgs& b, const std::vector
     for (const BenchRun& r : runs) {
       if (r.trainer != &t) continue;
       g.seeds.push_back(r.seed);
-      g.runs.push_back(
-          read_time_to_result(CsvTable::read(r.dir / "train" / "curve.csv"), kTimeToResultTarget));
+      g.runs.push_back(read_time_to_result(CsvTable::read(r.dir / "train" / "curve.csv"), ResultCriterion{}));
     }
     if (!g.runs.empty()) out.push_back(std::move(g));
   }
@@ -433,7 +430,7 @@ void write_outputs(const BenchArgs& b, const std::vector<BenchRun>& runs) {
   write_final(b.out / "final.csv", runs);
   std::string sections = write_aggregates(b.out, runs_by_trainer(b, runs), b.bootstrap);
   if (b.eval_every > 0)
-    sections += "\n" + write_time_to_result(b.out, times_by_trainer(b, runs), b.bootstrap);
+    sections += "\n" + write_time_to_result(b.out, times_by_trainer(b, runs), ResultCriterion{}, b.bootstrap);
   write_summary(b, runs, sections);
 }
 

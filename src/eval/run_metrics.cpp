@@ -58,11 +58,16 @@ void read_training_metrics(const CsvTable& curve, double success_target, RunMetr
   }
 }
 
-TimeToResult read_time_to_result(const CsvTable& curve, double success_target) {
+TimeToResult read_time_to_result(const CsvTable& curve, const ResultCriterion& criterion) {
   if (!curve.has_column("eval_success_rate"))
     throw std::runtime_error(curve.source() +
                              ": no column 'eval_success_rate'; train the run with --eval-every K");
+  if (!curve.has_column("eval_threshold_reached_rate"))
+    throw std::runtime_error(curve.source() +
+                             ": no column 'eval_threshold_reached_rate' (a curve of an older salsa); train "
+                             "the run again with this one");
   const auto success = curve.numeric_column("eval_success_rate");
+  const auto threshold = curve.numeric_column("eval_threshold_reached_rate");
   const auto episodes = numbers(curve, "episodes");
   const auto steps = numbers(curve, "env_steps");
   const auto wall = numbers(curve, "wall_s");
@@ -71,7 +76,7 @@ TimeToResult read_time_to_result(const CsvTable& curve, double success_target) {
   for (std::size_t i = 0; i < curve.row_count(); ++i) {
     if (!success[i]) continue;
     t.evaluations += 1;
-    if (t.reached || *success[i] < success_target) continue;
+    if (t.reached || !threshold[i] || !criterion.met(*success[i], *threshold[i])) continue;
     t.reached = true;
     t.wall_s = value_or_nan(wall[i]);
     t.env_steps = value_or_nan(steps[i]);

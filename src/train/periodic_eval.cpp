@@ -40,13 +40,21 @@ PeriodicEval run_periodic_eval(const Policy& policy, const PolicyVector& params,
   rollout.threads = threads;
   const RolloutBatch batch = run_rollouts(policy, params, periodic_eval_env(training),
                                           periodic_eval_specs(eval_size, seed), rollout);
-  return {batch_means(batch), batch.run.wall_s};
+  PeriodicEval e{batch_means(batch), kNotApplicable, batch.run.wall_s};
+  int cei = 0, reached = 0;
+  for (const RolloutResult& r : batch.results)
+    if (r.record.cei[0]) {
+      ++cei;
+      reached += r.record.cei[0]->max_norm_risk >= 1.0;
+    }
+  if (cei > 0) e.threshold_reached_rate = static_cast<double>(reached) / cei;
+  return e;
 }
 
 std::vector<double> periodic_eval_values(const PeriodicEval* eval) {
-  if (eval == nullptr) return {kNotApplicable, kNotApplicable, kNotApplicable};
+  if (eval == nullptr) return std::vector<double>(periodic_eval_columns().size(), kNotApplicable);
   const BatchMeans& m = eval->means;
-  return {m.mean_return, m.success_rate, m.mean_max_norm_risk};
+  return {m.mean_return, m.success_rate, m.mean_max_norm_risk, eval->threshold_reached_rate};
 }
 
 // ---- 3. The best checkpoint -------------------------------------------------------------

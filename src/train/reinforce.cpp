@@ -323,8 +323,8 @@ ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_
   layout_.counter = "update";
   layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
   if (options_.eval_every > 0)
-    layout_.extra_columns.insert(layout_.extra_columns.end(),
-                                 {"eval_return", "eval_success_rate", "eval_max_norm_risk"});
+    layout_.extra_columns.insert(layout_.extra_columns.end(), periodic_eval_columns().begin(),
+                                 periodic_eval_columns().end());
 }
 
 double ReinforceTrainer::learning_rate(long episodes_done) const {

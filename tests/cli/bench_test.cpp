@@ -107,7 +107,7 @@ TEST_CASE("salsa-bench: trains and evaluates every trainer x seed, curves.csv, f
   CHECK(summary.find("## Interval estimates over seeds") != std::string::npos);
   // Without --eval-every: no time to result (the outputs of earlier comparisons).
   CHECK_FALSE(fs::exists(dir / "out" / "time_to_result.csv"));
-  CHECK(summary.find("Wall time to 95 % evaluation success") == std::string::npos);
+  CHECK(summary.find("Wall time to the paper's result") == std::string::npos);
   CHECK(summary.find("2000 resamples, seed 1") != std::string::npos);
   CHECK(summary.find("| reinforce | openai-es@layers:head |") != std::string::npos);
 }
@@ -134,11 +134,13 @@ TEST_CASE(
                            ("seed-" + runs.column("seed")[i]) / "train" / "curve.csv";
     const CsvTable c = CsvTable::read(curve);
     REQUIRE(c.has_column("eval_success_rate"));  // --eval-every reached every trainer
-    // The first row whose periodic evaluation reaches 0.95, read here by hand.
+    // The first row whose periodic evaluation meets the paper's result (success >= 0.95, at most
+    // 10 % at the threshold), read here by hand.
     std::string first_steps = "inf";
     const auto success = c.numeric_column("eval_success_rate");
+    const auto threshold = c.numeric_column("eval_threshold_reached_rate");
     for (std::size_t k = 0; k < c.row_count(); ++k)
-      if (success[k] && *success[k] >= 0.95) {
+      if (success[k] && *success[k] >= 0.95 && threshold[k] && *threshold[k] <= 0.10) {
         first_steps = c.column("env_steps")[k];
         break;
       }
@@ -158,8 +160,9 @@ TEST_CASE(
     if (reached[k] < 2 && agg.column("metric")[i] == "env_steps") CHECK(agg.column("estimate")[i] == "inf");
   }
   const std::string summary = test::read_file(dir / "out" / "summary.md");
-  CHECK(summary.find("## Wall time to 95 % evaluation success") != std::string::npos);
-  CHECK(summary.find("eval_success_rate >= 0.95") != std::string::npos);
+  CHECK(summary.find("## Wall time to the paper's result") != std::string::npos);
+  CHECK(summary.find("eval_success_rate >= 0.95 and eval_threshold_reached_rate <= 0.10") !=
+        std::string::npos);
   CHECK(summary.find("--eval-every 1") != std::string::npos);
 }
 

@@ -91,7 +91,7 @@ TEST_CASE("--eval-every and --lr-schedule linear: eval columns, policy_best.bin,
   CHECK(straight.out.find("policy_best.bin") != std::string::npos);
   const CsvTable t = CsvTable::read(dir / "straight" / "curve.csv");
   REQUIRE(t.row_count() == 4);
-  CHECK(t.columns().back() == "eval_max_norm_risk");
+  CHECK(t.columns().back() == "eval_threshold_reached_rate");
   CHECK_FALSE(t.column("eval_return")[0].empty());
   CHECK(t.column("episodes")[3] == "40");  // the evaluation episodes are not in the budget
   const std::string config = test::read_file(dir / "straight" / "config.json");
@@ -390,7 +390,7 @@ TEST_CASE(
   const auto r = test::run_salsa(kTiny + "--episodes 20 --batch 10 --resume" + out_arg(dir / "o"), dir);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("--resume: '") != std::string::npos);
-  CHECK(r.err.find("is a training state of format version 1; this build reads version 2") !=
+  CHECK(r.err.find("is a training state of format version 1; this build reads version 3") !=
         std::string::npos);
 }
 
@@ -407,7 +407,7 @@ TEST_CASE(
     CHECK(straight.out.find("policy_best.bin") != std::string::npos);
     const CsvTable t = CsvTable::read(dir / "straight" / "curve.csv");
     REQUIRE(t.row_count() >= 2);
-    CHECK(t.columns().back() == "eval_max_norm_risk");
+    CHECK(t.columns().back() == "eval_threshold_reached_rate");
     CHECK(t.column("eval_success_rate")[0].empty());  // generation 1: none due
     CHECK_FALSE(t.column("eval_success_rate")[1].empty());
     CHECK(*t.numeric_column("episodes").back() <= 32);  // the evaluation episodes are not in the budget

@@ -107,36 +107,62 @@ TEST_CASE("rank_rows: lexicographic in each key's direction, NaN last, ties keep
   CHECK_THROWS_AS(rank_rows({{1.0}}, {true, false}), std::invalid_argument);
 }
 
-TEST_CASE("read_time_to_result: the first evaluated row at the target, censored when none") {
-  // Rows 2 and 4 are evaluated (the others leave eval_success_rate empty); the training success_rate
-  // reaching 0.95 at row 1 does not count.
+TEST_CASE("read_time_to_result: the first evaluated row meeting both halves, censored when none") {
+  // Rows 2, 4, 5 and 6 are evaluated (the others leave the eval columns empty). The training
+  // success_rate reaching 0.95 at row 1 does not count; row 4 has the success but 20 % at the
+  // threshold; row 5 meets both (0.95, 0.10: both bounds are inclusive).
   const char* const curve =
-      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate\n"
-      "20,2000,0.5,-40,0.96,\n"
-      "40,4100,1.0,10,0.5,0.9\n"
-      "60,6300,1.5,12,1,\n"
-      "80,8000,2.0,11,0.9,0.95\n"
-      "100,9900,2.5,11,0.9,1\n";
-  const TimeToResult t = read_time_to_result(CsvTable::parse(curve, "curve.csv"), 0.95);
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate,eval_threshold_reached_rate\n"
+      "20,2000,0.5,-40,0.96,,\n"
+      "40,4100,1.0,10,0.5,0.9,0\n"
+      "60,6300,1.5,12,1,,\n"
+      "80,8000,2.0,11,0.9,1,0.2\n"
+      "100,9900,2.5,11,0.9,0.95,0.1\n"
+      "120,12000,3.0,11,0.9,1,0\n";
+  const ResultCriterion paper;
+  const TimeToResult t = read_time_to_result(CsvTable::parse(curve, "curve.csv"), paper);
   CHECK(t.reached);
-  CHECK(t.wall_s == 2.0);
-  CHECK(t.env_steps == 8000);
-  CHECK(t.episodes == 80);
-  CHECK(t.evaluations == 3);
-  const TimeToResult never = read_time_to_result(CsvTable::parse(curve, "curve.csv"), 1.5);
+  CHECK(t.wall_s == 2.5);
+  CHECK(t.env_steps == 9900);
+  CHECK(t.episodes == 100);
+  CHECK(t.evaluations == 4);
+  // Success alone (any threshold rate): row 4.
+  const TimeToResult success_only = read_time_to_result(CsvTable::parse(curve, "curve.csv"), {0.95, 1.0});
+  CHECK(success_only.episodes == 80);
+  const TimeToResult never = read_time_to_result(CsvTable::parse(curve, "curve.csv"), {1.5, 0.1});
   CHECK_FALSE(never.reached);
   CHECK(std::isinf(never.wall_s));
   CHECK(std::isinf(never.env_steps));
-  CHECK(never.evaluations == 3);
+  CHECK(never.evaluations == 4);
+  // An evaluated row without a threshold rate (no CEI episode) does not meet it.
+  const char* const no_rate =
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate,eval_threshold_reached_rate\n"
+      "20,2000,0.5,-40,0.96,1,\n";
+  CHECK_FALSE(read_time_to_result(CsvTable::parse(no_rate, "curve.csv"), paper).reached);
   const char* const no_wall =
-      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate\n"
-      "20,2000,,-40,0.96,1\n";
-  const TimeToResult w = read_time_to_result(CsvTable::parse(no_wall, "curve.csv"), 0.95);
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate,eval_threshold_reached_rate\n"
+      "20,2000,,-40,0.96,1,0\n";
+  const TimeToResult w = read_time_to_result(CsvTable::parse(no_wall, "curve.csv"), paper);
   CHECK(w.reached);
   CHECK(std::isnan(w.wall_s));
   CHECK(w.env_steps == 2000);
-  CHECK_THROWS_WITH_AS(read_time_to_result(CsvTable::parse(kCurve, "run/curve.csv"), 0.95),
+  CHECK_THROWS_WITH_AS(read_time_to_result(CsvTable::parse(kCurve, "run/curve.csv"), paper),
                        doctest::Contains("run/curve.csv: no column 'eval_success_rate'; train the run with "
                                          "--eval-every K"),
                        std::runtime_error);
+  const char* const old_curve =
+      "episodes,env_steps,wall_s,mean_return,success_rate,eval_success_rate\n"
+      "20,2000,0.5,-40,0.96,1\n";
+  CHECK_THROWS_WITH_AS(read_time_to_result(CsvTable::parse(old_curve, "old/curve.csv"), paper),
+                       doctest::Contains("old/curve.csv: no column 'eval_threshold_reached_rate'"),
+                       std::runtime_error);
+}
+
+TEST_CASE("ResultCriterion: success >= 0.95 and at most 10 % at the threshold, NaN fails") {
+  const ResultCriterion c;
+  CHECK(c.met(0.95, 0.10));
+  CHECK(c.met(1.0, 0.0));
+  CHECK_FALSE(c.met(0.949, 0.0));
+  CHECK_FALSE(c.met(1.0, 0.105));
+  CHECK_FALSE(c.met(1.0, std::nan("")));
 }

@@ -61,8 +61,14 @@ TEST_CASE("run_periodic_eval: the mean-action rollout of the specs on the evalua
   RolloutOptions rollout;
   rollout.actions = ActionMode::mean;
   rollout.threads = 2;
-  const BatchMeans direct = batch_means(run_rollouts(policy, params, periodic_eval_env(training_env_params()),
-                                                     periodic_eval_specs(3, 5), rollout));
+  const RolloutBatch batch = run_rollouts(policy, params, periodic_eval_env(training_env_params()),
+                                          periodic_eval_specs(3, 5), rollout);
+  const BatchMeans direct = batch_means(batch);
+  int reached = 0;  // MODEL 7: the CEI agent reached its threshold when max risk / theta >= 1
+  for (const RolloutResult& r : batch.results) {
+    REQUIRE(r.record.cei[0]);
+    reached += r.record.cei[0]->max_norm_risk >= 1.0;
+  }
   CHECK(e.means.mean_return == direct.mean_return);
   CHECK(e.means.success_rate == direct.success_rate);
   const std::vector<double> v = periodic_eval_values(&e);
@@ -70,9 +76,14 @@ TEST_CASE("run_periodic_eval: the mean-action rollout of the specs on the evalua
   CHECK(v[0] == direct.mean_return);
   CHECK(v[1] == direct.success_rate);
   CHECK((v[2] == direct.mean_max_norm_risk || (std::isnan(v[2]) && std::isnan(direct.mean_max_norm_risk))));
-  for (double x : periodic_eval_values(nullptr)) CHECK(std::isnan(x));
-  CHECK(periodic_eval_columns() ==
-        std::vector<std::string>{"eval_return", "eval_success_rate", "eval_max_norm_risk"});
+  CHECK(v[3] == reached / 3.0);
+  CHECK(e.threshold_reached_rate == v[3]);
+  const std::vector<double> none = periodic_eval_values(nullptr);
+  CHECK(none.size() == periodic_eval_columns().size());
+  for (double x : none) CHECK(std::isnan(x));
+  CHECK(periodic_eval_columns() == std::vector<std::string>{"eval_return", "eval_success_rate",
+                                                            "eval_max_norm_risk",
+                                                            "eval_threshold_reached_rate"});
 }
 
 TEST_CASE("BestCheckpoint: highest success, then highest return, the earliest on a tie") {

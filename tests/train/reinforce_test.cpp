@@ -223,9 +223,9 @@ TEST_CASE(
   o.eval_every = 2;
   o.eval_size = 3;
   ReinforceTrainer t(o, 9);
-  CHECK(t.layout().extra_columns == std::vector<std::string>{"grad_norm", "objective", "mean_std",
-                                                             "eval_return", "eval_success_rate",
-                                                             "eval_max_norm_risk"});
+  CHECK(t.layout().extra_columns ==
+        std::vector<std::string>{"grad_norm", "objective", "mean_std", "eval_return", "eval_success_rate",
+                                 "eval_max_norm_risk", "eval_threshold_reached_rate"});
   CHECK(ReinforceTrainer(tiny_options(40), 9).layout().extra_columns.size() == 3);  // off: unchanged
   CHECK_FALSE(t.best_params());
   std::vector<PolicyVector> params_after;

@@ -344,9 +344,9 @@ TEST_CASE("--eval-every: the deployed point plays REINFORCE's evaluation episode
     o.values["eval-every"] = "2";
     o.values["eval-size"] = "3";
     auto run = make(o, 6);
-    CHECK(run->layout().extra_columns == std::vector<std::string>{"best_return", "best_ever_return", "sigma",
-                                                                  "grad_norm", "eval_return",
-                                                                  "eval_success_rate", "eval_max_norm_risk"});
+    CHECK(run->layout().extra_columns ==
+          std::vector<std::string>{"best_return", "best_ever_return", "sigma", "grad_norm", "eval_return",
+                                   "eval_success_rate", "eval_max_norm_risk", "eval_threshold_reached_rate"});
     TrainHooks hooks;
     std::vector<PolicyVector> deployed;  // the deployed point after each generation
     hooks.on_step = [&](const TrainState&) { deployed.push_back(run->deployed_params()); };
@@ -360,7 +360,7 @@ TEST_CASE("--eval-every: the deployed point plays REINFORCE's evaluation episode
     CHECK(state.episodes == 4 * per_generation);  // the evaluations are not in the budget
     for (std::size_t g = 0; g < 4; ++g) {
       const std::vector<double>& x = state.log[g].extra;
-      REQUIRE(x.size() == 7);
+      REQUIRE(x.size() == 8);
       if (g % 2 == 0) {  // generations 1 and 3: none due
         CHECK(std::isnan(x[4]));
         continue;
@@ -368,6 +368,7 @@ TEST_CASE("--eval-every: the deployed point plays REINFORCE's evaluation episode
       const PeriodicEval e = run_periodic_eval(run->policy(), deployed[g], training_env_params(), 3, 6, 2);
       CHECK(x[4] == e.means.mean_return);
       CHECK(x[5] == e.means.success_rate);
+      CHECK(x[7] == e.threshold_reached_rate);
     }
     // The best of the two evaluations (generations 2 and 4), by the shared criterion.
     const std::vector<double>&e2 = state.log[1].extra, &e4 = state.log[3].extra;

@@ -254,20 +254,23 @@ TEST_CASE(
     ScriptedTrainer t({30, 0}, 10, 5);
     CHECK_THROWS_WITH_AS(
         load_train_state(path, t),
-        doctest::Contains("is a training state of format version 1; this build reads version 2"),
+        doctest::Contains("is a training state of format version 1; this build reads version 3"),
         std::runtime_error);
   }
-  // This format's magic with another version.
+  // This format's magic with another version: 2 (three periodic-evaluation columns) and a future 9.
   ScriptedTrainer t({30, 0}, 10, 5);
   TrainState s;
-  const std::string path = scratch_file("v9.bin");
-  save_train_state(path, t, s);
-  std::string bytes = bytes_of(path);
-  bytes[8] = 9;  // the version follows the 8-byte magic
-  std::ofstream(path, std::ios::binary) << bytes;
-  CHECK_THROWS_WITH_AS(load_train_state(path, t),
-                       doctest::Contains("format version 9; this build reads version 2"), std::runtime_error);
-  CHECK(kTrainStateVersion == 2);
+  for (const char version : {'\x02', '\x09'}) {
+    const std::string path = scratch_file("v" + std::to_string(int(version)) + ".bin");
+    save_train_state(path, t, s);
+    std::string bytes = bytes_of(path);
+    bytes[8] = version;  // the version follows the 8-byte magic
+    std::ofstream(path, std::ios::binary) << bytes;
+    const std::string message =
+        "format version " + std::to_string(int(version)) + "; this build reads version 3";
+    CHECK_THROWS_WITH_AS(load_train_state(path, t), doctest::Contains(message.c_str()), std::runtime_error);
+  }
+  CHECK(kTrainStateVersion == 3);
   const std::string junk = scratch_file("junk.bin");
   std::ofstream(junk, std::ios::binary) << "not a state file at all";
   CHECK_THROWS_WITH_AS(load_train_state(junk, t), doctest::Contains("wrong magic"), std::runtime_error);

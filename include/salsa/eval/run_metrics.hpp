@@ -43,8 +43,23 @@ struct RunMetrics {
 // std::runtime_error naming the file when a column is missing or it has no row.
 void read_training_metrics(const CsvTable& curve, double success_target, RunMetrics& m);
 
-// When a run first reached a target of its periodic evaluation (curve.csv's
-// eval_success_rate, written by --eval-every): the training cost up to that row.
+// The paper's result for the risk-averse agent (MODEL 7) as salsa-bench reads it:
+// the robot finishes (success rate >= 0.95) and the CEI pedestrian almost never
+// reaches its threshold (in <= 10 % of the episodes, as salsa reproduce reads
+// "almost none"; paper_claims.hpp).
+struct ResultCriterion {
+  double min_success_rate = 0.95;            // [-] least fraction of episodes the robot finishes safely
+  double max_threshold_reached_rate = 0.10;  // [-] most fraction of CEI episodes at the threshold
+
+  // Both halves hold; a NaN rate (no CEI episode) does not meet it.
+  bool met(double success_rate, double threshold_reached_rate) const {
+    return success_rate >= min_success_rate && threshold_reached_rate <= max_threshold_reached_rate;
+  }
+};
+
+// When a run first met a criterion in its periodic evaluation (curve.csv's
+// eval_success_rate and eval_threshold_reached_rate, written by --eval-every):
+// the training cost up to that row.
 struct TimeToResult {
   bool reached = false;  // [-] false: no evaluated row reached it (censored at the end of training)
   double wall_s = std::numeric_limits<double>::infinity();     // [s] wall_s of that row; +inf: not reached
@@ -53,10 +68,13 @@ struct TimeToResult {
   double evaluations = 0;  // [-] evaluated rows (non-empty eval_success_rate) in the file
 };
 
-// The first row whose eval_success_rate >= success_target. Throws std::runtime_error
-// naming the file when it has no eval_success_rate column (a run without --eval-every)
-// or no rows; a reached row without wall_s (--no-wall-time) gives wall_s NaN.
-TimeToResult read_time_to_result(const CsvTable& curve, double success_target);
+// The first evaluated row (non-empty eval_success_rate) whose eval_success_rate and
+// eval_threshold_reached_rate meet `criterion`; an empty threshold rate does not.
+// Throws std::runtime_error naming the file when it has no eval_success_rate column
+// (a run without --eval-every), no eval_threshold_reached_rate column (a curve of a
+// build before train state format 3) or no rows; a reached row without wall_s
+// (--no-wall-time) gives wall_s NaN.
+TimeToResult read_time_to_result(const CsvTable& curve, const ResultCriterion& criterion);
 
 // Fills the evaluation half of `m` from an episodes.csv table of a robot
 // evaluation (agent 0 is the CEI pedestrian). Throws std::runtime_error naming

@@ -3,7 +3,9 @@
 // the deployed parameters play eval_size mean-action CEI episodes of their own
 // seed stream (the same episodes at every evaluation, and the same for every
 // trainer of a run seed), not counted against the training budget. It fills
-// curve.csv's eval_return, eval_success_rate, eval_max_norm_risk and selects
+// curve.csv's eval_return, eval_success_rate, eval_max_norm_risk and
+// eval_threshold_reached_rate (the two halves of the paper's result: the robot
+// finishes, the pedestrian almost never reaches its threshold) and selects
 // the best checkpoint (policy_best.bin) by kBestCheckpointCriterion.
 // docs/training.md, docs/search.md.
 #pragma once
@@ -38,13 +40,16 @@ inline constexpr const char* kBestCheckpointCriterion =
     "update on a tie";
 // The curve.csv columns of a periodic evaluation, in order.
 inline const std::vector<std::string>& periodic_eval_columns() {
-  static const std::vector<std::string> columns = {"eval_return", "eval_success_rate", "eval_max_norm_risk"};
+  static const std::vector<std::string> columns = {"eval_return", "eval_success_rate", "eval_max_norm_risk",
+                                                   "eval_threshold_reached_rate"};
   return columns;
 }
 
 // One periodic evaluation's result.
 struct PeriodicEval {
-  BatchMeans means;     // [-] the means over the evaluation episodes
+  BatchMeans means;  // [-] the means over the evaluation episodes
+  double threshold_reached_rate =
+      kNotApplicable;   // [-] fraction of its CEI episodes with max_norm_risk >= 1 (MODEL 7); NaN: none
   double wall_s = 0.0;  // [s] wall time of its rollouts
 };
 
@@ -52,7 +57,7 @@ struct PeriodicEval {
 PeriodicEval run_periodic_eval(const Policy& policy, const PolicyVector& params, const EnvParams& training,
                                int eval_size, std::uint64_t seed, int threads);
 
-// The curve values of an evaluation (periodic_eval_columns' order); NaN x 3 when none was due.
+// The curve values of an evaluation (periodic_eval_columns' order); all NaN when none was due.
 std::vector<double> periodic_eval_values(const PeriodicEval* eval);
 
 // The best periodic evaluation so far and its parameters (policy_best.bin).

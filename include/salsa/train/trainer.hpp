@@ -28,9 +28,9 @@
 
 namespace salsa {
 
-inline constexpr std::uint32_t kTrainStateVersion =
-    2;  // [-] train_state.bin format this build writes and reads (1: the per-family files before the trainer
-        // boundary)
+// [-] train_state.bin format this build writes and reads. 1: the per-family files before the
+// trainer boundary; 2: three periodic-evaluation columns per log row; 3: four (eval_threshold_reached_rate).
+inline constexpr std::uint32_t kTrainStateVersion = 3;
 
 // How a trainer's curve.csv names its step counter and its own columns, and
 // how its summary line names things.
