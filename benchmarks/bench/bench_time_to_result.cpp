@@ -1,5 +1,6 @@
 // Time to the paper's result in the periodic evaluation: 1. the values of a metric with
-// censored runs as +inf, 2. the per-trainer file and table, 3. the per-run file.
+// censored runs as +inf, 2. which of two trainers gets there first, 3. the per-run file,
+// 4. the per-trainer file and table.
 #include "bench_time_to_result.hpp"
 
 #include <cmath>
@@ -13,6 +14,8 @@ namespace salsa::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// ---- 1. The values of a metric, censored runs as +inf ------------------------------
 
 // The metrics of a time to result: the name and where it lives.
 struct TimeMetric {
@@ -53,6 +56,67 @@ std::string cell_text(const IntervalEstimate& e) {
   return time_text(e.estimate) + " [" + time_text(e.lower) + ", " + time_text(e.upper) + "]";
 }
 
+// ---- 2. Which of two trainers gets there first ---------------------------------------
+
+// A run's time for the pairwise comparison: a censored run reads as "never", after every
+// run that got there and tied with the other censored runs (docs/statistics.md), through a
+// finite stand-in for +inf that probability_of_improvement accepts. Empty when a reached run has
+// no value (wall_s of a --no-wall-time run).
+std::vector<double> ranked_times(const TrainerTimes& t, double TimeToResult::*field) {
+  std::vector<double> v;
+  for (const TimeToResult& r : t.runs) {
+    if (r.reached && std::isnan(r.*field)) return {};
+    v.push_back(r.reached ? r.*field : std::numeric_limits<double>::max());
+  }
+  return v;
+}
+
+// P(a run of A gets there before a run of B), ties 1/2, with its bootstrap interval;
+// NaN when either has no comparable times.
+IntervalEstimate probability_first(const TrainerTimes& a, const TrainerTimes& b, double TimeToResult::*field,
+                                   const BootstrapOptions& options) {
+  const std::vector<double> x = ranked_times(a, field), y = ranked_times(b, field);
+  if (x.empty() || y.empty()) return IntervalEstimate{};
+  return probability_of_improvement_interval(x, y, /*higher_is_better=*/false, options);
+}
+
+// The rows of every ordered pair (time_to_result.csv) and the markdown table, each pair once.
+std::string pair_rows(CsvWriter& out, const std::vector<TrainerTimes>& trainers,
+                      const BootstrapOptions& options) {
+  std::string md =
+      "\n### Which trainer gets there first\n\n"
+      "| A | B | P(A first) in train wall s [95 % CI] | P(A first) in env steps [95 % CI] | told apart |\n"
+      "|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < trainers.size(); ++i)
+    for (std::size_t j = 0; j < trainers.size(); ++j) {
+      if (i == j) continue;
+      std::string cells, apart;
+      for (const TimeMetric& m : kTimeMetrics) {
+        const IntervalEstimate p = probability_first(trainers[i], trainers[j], m.field, options);
+        out.write_row({trainers[i].label, trainers[j].label, m.name, "probability_first",
+                       time_field(p.estimate), time_field(p.lower), time_field(p.upper),
+                       CsvField(std::nullopt), CsvField(std::nullopt), static_cast<long>(p.runs)});
+        cells +=
+            " | " + (std::isfinite(p.estimate) ? format_number(p.estimate) + " [" + format_number(p.lower) +
+                                                     ", " + format_number(p.upper) + "]"
+                                               : std::string("-"));
+        if (std::isfinite(p.estimate) && (p.lower > 0.5 || p.upper < 0.5))
+          apart += std::string(apart.empty() ? "" : ", ") + m.name;
+      }
+      if (i < j)
+        md += "| " + trainers[i].label + " | " + trainers[j].label + cells + " | " +
+              (apart.empty() ? "no" : apart) + " |\n";
+    }
+  return md +
+         "\nP(A first): the probability that a run of A meets the paper's result at a smaller train wall "
+         "time (env steps) than a run of B, over all pairs of their seeds; a censored run reads as never: "
+         "two censored runs tie (1/2), a censored run comes after every run that got there. Percentile "
+         "bootstrap 95 % interval, each "
+         "trainer's runs redrawn from themselves. Told apart: the interval excludes 0.5.\n";
+}
+
+// ---- 3. The per-run file --------------------------------------------------------------
+
 // Runs that reached the target.
 int reached_count(const TrainerTimes& t) {
   int n = 0;
@@ -74,11 +138,13 @@ void write_runs(const fs::path& path, const std::vector<TrainerTimes>& trainers)
 
 }  // namespace
 
+// ---- 4. The per-trainer file and table ----------------------------------------------
+
 std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerTimes>& trainers,
                                  const ResultCriterion& criterion, const BootstrapOptions& options) {
   write_runs(dir / "time_to_result_runs.csv", trainers);
-  CsvWriter out(dir / "time_to_result.csv", {"trainer", "metric", "statistic", "estimate", "lower", "upper",
-                                             "reached", "censored", "runs"});
+  CsvWriter out(dir / "time_to_result.csv", {"trainer", "other", "metric", "statistic", "estimate", "lower",
+                                             "upper", "reached", "censored", "runs"});
   std::string md =
       "## Wall time to the paper's result\n\n"
       "| trainer | reached | censored | median train wall s [95 % CI] | median env steps [95 % CI] |\n"
@@ -89,12 +155,13 @@ std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerT
           std::to_string(runs - reached);
     for (const TimeMetric& m : kTimeMetrics) {
       const IntervalEstimate e = metric_interval(t, m.field, options);
-      out.write_row({t.label, m.name, "censored_median", time_field(e.estimate), time_field(e.lower),
-                     time_field(e.upper), reached, runs - reached, runs});
+      out.write_row({t.label, CsvField(std::nullopt), m.name, "censored_median", time_field(e.estimate),
+                     time_field(e.lower), time_field(e.upper), reached, runs - reached, runs});
       md += " | " + cell_text(e);
     }
     md += " |\n";
   }
+  const std::string pairs = pair_rows(out, trainers, options);
   out.commit();
   char buf[160];
   std::snprintf(buf, sizeof buf, "eval_success_rate >= %.2f and eval_threshold_reached_rate <= %.2f",
@@ -111,7 +178,8 @@ std::string write_time_to_result(const fs::path& dir, const std::vector<TrainerT
          std::to_string(options.resamples) + "-resample percentile bootstrap 95 % interval (seed " +
          std::to_string(options.seed) +
          "), whose bound is inf where it falls on a censored resample. Per run: time_to_result_runs.csv; "
-         "per trainer: time_to_result.csv.\n";
+         "per trainer and pair: time_to_result.csv.\n" +
+         pairs;
 }
 
 }  // namespace salsa::cli

@@ -67,6 +67,13 @@ void print_shadow(const std::string& main, const std::string& other, const Repla
       if (a != c && t.sides[a][c] > 0)
         std::printf("| both succeed, %s plans %s, %s plans %s | %ld | %.1f %% |\n", main.c_str(), side[a],
                     other.c_str(), side[c], t.sides[a][c], pct(t.sides[a][c]));
+  const auto of_warm = [&](long k) { return t.warm_on_side > 0 ? 100.0 * k / t.warm_on_side : 0.0; };
+  std::printf("| both succeed, warm start on a side | %ld | %.1f %% |\n", t.warm_on_side,
+              pct(t.warm_on_side));
+  std::printf("| of those, %s plans the other side | %ld | %.1f %% of them |\n", main.c_str(), t.crosses[0],
+              of_warm(t.crosses[0]));
+  std::printf("| of those, %s plans the other side | %ld | %.1f %% of them |\n", other.c_str(), t.crosses[1],
+              of_warm(t.crosses[1]));
   for (const auto& [kind, k] : t.main_failures)
     std::printf("| %s only: %s failed with %s | %ld | |\n", other.c_str(), main.c_str(), kind.c_str(), k);
   for (const auto& [kind, k] : t.shadow_failures)

@@ -267,7 +267,7 @@ std::string failure_kind(const ReplanSummary& summary) {
 }
 
 void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
-                       double shadow_offset_m, double strategy_threshold_m) {
+                       double shadow_offset_m, double warm_offset_m, double strategy_threshold_m) {
   const auto side = [&](double offset) {
     return offset < -strategy_threshold_m ? 0 : offset > strategy_threshold_m ? 2 : 1;
   };
@@ -276,7 +276,13 @@ void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const Re
   const bool a = main.success(), b = shadow.success();
   if (a && b) {
     ++both_ok;
-    ++sides[side(main_offset_m)][side(shadow_offset_m)];
+    const int a_side = side(main_offset_m), b_side = side(shadow_offset_m), warm = side(warm_offset_m);
+    ++sides[a_side][b_side];
+    if (warm != 1) {
+      ++warm_on_side;
+      crosses[0] += a_side == 2 - warm;
+      crosses[1] += b_side == 2 - warm;
+    }
     // Relative to the larger magnitude, plus a floor: costs near 0 compare absolutely.
     const double scale = 0.01 * std::max({std::abs(main.cost), std::abs(shadow.cost), 1e-6});
     main_cheaper += main.cost < shadow.cost - scale;
@@ -304,6 +310,15 @@ double plan_offset(const PlannerProblem& problem, const double* z) {
   return sum / static_cast<double>(eval.states.size() - 1) - problem.start.x;
 }
 
+// The offset (plan_offset) of an action plan, read at its planning points.
+double action_plan_offset(const PlannerProblem& problem, double dt_s, const ActionPlan& plan) {
+  const int n = problem.params->belief_points(), ratio = problem.params->steps_per_plan_point(dt_s);
+  std::vector<double> z(3 * n);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) z[3 * i + k] = plan(i * ratio, k);
+  return plan_offset(problem, z.data());
+}
+
 // The shadow solve of a replan (ReplanShadow): the same problem and warm start
 // with the shadow's backend and no shadow of its own; returns its summary and
 // its plan's offset (0 when it failed).
@@ -317,11 +332,7 @@ std::pair<ReplanSummary, double> shadow_replan(const PlannerProblem& problem, do
   ActionPlan plan;
   const ReplanSummary summary = replan(copy, dt_s, warm_start, plan);
   if (!summary.success()) return {summary, 0.0};
-  const int n = params.belief_points(), ratio = params.steps_per_plan_point(dt_s);
-  std::vector<double> z(3 * n);
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) z[3 * i + k] = plan(i * ratio, k);
-  return {summary, plan_offset(problem, z.data())};
+  return {summary, action_plan_offset(problem, dt_s, plan)};
 }
 
 }  // namespace
@@ -411,7 +422,7 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   summary.wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   if (shadow != nullptr)
     shadow->add(summary, chosen != nullptr ? plan_offset(problem, chosen->data()) : 0.0, shadow_summary,
-                shadow_offset, p.strategy_threshold_m);
+                shadow_offset, action_plan_offset(problem, dt_s, warm_start), p.strategy_threshold_m);
   return summary;
 }
 

@@ -172,14 +172,19 @@ TEST_CASE("ReplanShadow::add: the outcome table, costs within 1 %, sides and fai
   failed.termination = ReplanTermination::infeasible;
   failed.message = "SQP stalled: 40 iterations";
   ReplanSummary cheaper = ok;
-  cheaper.cost = 9.8;                    // 2 % below 10: counted
-  t.add(ok, 0.5, ok, -0.5, 0.2);         // both, same cost, right vs left
-  t.add(ok, 0.1, cheaper, 0.0, 0.2);     // both, shadow cheaper, none vs none
-  t.add(ok, 0.3, failed, 0.0, 0.2);      // main only
-  t.add(failed, 0.0, ok, 0.0, 0.2);      // shadow only
-  t.add(failed, 0.0, failed, 0.0, 0.2);  // neither
-  CHECK(t.solves == 5);
-  CHECK(t.both_ok == 2);
+  cheaper.cost = 9.8;                         // 2 % below 10: counted
+  t.add(ok, 0.5, ok, -0.5, -0.3, 0.2);        // both, same cost, right vs left, warm start left: main crosses
+  t.add(ok, 0.1, cheaper, 0.0, 0.0, 0.2);     // both, shadow cheaper, none vs none, warm start none
+  t.add(ok, -0.4, ok, 0.3, 0.25, 0.2);        // both, left vs right, warm start right: main crosses
+  t.add(ok, 0.3, failed, 0.0, -0.3, 0.2);     // main only (no side tally)
+  t.add(failed, 0.0, ok, 0.0, 0.0, 0.2);      // shadow only
+  t.add(failed, 0.0, failed, 0.0, 0.0, 0.2);  // neither
+  CHECK(t.solves == 6);
+  CHECK(t.both_ok == 3);
+  CHECK(t.warm_on_side == 2);
+  CHECK(t.crosses[0] == 2);
+  CHECK(t.crosses[1] == 0);
+  CHECK(t.sides[0][2] == 1);
   CHECK(t.main_only == 1);
   CHECK(t.shadow_only == 1);
   CHECK(t.neither == 1);

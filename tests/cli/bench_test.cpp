@@ -3,6 +3,9 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "cli_run.hpp"
 #include "salsa/eval/csv.hpp"
@@ -149,12 +152,33 @@ TEST_CASE(
     CHECK(runs.column("evaluations")[i] == std::to_string(c.row_count()));  // one per step at K = 1
     reached[trainer == "reinforce" ? 0 : 1] += first_steps != "inf";
   }
+  // P(REINFORCE first) in env steps, by hand from the per-run file: over the 2 x 2 seed pairs, 1 when
+  // its run got there with fewer steps, 1/2 on a tie (two censored runs tie, "inf" == "inf").
+  std::vector<double> steps[2];
+  for (std::size_t i = 0; i < runs.row_count(); ++i) {
+    const std::string& v = runs.column("env_steps")[i];
+    steps[runs.column("trainer")[i] == "reinforce" ? 0 : 1].push_back(
+        v == "inf" ? std::numeric_limits<double>::infinity() : std::stod(v));
+  }
+  double first = 0.0;
+  for (double a : steps[0])
+    for (double b : steps[1]) first += a < b ? 1.0 : a == b ? 0.5 : 0.0;
+  first /= 4.0;
   const CsvTable agg = CsvTable::read(dir / "out" / "time_to_result.csv");
-  CHECK(agg.columns() == std::vector<std::string>{"trainer", "metric", "statistic", "estimate", "lower",
-                                                  "upper", "reached", "censored", "runs"});
-  REQUIRE(agg.row_count() == 4);  // 2 trainers x (wall_s, env_steps)
+  CHECK(agg.columns() == std::vector<std::string>{"trainer", "other", "metric", "statistic", "estimate",
+                                                  "lower", "upper", "reached", "censored", "runs"});
+  REQUIRE(agg.row_count() == 8);  // 2 trainers x (wall_s, env_steps), then 2 ordered pairs x the same
   for (std::size_t i = 0; i < agg.row_count(); ++i) {
     const int k = agg.column("trainer")[i] == "reinforce" ? 0 : 1;
+    if (agg.column("statistic")[i] == "probability_first") {
+      CHECK(agg.column("other")[i] == (k == 0 ? "openai-es@layers:head" : "reinforce"));
+      CHECK(agg.column("runs")[i] == "4");
+      if (agg.column("metric")[i] == "env_steps")
+        CHECK(std::stod(agg.column("estimate")[i]) == doctest::Approx(k == 0 ? first : 1 - first));
+      continue;
+    }
+    CHECK(agg.column("statistic")[i] == "censored_median");
+    CHECK(agg.column("other")[i].empty());
     CHECK(agg.column("reached")[i] == std::to_string(reached[k]));
     CHECK(agg.column("censored")[i] == std::to_string(2 - reached[k]));
     if (reached[k] < 2 && agg.column("metric")[i] == "env_steps") CHECK(agg.column("estimate")[i] == "inf");

@@ -101,11 +101,17 @@ struct ReplanShadow {
   // shadow's on side b (0 left, 1 none, 2 right), the side as MODEL 4 names it
   // from the mean x of the plan's N planning points against the start x.
   long sides[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  // When both succeed and the warm start (the shifted current plan) is on a side
+  // (left or right): how many such replans, and how often the main [0] and the
+  // shadow [1] plan the other side, i.e. propose the switch that a salsa is made of.
+  long warm_on_side = 0;
+  long crosses[2] = {0, 0};
 
   // Adds one replan: each backend's summary and, when it succeeded, the mean
-  // lateral offset [m] of its plan's planning points from the start.
+  // lateral offset [m] of its plan's planning points from the start, and the same
+  // offset of the warm start.
   void add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
-           double shadow_offset_m, double strategy_threshold_m);
+           double shadow_offset_m, double warm_offset_m, double strategy_threshold_m);
 };
 
 // The first words of a replan report that name how it ended, e.g. "SQP
