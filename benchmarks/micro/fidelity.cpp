@@ -74,6 +74,15 @@ void print_shadow(const std::string& main, const std::string& other, const Repla
               of_warm(t.crosses[0]));
   std::printf("| of those, %s plans the other side | %ld | %.1f %% of them |\n", other.c_str(), t.crosses[1],
               of_warm(t.crosses[1]));
+  const auto of_side = [&](long k) {
+    return t.pedestrian_on_side > 0 ? 100.0 * k / t.pedestrian_on_side : 0.0;
+  };
+  std::printf("| both succeed, the pedestrian on a side | %ld | %.1f %% |\n", t.pedestrian_on_side,
+              pct(t.pedestrian_on_side));
+  std::printf("| of those, %s plans the other side (a switch) | %ld | %.1f %% of them |\n", main.c_str(),
+              t.switches[0], of_side(t.switches[0]));
+  std::printf("| of those, %s plans the other side (a switch) | %ld | %.1f %% of them |\n", other.c_str(),
+              t.switches[1], of_side(t.switches[1]));
   for (const auto& [kind, k] : t.main_failures)
     std::printf("| %s only: %s failed with %s | %ld | |\n", other.c_str(), main.c_str(), kind.c_str(), k);
   for (const auto& [kind, k] : t.shadow_failures)

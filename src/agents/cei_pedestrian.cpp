@@ -13,6 +13,7 @@ void run_replan(const CeiParams& params, const SidewalkParams& world, CeiState& 
   problem.start = state.self;
   problem.belief = &state.belief;
   problem.bound = bound;
+  problem.side = static_cast<int>(state.side);
   state.last_replan = replan(problem, world.dt_s, state.plan, state.plan);
   state.replan_wall_us.push_back(static_cast<float>(state.last_replan.wall_us));
   if (state.last_replan.success()) {

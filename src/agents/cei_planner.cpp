@@ -267,7 +267,8 @@ std::string failure_kind(const ReplanSummary& summary) {
 }
 
 void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
-                       double shadow_offset_m, double warm_offset_m, double strategy_threshold_m) {
+                       double shadow_offset_m, double warm_offset_m, double strategy_threshold_m,
+                       int pedestrian_side) {
   const auto side = [&](double offset) {
     return offset < -strategy_threshold_m ? 0 : offset > strategy_threshold_m ? 2 : 1;
   };
@@ -282,6 +283,12 @@ void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const Re
       ++warm_on_side;
       crosses[0] += a_side == 2 - warm;
       crosses[1] += b_side == 2 - warm;
+    }
+    if (pedestrian_side != 0) {
+      const int other = pedestrian_side < 0 ? 2 : 0;  // the sides' index of the opposite side
+      ++pedestrian_on_side;
+      switches[0] += a_side == other;
+      switches[1] += b_side == other;
     }
     // Relative to the larger magnitude, plus a floor: costs near 0 compare absolutely.
     const double scale = 0.01 * std::max({std::abs(main.cost), std::abs(shadow.cost), 1e-6});
@@ -422,7 +429,8 @@ ReplanSummary replan(const PlannerProblem& problem, double dt_s, const ActionPla
   summary.wall_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   if (shadow != nullptr)
     shadow->add(summary, chosen != nullptr ? plan_offset(problem, chosen->data()) : 0.0, shadow_summary,
-                shadow_offset, action_plan_offset(problem, dt_s, warm_start), p.strategy_threshold_m);
+                shadow_offset, action_plan_offset(problem, dt_s, warm_start), p.strategy_threshold_m,
+                problem.side);
   return summary;
 }
 

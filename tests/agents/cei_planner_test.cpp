@@ -185,6 +185,15 @@ TEST_CASE("ReplanShadow::add: the outcome table, costs within 1 %, sides and fai
   CHECK(t.crosses[0] == 2);
   CHECK(t.crosses[1] == 0);
   CHECK(t.sides[0][2] == 1);
+  CHECK(t.pedestrian_on_side == 0);  // no pedestrian side given
+  ReplanShadow u;
+  u.add(ok, 0.5, ok, -0.5, 0.0, 0.2, -1);  // the pedestrian on the left: main plans right, a switch
+  u.add(ok, -0.5, ok, 0.1, 0.0, 0.2, -1);  // left, main stays, shadow none: no switch
+  u.add(ok, 0.5, ok, -0.5, 0.0, 0.2, 1);   // on the right: the shadow plans left, a switch
+  u.add(ok, 0.5, ok, 0.5, 0.0, 0.2, 0);    // no side yet: not counted
+  CHECK(u.pedestrian_on_side == 3);
+  CHECK(u.switches[0] == 1);
+  CHECK(u.switches[1] == 1);
   CHECK(t.main_only == 1);
   CHECK(t.shadow_only == 1);
   CHECK(t.neither == 1);

@@ -25,6 +25,8 @@ struct PlannerProblem {
   PedestrianState start;                             // current true state
   const std::vector<BeliefPoint>* belief = nullptr;  // N belief points
   double bound = 1.0;                                // [-] risk bound of every constraint
+  int side =
+      0;  // [-] the pedestrian's current side (PlanSide: -1 left, 0 none, 1 right); ReplanShadow's tally only
 };
 
 // The NLP at one control sequence (the golden `planner_nlp` quantities).
@@ -106,12 +108,19 @@ struct ReplanShadow {
   // shadow [1] plan the other side, i.e. propose the switch that a salsa is made of.
   long warm_on_side = 0;
   long crosses[2] = {0, 0};
+  // The same against the pedestrian's own side (PlannerProblem::side, kept by
+  // hysteresis): when both succeed and it is on a side, how often the main [0] and
+  // the shadow [1] plan beyond the threshold on the other side, the switch that
+  // update_plan_side would count.
+  long pedestrian_on_side = 0;
+  long switches[2] = {0, 0};
 
   // Adds one replan: each backend's summary and, when it succeeded, the mean
   // lateral offset [m] of its plan's planning points from the start, and the same
   // offset of the warm start.
   void add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
-           double shadow_offset_m, double warm_offset_m, double strategy_threshold_m);
+           double shadow_offset_m, double warm_offset_m, double strategy_threshold_m,
+           int pedestrian_side = 0);
 };
 
 // The first words of a replan report that name how it ended, e.g. "SQP
