@@ -104,7 +104,7 @@ std::string pairs(CsvWriter& out, const std::vector<TrainerRuns>& trainers, cons
         put_row(out, trainers[i].label, trainers[j].label, m.name, "probability_of_improvement", nan,
                 p.estimate, p.lower, p.upper, p.runs);
         cells += " | " + interval_text(p);
-        if (std::isfinite(p.estimate) && (p.lower > 0.5 || p.upper < 0.5))
+        if (told_apart(p))
           apart += std::string(apart.empty() ? "" : ", ") + (m.higher_is_better ? "success" : "risk");
       }
       if (i < j)

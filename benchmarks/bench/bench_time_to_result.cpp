@@ -34,15 +34,22 @@ CsvField time_field(double v) {
 // "inf" or the number.
 std::string time_text(double v) { return std::isinf(v) ? "inf" : format_number(v); }
 
-// The interval of one metric over a trainer's runs (censored: +inf); NaN throughout when a
-// reached run has no value (wall_s of a --no-wall-time run).
-IntervalEstimate metric_interval(const TrainerTimes& t, double TimeToResult::*field,
-                                 const BootstrapOptions& options) {
+// A trainer's values of one metric, a censored run as `censored`; empty when a reached run
+// has no value (wall_s of a --no-wall-time run).
+std::vector<double> run_values(const TrainerTimes& t, double TimeToResult::*field, double censored) {
   std::vector<double> v;
   for (const TimeToResult& r : t.runs) {
-    if (std::isnan(r.*field)) return IntervalEstimate{};
-    v.push_back(r.reached ? r.*field : std::numeric_limits<double>::infinity());
+    if (r.reached && std::isnan(r.*field)) return {};
+    v.push_back(r.reached ? r.*field : censored);
   }
+  return v;
+}
+
+// The interval of one metric over a trainer's runs (censored: +inf); NaN throughout when a
+// reached run has no value.
+IntervalEstimate metric_interval(const TrainerTimes& t, double TimeToResult::*field,
+                                 const BootstrapOptions& options) {
+  const std::vector<double> v = run_values(t, field, std::numeric_limits<double>::infinity());
   if (v.empty()) return IntervalEstimate{};
   return censored_median_interval(v, options);
 }
@@ -58,24 +65,15 @@ std::string cell_text(const IntervalEstimate& e) {
 
 // ---- 2. Which of two trainers gets there first ---------------------------------------
 
-// A run's time for the pairwise comparison: a censored run reads as "never", after every
-// run that got there and tied with the other censored runs (docs/statistics.md), through a
-// finite stand-in for +inf that probability_of_improvement accepts. Empty when a reached run has
-// no value (wall_s of a --no-wall-time run).
-std::vector<double> ranked_times(const TrainerTimes& t, double TimeToResult::*field) {
-  std::vector<double> v;
-  for (const TimeToResult& r : t.runs) {
-    if (r.reached && std::isnan(r.*field)) return {};
-    v.push_back(r.reached ? r.*field : std::numeric_limits<double>::max());
-  }
-  return v;
-}
-
 // P(a run of A gets there before a run of B), ties 1/2, with its bootstrap interval;
 // NaN when either has no comparable times.
 IntervalEstimate probability_first(const TrainerTimes& a, const TrainerTimes& b, double TimeToResult::*field,
                                    const BootstrapOptions& options) {
-  const std::vector<double> x = ranked_times(a, field), y = ranked_times(b, field);
+  // A censored run reads as "never", after every run that got there and tied with the other
+  // censored runs (docs/statistics.md), through a finite stand-in for +inf that
+  // probability_of_improvement accepts.
+  constexpr double never = std::numeric_limits<double>::max();
+  const std::vector<double> x = run_values(a, field, never), y = run_values(b, field, never);
   if (x.empty() || y.empty()) return IntervalEstimate{};
   return probability_of_improvement_interval(x, y, /*higher_is_better=*/false, options);
 }
@@ -96,12 +94,8 @@ std::string pair_rows(CsvWriter& out, const std::vector<TrainerTimes>& trainers,
         out.write_row({trainers[i].label, trainers[j].label, m.name, "probability_first",
                        time_field(p.estimate), time_field(p.lower), time_field(p.upper),
                        CsvField(std::nullopt), CsvField(std::nullopt), static_cast<long>(p.runs)});
-        cells +=
-            " | " + (std::isfinite(p.estimate) ? format_number(p.estimate) + " [" + format_number(p.lower) +
-                                                     ", " + format_number(p.upper) + "]"
-                                               : std::string("-"));
-        if (std::isfinite(p.estimate) && (p.lower > 0.5 || p.upper < 0.5))
-          apart += std::string(apart.empty() ? "" : ", ") + m.name;
+        cells += " | " + cell_text(p);  // a probability: finite, or "-" when undefined
+        if (told_apart(p)) apart += std::string(apart.empty() ? "" : ", ") + m.name;
       }
       if (i < j)
         md += "| " + trainers[i].label + " | " + trainers[j].label + cells + " | " +

@@ -67,22 +67,17 @@ void print_shadow(const std::string& main, const std::string& other, const Repla
       if (a != c && t.sides[a][c] > 0)
         std::printf("| both succeed, %s plans %s, %s plans %s | %ld | %.1f %% |\n", main.c_str(), side[a],
                     other.c_str(), side[c], t.sides[a][c], pct(t.sides[a][c]));
-  const auto of_warm = [&](long k) { return t.warm_on_side > 0 ? 100.0 * k / t.warm_on_side : 0.0; };
-  std::printf("| both succeed, warm start on a side | %ld | %.1f %% |\n", t.warm_on_side,
-              pct(t.warm_on_side));
-  std::printf("| of those, %s plans the other side | %ld | %.1f %% of them |\n", main.c_str(), t.crosses[0],
-              of_warm(t.crosses[0]));
-  std::printf("| of those, %s plans the other side | %ld | %.1f %% of them |\n", other.c_str(), t.crosses[1],
-              of_warm(t.crosses[1]));
-  const auto of_side = [&](long k) {
-    return t.pedestrian_on_side > 0 ? 100.0 * k / t.pedestrian_on_side : 0.0;
+  // A base count of replans, then how often each backend plans the other side among them.
+  const auto print_crossings = [&](const char* base, long n, const long(&k)[2], const char* what) {
+    std::printf("| both succeed, %s | %ld | %.1f %% |\n", base, n, pct(n));
+    const auto share = [&](long c) { return n > 0 ? 100.0 * c / n : 0.0; };
+    std::printf("| of those, %s plans the other side%s | %ld | %.1f %% of them |\n", main.c_str(), what, k[0],
+                share(k[0]));
+    std::printf("| of those, %s plans the other side%s | %ld | %.1f %% of them |\n", other.c_str(), what,
+                k[1], share(k[1]));
   };
-  std::printf("| both succeed, the pedestrian on a side | %ld | %.1f %% |\n", t.pedestrian_on_side,
-              pct(t.pedestrian_on_side));
-  std::printf("| of those, %s plans the other side (a switch) | %ld | %.1f %% of them |\n", main.c_str(),
-              t.switches[0], of_side(t.switches[0]));
-  std::printf("| of those, %s plans the other side (a switch) | %ld | %.1f %% of them |\n", other.c_str(),
-              t.switches[1], of_side(t.switches[1]));
+  print_crossings("warm start on a side", t.warm_on_side, t.crosses, "");
+  print_crossings("the pedestrian on a side", t.pedestrian_on_side, t.switches, " (a switch)");
   for (const auto& [kind, k] : t.main_failures)
     std::printf("| %s only: %s failed with %s | %ld | |\n", other.c_str(), main.c_str(), kind.c_str(), k);
   for (const auto& [kind, k] : t.shadow_failures)

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "salsa/eval/csv.hpp"
+#include "salsa/rl/episode_record.hpp"
 
 namespace salsa {
 
@@ -105,7 +106,7 @@ EvaluationSample read_evaluation(const std::filesystem::path& episodes_csv, cons
     for (const auto& x : table.numeric_column(m.column))
       if (x) v.push_back(*x);
     if (m.column == "max_norm_risk_0")
-      for (double x : v) s.threshold_reached += x >= 1.0;
+      for (double x : v) s.threshold_reached += reached_threshold(x);
     s.values.push_back(std::move(v));
   }
   return s;

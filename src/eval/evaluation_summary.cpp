@@ -49,7 +49,7 @@ EvaluationSummary summarise_evaluation(const std::vector<EpisodeRecord>& records
     s.timeout += r.end_state == EndState::timeout;
     if (r.cei[0]) {
       ++s.cei_episodes;
-      s.threshold_reached += r.cei[0]->max_norm_risk >= 1.0;
+      s.threshold_reached += reached_threshold(r.cei[0]->max_norm_risk);
     }
   }
   for (const auto& [name, get] : metric_getters()) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "salsa/eval/statistics.hpp"
+#include "salsa/rl/episode_record.hpp"
 
 namespace salsa {
 
@@ -110,7 +111,7 @@ void read_evaluation_metrics(const CsvTable& episodes, RunMetrics& m) {
     if (steer[i] && sidestep[i]) effort[i] = *steer[i] + *sidestep[i];
     if (risk[i]) {
       ++cei;
-      reached += *risk[i] >= 1.0;
+      reached += reached_threshold(*risk[i]);
     }
   }
   m.threshold_reached_rate = cei > 0 ? static_cast<double>(reached) / cei : kNaN;

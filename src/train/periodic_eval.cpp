@@ -45,7 +45,7 @@ PeriodicEval run_periodic_eval(const Policy& policy, const PolicyVector& params,
   for (const RolloutResult& r : batch.results)
     if (r.record.cei[0]) {
       ++cei;
-      reached += r.record.cei[0]->max_norm_risk >= 1.0;
+      reached += reached_threshold(r.record.cei[0]->max_norm_risk);
     }
   if (cei > 0) e.threshold_reached_rate = static_cast<double>(reached) / cei;
   return e;

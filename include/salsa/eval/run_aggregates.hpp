@@ -8,6 +8,7 @@
 // and options. Formulas: docs/statistics.md "Statistics over runs".
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -85,6 +86,12 @@ double probability_of_improvement(std::span<const double> x, std::span<const dou
 IntervalEstimate probability_of_improvement_interval(const std::vector<double>& x,
                                                      const std::vector<double>& y, bool higher_is_better,
                                                      const BootstrapOptions& options);
+
+// An interval of a probability of improvement that excludes 0.5: the runs tell
+// the two apart. False for an undefined (NaN) estimate.
+inline bool told_apart(const IntervalEstimate& p) {
+  return std::isfinite(p.estimate) && (p.lower > 0.5 || p.upper < 0.5);
+}
 
 // One point of a performance profile.
 struct ProfilePoint {

@@ -38,6 +38,9 @@ struct CeiMetrics {
   double mean_norm_risk_until_pass() const;
 };
 
+// MODEL 7: an episode's CEI agent reached its risk threshold when its max risk / theta is >= 1.
+inline bool reached_threshold(double max_norm_risk) { return max_norm_risk >= 1.0; }
+
 inline constexpr double kRiskFloorWindow_s = 1.0;  // [s] the first second, left out of max_norm_risk_after_1s
 
 // Per-term reward totals of an episode (MODEL 6; an ablation reads these): one
