@@ -43,9 +43,10 @@ struct Row {
 };
 
 // Runs `episodes` training episodes on one stage with the default network.
-Row measure(Opponent stage, long episodes, int threads, std::uint64_t seed) {
+Row measure(Opponent stage, long episodes, int threads, std::uint64_t seed, long gradient_chunk) {
   ReinforceOptions o;
   o.episodes = episodes;
+  o.gradient_chunk = gradient_chunk;
   o.curriculum.none_episodes = stage == Opponent::none ? episodes : 0;
   o.curriculum.stationary_episodes = stage == Opponent::stationary ? episodes : 0;
   ReinforceTrainer trainer(o, seed);
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
       ("episodes", "episodes per run on the none and stationary stages (multiple of 20)", cxxopts::value<long>()->default_value("100"))
       ("cei-episodes", "episodes per run on the CEI stage", cxxopts::value<long>()->default_value("40"))
       ("seed", "run seed", cxxopts::value<std::uint64_t>()->default_value("1"))
+      ("gradient-chunk", "batch steps per gradient chunk (default: REINFORCE's)", cxxopts::value<long>()->default_value(std::to_string(ReinforceOptions{}.gradient_chunk)))
       ("out", "also write the table as CSV to this file", cxxopts::value<std::string>()->default_value(""))
       ("h,help", "show this help");
   // clang-format on
@@ -96,10 +98,11 @@ int main(int argc, char** argv) {
   }
   const long n = args["episodes"].as<long>(), n_cei = args["cei-episodes"].as<long>();
   const std::uint64_t seed = args["seed"].as<std::uint64_t>();
+  const long chunk = args["gradient-chunk"].as<long>();
   std::vector<Row> rows;
   for (const Opponent stage : {Opponent::none, Opponent::stationary, Opponent::cei})
     for (const int threads : {1, 2}) {
-      rows.push_back(measure(stage, stage == Opponent::cei ? n_cei : n, threads, seed));
+      rows.push_back(measure(stage, stage == Opponent::cei ? n_cei : n, threads, seed, chunk));
       std::fprintf(stderr, "measured %s on %d threads\n", rows.back().stage.c_str(), threads);
     }
   std::printf(

@@ -411,6 +411,7 @@ void ReinforceTrainer::describe(nlohmann::json& config) const {
                                 {"max_grad_norm", r.max_grad_norm},
                                 {"entropy_coef", r.entropy_coef},
                                 {"init_seed", r.init_seed},
+                                {"gradient_chunk", r.gradient_chunk},
                                 {"adamw",
                                  {{"lr", o.lr},
                                   {"beta1", o.beta1},
@@ -520,6 +521,7 @@ ReinforceOptions reinforce_options(const TrainerConfig& c) {
   if (c.has("lr-schedule")) r.lr_schedule = parse_lr_schedule(c.text("lr-schedule", ""));
   r.eval_every = static_cast<int>(c.integer("eval-every", r.eval_every));
   r.eval_size = static_cast<int>(c.integer("eval-size", r.eval_size));
+  r.gradient_chunk = c.integer("gradient-chunk", r.gradient_chunk);
   r.init_seed = reinforce_init_seed(r, c.seed);
   return r;
 }
@@ -547,7 +549,10 @@ TrainerEntry reinforce_trainer_entry() {
        "reinforce: every K updates, evaluate the policy (mean action, --eval-size CEI episodes of their own "
        "seed stream, not in the budget; curve.csv's eval_* columns) and keep the best as policy_best.bin "
        "(0: off)"},
-      {"eval-size", K::integer, "20", "reinforce: episodes of each --eval-every evaluation"}};
+      {"eval-size", K::integer, "20", "reinforce: episodes of each --eval-every evaluation"},
+      {"gradient-chunk", K::integer, "512",
+       "reinforce: batch steps per gradient chunk, the unit the update's threads share; the result's bytes "
+       "depend on it, never on the thread count"}};
   e.is_valid = [](const TrainerConfig& c) -> std::string {
     try {
       std::string error;

@@ -44,9 +44,9 @@ TEST_CASE("train writes config.json, curve.csv, policy.bin and train_state.bin, 
   CHECK(t.column("wall_s")[0].empty());         // --no-wall-time
   CHECK(t.column("mean_cei_risk")[0].empty());  // no CEI episode on the none stage
   const std::string config = test::read_file(dir / "o" / "config.json");
-  for (const char* key :
-       {"\"lr\": 0.0001", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
-        "\"none_episodes\": 1000", "\"risk_averse\": false", "\"init_seed\"", "\"threads_used\": 2"})
+  for (const char* key : {"\"lr\": 0.0001", "\"gamma\": 0.99", "\"batch_episodes\": 20", "\"hidden_sizes\"",
+                          "\"none_episodes\": 1000", "\"risk_averse\": false", "\"init_seed\"",
+                          "\"threads_used\": 2", "\"gradient_chunk\": 512"})
     CHECK(config.find(key) != std::string::npos);
   const PolicyCheckpoint<float> ckpt = load_policy<float>((dir / "o" / "policy.bin").string());
   CHECK(ckpt.options.hidden_sizes == std::vector<int>{16, 16});
@@ -210,6 +210,7 @@ TEST_CASE("train refuses bad input with one line, exit 2 and no files") {
       {"--lr-schedule cosine", "--lr-schedule 'cosine': unknown; valid: constant, linear"},
       {"--eval-every -1", "ReinforceOptions::eval_every = -1"},
       {"--eval-size 0", "ReinforceOptions::eval_size = 0"},
+      {"--gradient-chunk 0", "ReinforceOptions::gradient_chunk = 0"},
       {"--eval-every x", "--eval-every 'x': expected an integer"},
       {"--checkpoint-every 0", "--checkpoint-every 0: must be >= 1"},
       {"--planner newton", "--planner 'newton': unknown"},

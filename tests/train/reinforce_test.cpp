@@ -105,7 +105,7 @@ TEST_CASE("ReinforceOptions defaults are MODEL 7's and every rule names its fiel
   // The options of issue 12 are off by default.
   CHECK(d.lr_schedule == LrSchedule::constant);
   CHECK(d.eval_every == 0);
-  CHECK(d.gradient_chunk == 2048);
+  CHECK(d.gradient_chunk == 512);
   CHECK(parse_lr_schedule("linear") == LrSchedule::linear);
   CHECK(to_string(LrSchedule::constant) == "constant");
   CHECK_THROWS_WITH_AS(parse_lr_schedule("cosine"), doctest::Contains("valid: constant, linear"),

@@ -85,6 +85,7 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
                            "lr-schedule",
                            "eval-every",
                            "eval-size",
+                           "gradient-chunk",
                            "space",
                            "eval-episodes",
                            "population",
@@ -99,7 +100,7 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
                            "eta-sigma"})
     CHECK(std::count_if(options.begin(), options.end(),
                         [&](const TrainerOption& o) { return o.name == name; }) == 1);
-  CHECK(options.size() == 23);
+  CHECK(options.size() == 24);
   const TrainerOption lr = option_named(r, "lr");
   CHECK(lr.help.find("reinforce: AdamW learning rate") != std::string::npos);
   CHECK(lr.help.find("; openai-es: Adam step size (default 0.01)") != std::string::npos);
