@@ -110,6 +110,11 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" SALSA_BUILD_TYPE_UPPER)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SALSA_BUILD_TYPE_UPPER}}" SALSA_CXX_FLAGS)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/core/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
   "SALSA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";SALSA_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";SALSA_CXX_FLAGS=\"${SALSA_CXX_FLAGS}\"")
+# The leaky ReLU's backward pass vectorises only when the compiler may compute slope * d in
+# every lane (src/nn/layers.cpp); the values do not change, only exception flags nothing reads.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/nn/layers.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+endif()
 if(SALSA_SANITIZE)
   # a program that links the instrumented library needs the runtimes (examples/)
   target_link_options(salsa_core INTERFACE -fsanitize=address,undefined)

@@ -12,12 +12,18 @@
 #
 #   bash benchmarks/parallel_update.sh                       # 3 repeats, about 4 minutes on 2 cores
 #   bash benchmarks/parallel_update.sh --baseline /tmp/old/build/salsa
+#
+# The baseline of results/reinforce/parallel_update.md: `git worktree add /tmp/old 0c7aa77`,
+# its CMakeLists.txt's Release flags set to today's (-O3 -march=x86-64-v3 -mtune=znver3
+# -DNDEBUG; it had -march=native, whose vector width would make it another program), then
+# `cmake -S /tmp/old -B /tmp/old/build && cmake --build /tmp/old/build -j2 --target salsa`.
 #   bash benchmarks/parallel_update.sh --episodes 2000 --repeats 1 --out /tmp/pu   # a check
 #
 # Run it on an idle machine. Writes OUT/parallel_update.md and OUT/parallel_update.csv
 # (default OUT: results/reinforce) and prints the table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+cmdline="bash benchmarks/parallel_update.sh${*:+ $*}"
 
 episodes=12000
 repeats=3
@@ -33,7 +39,7 @@ while [ $# -gt 0 ]; do
     --out) out="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
     --baseline) baseline="$2"; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "parallel_update.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -65,10 +71,10 @@ for r in $(seq 1 "$repeats"); do
   done
 done
 
-"$python" - "$work/runs.csv" "$out" "$threads" <<'EOF'
+"$python" - "$work/runs.csv" "$out" "$threads" "$cmdline" <<'EOF'
 import csv, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-out, threads = sys.argv[2], sys.argv[3]
+out, threads, cmdline = sys.argv[2], sys.argv[3], sys.argv[4]
 labels = []
 for r in rows:
     if r["setting"] not in labels:
@@ -93,9 +99,10 @@ for l in labels:
 table = "\n".join(lines)
 eps = rows[0]["episodes"]
 md = (f"# REINFORCE's parallel update (issue 12 item 6)\n\n"
-      f"Made by `bash benchmarks/parallel_update.sh` (training the basic agent, {eps} episodes, seed 1, "
+      f"Made by `{cmdline}` (training the basic agent, {eps} episodes, seed 1, "
       f"{threads} threads, medians over the runs); the ratios are against the first row."
-      + (" \"baseline\" is a salsa built before the parallel update: its gradient ran on one thread."
+      + (" \"baseline\" is a salsa built before the parallel update (the script's header says how): "
+           "its gradient ran on one thread."
          if labels[0] == "baseline" else "") + f"\n\n{table}\n")
 with open(f"{out}/parallel_update.md.tmp", "w") as fh:
     fh.write(md)

@@ -69,7 +69,19 @@ void leaky_relu_forward(MatRef<S> y_to_h, S slope) {
 
 template <typename S>
 void leaky_relu_backward(ConstMatRef<S> h, S slope, MatRef<S> dh_to_dy) {
-  dh_to_dy = (h.array() > S(0)).select(dh_to_dy.array(), slope * dh_to_dy.array()).matrix();
+  // A plain loop over contiguous columns, which the compiler vectorises with a blend: Eigen
+  // 3.4's select() is scalar and branches on signs that are random, which cost 9.5 % of a
+  // training run's time (perf). The blend needs -fno-trapping-math (CMakeLists.txt: this
+  // file only), so that slope * d may be computed in every lane. The values are the
+  // select's, bit for bit; only floating-point exception flags, which nothing reads, differ.
+  for (Eigen::Index j = 0; j < h.cols(); ++j) {
+    const S* __restrict hj = h.col(j).data();
+    S* __restrict dj = dh_to_dy.col(j).data();
+    for (Eigen::Index i = 0; i < h.rows(); ++i) {
+      const S d = dj[i];
+      dj[i] = hj[i] > S(0) ? d : slope * d;
+    }
+  }
 }
 
 template <typename S>
