@@ -130,6 +130,30 @@ TEST_CASE("LeakyReLU forward and backward match finite differences for several s
   }
 }
 
+TEST_CASE("leaky_relu_backward on a strided float block: bit for bit the select, the rest untouched") {
+  // The backward pass is a plain loop over columns (vectorised); a block of a larger matrix has an
+  // outer stride, 37 rows leave a remainder after the vector lanes, and h = 0 takes the slope.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  Eigen::MatrixXf h_all(40, 9), d_all(40, 9);
+  for (Eigen::Index i = 0; i < h_all.size(); ++i) {
+    h_all.data()[i] = normal(rng);
+    d_all.data()[i] = normal(rng);
+  }
+  h_all(3, 2) = 0.0f;
+  h_all(4, 2) = -0.0f;
+  const float slope = 0.01f;
+  const Eigen::MatrixXf d_before = d_all;
+  leaky_relu_backward<float>(h_all.block(2, 1, 37, 7), slope, d_all.block(2, 1, 37, 7));
+  for (Eigen::Index j = 0; j < 9; ++j)
+    for (Eigen::Index i = 0; i < 40; ++i) {
+      const bool inside = i >= 2 && i < 39 && j >= 1 && j < 8;
+      const float expected =
+          !inside ? d_before(i, j) : (h_all(i, j) > 0.0f ? d_before(i, j) : slope * d_before(i, j));
+      CHECK(d_all(i, j) == expected);
+    }
+}
+
 TEST_CASE("mean squashings (tanh, linear) match finite differences") {
   for (const MeanSquash kind : {MeanSquash::tanh, MeanSquash::linear}) {
     CAPTURE(to_string(kind));
