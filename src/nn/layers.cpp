@@ -74,6 +74,7 @@ void leaky_relu_backward(ConstMatRef<S> h, S slope, MatRef<S> dh_to_dy) {
   // training run's time (perf). The blend needs -fno-trapping-math (CMakeLists.txt: this
   // file only), so that slope * d may be computed in every lane. The values are the
   // select's, bit for bit; only floating-point exception flags, which nothing reads, differ.
+  // h and dh_to_dy never overlap (__restrict): policy_backward passes activations and gradients.
   for (Eigen::Index j = 0; j < h.cols(); ++j) {
     const S* __restrict hj = h.col(j).data();
     S* __restrict dj = dh_to_dy.col(j).data();
