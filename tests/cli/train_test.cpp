@@ -79,6 +79,12 @@ TEST_CASE("--resume after 20 episodes gives the same files as 40 straight, 1 and
   CHECK(other.exit_code == 2);
   CHECK(other.err.find("--resume: option reinforce.adamw.lr is 0.0001 in the saved run but 0.01 now") !=
         std::string::npos);
+  // So is another gradient chunk: it sets the order of the gradient's sums, so the bytes would change.
+  const auto chunk =
+      test::run_salsa(kTiny + "--episodes 60 --gradient-chunk 64 --resume" + out_arg(dir / "split"), dir);
+  CHECK(chunk.exit_code == 2);
+  CHECK(chunk.err.find("--resume: option reinforce.gradient_chunk is 512 in the saved run but 64 now") !=
+        std::string::npos);
 }
 
 TEST_CASE("--eval-every and --lr-schedule linear: eval columns, policy_best.bin, a byte-exact --resume") {
