@@ -251,6 +251,9 @@ add_test(NAME "format: the tree matches .clang-format"
 # Function length: no function over 60 lines without a "Long because" comment (CONVENTIONS).
 add_test(NAME "conventions: no function over 60 lines without a comment saying why"
          COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/long_functions.py ${CMAKE_SOURCE_DIR})
+# The seed study's arithmetic (scripts/seed_study.py draw), against hand-worked values.
+add_test(NAME "scripts: seed_study.py draw against hand-worked values"
+         COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/scripts/test_seed_study.py)
 # The installed library: install into a temporary prefix, then configure, build
 # and run every examples/*/ project against it through find_package(salsa).
 file(GLOB SALSA_EXAMPLES LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/examples/*)

@@ -4,6 +4,7 @@
 usage: seed_study.py sweep RUNS_CSV [RUNS_CSV ...]
        seed_study.py reproduce SEEDS_CSV
        seed_study.py points SWEEP_OUT
+       seed_study.py draw EVAL_DIR [EVAL_DIR ...]
 
 `points` reads a sweep's output folder itself (SWEEP_OUT/points/<point>/seed-<s>/eval/episodes.csv),
 so that a sweep still running, or interrupted, is counted over the seeds it has evaluated.
@@ -15,6 +16,16 @@ episodes with no collision (issue 12's target). For each point of a sweep
 gives the seeds that hold, k/n, with the Wilson 95 % interval, and the median
 over seeds of the success rate, the collision rate and the normalised max
 risk. Standard library only: any python3 runs it.
+
+`draw` separates the evaluation's luck from the training's: each EVAL_DIR holds
+the episodes.csv of one policy on a large draw (scripts/large_draw.sh). From
+its collision rate p_c and its other failure rate p_o it gives the chance that
+the policy holds on a fresh draw of 200 episodes,
+P(no collision) P(at most 10 other failures | no collision)
+= (1 - p_c)^200 P(Binomial(200, p_o / (1 - p_c)) <= 10),
+and for each group of policies (the folder name without its trailing -N) the
+expected number that hold and the chance that at least 9 of 10 do (the
+Poisson-binomial distribution of the count).
 """
 import csv
 import glob
@@ -93,11 +104,61 @@ def reproduce(path):
                   [float(r["max_norm_risk_median"]) for r in rows]))
 
 
+EVAL_EPISODES = 200  # MODEL 7's evaluation
+MAX_FAILURES = 10    # at most 5 % of them not finished
+
+
+def binomial_cdf(k, n, p):
+    return sum(math.comb(n, i) * p ** i * (1 - p) ** (n - i) for i in range(k + 1))
+
+
+def hold_probability(p_collision, p_other, n=EVAL_EPISODES, max_failures=MAX_FAILURES):
+    """P(a fresh draw of n episodes has no collision and at most max_failures other failures)."""
+    if p_collision >= 1:
+        return 0.0
+    return (1 - p_collision) ** n * binomial_cdf(max_failures, n, min(1.0, p_other / (1 - p_collision)))
+
+
+def at_least(k, probabilities):
+    """P(at least k of independent events with these probabilities), the Poisson-binomial tail."""
+    dist = [1.0]  # dist[j] = P(j events so far)
+    for p in probabilities:
+        dist = [(dist[j] if j < len(dist) else 0) * (1 - p) + (dist[j - 1] * p if j > 0 else 0)
+                for j in range(len(dist) + 1)]
+    return sum(dist[k:])
+
+
+def draw(folders):
+    groups, lines = OrderedDict(), []
+    for folder in folders:  # read them all first: a bad folder prints no partial table
+        with open(os.path.join(folder, "episodes.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        if not rows:
+            raise ValueError(f"{folder}/episodes.csv has no episode")
+        n = len(rows)
+        col = sum(r["end_state"] == "collision" for r in rows)
+        other = sum(r["end_state"] not in ("finished", "collision") for r in rows)
+        p = hold_probability(col / n, other / n)
+        lo, hi = wilson(col, n)
+        name = os.path.basename(os.path.normpath(folder))
+        lines.append(f"| {name} | {n} | {col} | {other} | {100 * col / n:.2f} % [{100 * lo:.2f}, {100 * hi:.2f}] | "
+                     f"{p:.3f} |")
+        stem, _, number = name.rpartition("-")
+        groups.setdefault(stem if stem and number.isdigit() else name, []).append(p)
+    print("| policy | episodes | collisions | other failures | collision rate (Wilson 95 %) | "
+          f"P(holds on {EVAL_EPISODES}) |\n|---|---|---|---|---|---|")
+    print("\n".join(lines) + "\n")
+    for group, ps in groups.items():
+        need = math.ceil(0.9 * len(ps))
+        print(f"- {group}: expected {sum(ps):.2f} of {len(ps)} hold on a fresh {EVAL_EPISODES}-episode draw; "
+              f"P(at least {need} of {len(ps)}) = {at_least(need, ps):.3f}")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce", "points"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce", "points", "draw"):
         sys.exit(__doc__.strip().splitlines()[2])
     try:
         {"sweep": lambda: sweep(sys.argv[2:]), "reproduce": lambda: reproduce(sys.argv[2]),
-         "points": lambda: points(sys.argv[2])}[sys.argv[1]]()
+         "points": lambda: points(sys.argv[2]), "draw": lambda: draw(sys.argv[2:])}[sys.argv[1]]()
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"seed_study: {e}")
