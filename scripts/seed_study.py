@@ -5,6 +5,7 @@ usage: seed_study.py sweep RUNS_CSV [RUNS_CSV ...]
        seed_study.py reproduce SEEDS_CSV
        seed_study.py points SWEEP_OUT
        seed_study.py draw EVAL_DIR [EVAL_DIR ...]
+       seed_study.py pair A_DIR [A_DIR ...] -- B_DIR [B_DIR ...]
 
 `points` reads a sweep's output folder itself (SWEEP_OUT/points/<point>/seed-<s>/eval/episodes.csv),
 so that a sweep still running, or interrupted, is counted over the seeds it has evaluated.
@@ -26,6 +27,11 @@ P(no collision) P(at most 10 other failures | no collision)
 and for each group of policies (the folder name without its trailing -N) the
 expected number that hold and the chance that at least 9 of 10 do (the
 Poisson-binomial distribution of the count).
+
+`pair` compares two settings trained on the same seeds, each folder a large
+draw as for `draw`, matched by the seed that ends its name (-N): per seed the
+collisions of A and of B, then the seeds where A has fewer, more, the same,
+and the two-sided exact sign test over the seeds that differ.
 """
 import csv
 import glob
@@ -154,11 +160,56 @@ def draw(folders):
               f"P(at least {need} of {len(ps)}) = {at_least(need, ps):.3f}")
 
 
+def collisions(folder):
+    with open(os.path.join(folder, "episodes.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{folder}/episodes.csv has no episode")
+    return sum(r["end_state"] == "collision" for r in rows), len(rows)
+
+
+def sign_test(fewer, more):
+    """Two-sided exact sign test: P(a split at least this uneven | each side 1/2)."""
+    n, k = fewer + more, min(fewer, more)
+    if n == 0:
+        return 1.0
+    return min(1.0, 2 * sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n)
+
+
+def by_seed(folders):
+    out = OrderedDict()
+    for folder in folders:
+        number = os.path.basename(os.path.normpath(folder)).rpartition("-")[2]
+        if not number.isdigit():
+            raise ValueError(f"{folder}: the name does not end in -SEED")
+        out[int(number)] = collisions(folder)
+    return out
+
+
+def pair(args):
+    if "--" not in args:
+        raise ValueError("pair: give A_DIR ... -- B_DIR ...")
+    cut = args.index("--")
+    a, b = by_seed(args[:cut]), by_seed(args[cut + 1:])
+    if sorted(a) != sorted(b) or not a:
+        raise ValueError(f"pair: the seeds differ: A has {sorted(a)}, B has {sorted(b)}")
+    print("| seed | collisions A | collisions B |\n|---|---|---|")
+    fewer = more = same = 0
+    for seed in sorted(a):
+        (ca, na), (cb, nb) = a[seed], b[seed]
+        print(f"| {seed} | {ca} of {na} | {cb} of {nb} |")
+        fewer += ca / na < cb / nb
+        more += ca / na > cb / nb
+        same += ca / na == cb / nb
+    print(f"\nA has fewer collisions in {fewer} seeds, more in {more}, as many in {same}; "
+          f"sign test over the {fewer + more} that differ: p = {sign_test(fewer, more):.3g}")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce", "points", "draw"):
+    if len(sys.argv) < 3 or sys.argv[1] not in ("sweep", "reproduce", "points", "draw", "pair"):
         sys.exit(__doc__.strip().splitlines()[2])
     try:
         {"sweep": lambda: sweep(sys.argv[2:]), "reproduce": lambda: reproduce(sys.argv[2]),
-         "points": lambda: points(sys.argv[2]), "draw": lambda: draw(sys.argv[2:])}[sys.argv[1]]()
+         "points": lambda: points(sys.argv[2]), "draw": lambda: draw(sys.argv[2:]), "pair": lambda: pair(sys.argv[2:])}[sys.argv[1]]()
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"seed_study: {e}")

@@ -64,6 +64,37 @@ with tempfile.TemporaryDirectory() as tmp:
         if "has no episode" not in str(e):
             failures.append(f"draw of an empty episodes.csv: {e}")
 
+# The sign test: 7 against 3 is 2 (1 + 10 + 45 + 120) / 2^10; 0 against 5 is 2 / 2^5.
+check("sign_test(7, 3)", seed_study.sign_test(7, 3), 2 * 176 / 1024)
+check("sign_test(3, 7)", seed_study.sign_test(3, 7), 2 * 176 / 1024)
+check("sign_test(0, 5)", seed_study.sign_test(0, 5), 0.0625)
+check("sign_test(5, 5)", seed_study.sign_test(5, 5), 1.0)
+check("sign_test(0, 0)", seed_study.sign_test(0, 0), 1.0)
+
+# pair(): seeds 1 and 2 of A against B, matched by the trailing -N.
+with tempfile.TemporaryDirectory() as tmp:
+    def folder(name, states):
+        os.makedirs(os.path.join(tmp, name))
+        with open(os.path.join(tmp, name, "episodes.csv"), "w") as f:
+            f.write("episode,end_state\n" + "".join(f"{i},{s}\n" for i, s in enumerate(states)))
+        return os.path.join(tmp, name)
+    a = [folder("a-1", ["finished", "finished"]), folder("a-2", ["collision", "finished"])]
+    b = [folder("b-2", ["collision", "collision"]), folder("b-1", ["finished", "collision"])]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        seed_study.pair(a + ["--"] + b)
+    text = out.getvalue()
+    for want in ("| 1 | 0 of 2 | 1 of 2 |", "| 2 | 1 of 2 | 2 of 2 |",
+                 "fewer collisions in 2 seeds, more in 0, as many in 0", "p = 0.5"):
+        if want not in text:
+            failures.append(f"pair output lacks {want!r}:\n{text}")
+    try:
+        seed_study.pair(a + ["--"] + b[:1])
+        failures.append("pair over other seeds did not raise")
+    except ValueError as e:
+        if "the seeds differ" not in str(e):
+            failures.append(f"pair over other seeds: {e}")
+
 if failures:
     sys.exit("\n".join(failures))
 print("seed_study: all checks passed")
