@@ -59,9 +59,22 @@ std::vector<double> periodic_eval_values(const PeriodicEval* eval) {
 
 // ---- 3. The best checkpoint -------------------------------------------------------------
 
+std::string_view to_string(BestTieBreak t) { return t == BestTieBreak::latest ? "latest" : "return"; }
+
+BestTieBreak parse_best_tie_break(std::string_view name) {
+  if (name == "return") return BestTieBreak::highest_return;
+  if (name == "latest") return BestTieBreak::latest;
+  throw std::invalid_argument("--best-tie-break '" + std::string(name) + "': unknown; valid: return, latest");
+}
+
+const char* best_checkpoint_criterion(BestTieBreak t) {
+  return t == BestTieBreak::latest ? kBestCheckpointCriterionLatest : kBestCheckpointCriterion;
+}
+
 bool BestCheckpoint::offer(long at, const BatchMeans& m, const PolicyVector& p) {
-  const bool better =
-      step == 0 || m.success_rate > success || (m.success_rate == success && m.mean_return > ret);
+  const bool tie = m.success_rate == success;
+  const bool better = step == 0 || m.success_rate > success ||
+                      (tie && (tie_break == BestTieBreak::latest || m.mean_return > ret));
   if (!better) return false;
   step = at;
   success = m.success_rate;
@@ -96,8 +109,8 @@ void BestCheckpoint::read(std::istream& in, const std::string& source, Eigen::In
 
 // ---- 4. config.json ---------------------------------------------------------------------
 
-nlohmann::json periodic_eval_json(int every, const std::string& steps_noun, int eval_size,
-                                  std::uint64_t seed) {
+nlohmann::json periodic_eval_json(int every, const std::string& steps_noun, int eval_size, std::uint64_t seed,
+                                  BestTieBreak tie_break) {
   return {{"every_" + steps_noun, every},
           {"episodes", eval_size},
           {"seed", periodic_eval_seed(seed)},
@@ -105,7 +118,7 @@ nlohmann::json periodic_eval_json(int every, const std::string& steps_noun, int 
           {"opponent", "cei"},
           {"randomisation", "MODEL 7 evaluation (theta ~ U[0.6, 0.7], offsets ~ U[-0.1, 0.1] m)"},
           {"best_checkpoint", "policy_best.bin"},
-          {"criterion", kBestCheckpointCriterion}};
+          {"criterion", best_checkpoint_criterion(tie_break)}};
 }
 
 }  // namespace salsa

@@ -320,6 +320,7 @@ ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_
       params_(init_params<float>(policy_, options_.init_seed)),
       optimiser_(options_.adamw, policy_.num_params()),
       buffers_(std::make_unique<Buffers>(policy_)) {
+  best_.tie_break = options_.best_tie_break;
   layout_.counter = "update";
   layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
   if (options_.eval_every > 0)
@@ -426,7 +427,8 @@ void ReinforceTrainer::describe(nlohmann::json& config) const {
   nlohmann::json& j = config["run"]["reinforce"];
   if (r.lr_schedule != LrSchedule::constant)
     j["lr_schedule"] = {{"kind", to_string(r.lr_schedule)}, {"episodes", r.episodes}};
-  if (r.eval_every > 0) j["eval"] = periodic_eval_json(r.eval_every, "updates", r.eval_size, seed_);
+  if (r.eval_every > 0)
+    j["eval"] = periodic_eval_json(r.eval_every, "updates", r.eval_size, seed_, r.best_tie_break);
 }
 
 // ---- 8. The trainer's part of the state file -------------------------------------------
@@ -485,6 +487,7 @@ void ReinforceTrainer::read_state(std::istream& in, const std::string& source, c
                              std::to_string(optimiser.state().m.size()) + " moments for " +
                              std::to_string(ckpt.params.size()) + " parameters");
   BestCheckpoint best;
+  best.tie_break = options_.best_tie_break;
   BinaryReader tail(in, source);
   if (options_.eval_every > 0) {
     best.read(in, source, ckpt.params.size());
@@ -521,6 +524,7 @@ ReinforceOptions reinforce_options(const TrainerConfig& c) {
   if (c.has("lr-schedule")) r.lr_schedule = parse_lr_schedule(c.text("lr-schedule", ""));
   r.eval_every = static_cast<int>(c.integer("eval-every", r.eval_every));
   r.eval_size = static_cast<int>(c.integer("eval-size", r.eval_size));
+  if (c.has("best-tie-break")) r.best_tie_break = parse_best_tie_break(c.text("best-tie-break", ""));
   r.gradient_chunk = c.integer("gradient-chunk", r.gradient_chunk);
   r.init_seed = reinforce_init_seed(r, c.seed);
   return r;
@@ -550,6 +554,9 @@ TrainerEntry reinforce_trainer_entry() {
        "seed stream, not in the budget; curve.csv's eval_* columns) and keep the best as policy_best.bin "
        "(0: off)"},
       {"eval-size", K::integer, "20", "reinforce: episodes of each --eval-every evaluation"},
+      {"best-tie-break", K::text, "return",
+       "reinforce: policy_best.bin among evaluations of equal success: return (the highest eval_return) "
+       "or latest (the most-trained)"},
       {"gradient-chunk", K::integer, "512",
        "reinforce: batch steps per gradient chunk, the unit the update's threads share; the result's bytes "
        "depend on it, never on the thread count"}};

@@ -100,6 +100,31 @@ TEST_CASE("BestCheckpoint: highest success, then highest return, the earliest on
   CHECK(b.params == filled(3, 6));
 }
 
+TEST_CASE("BestCheckpoint, tie break latest: highest success, then the latest evaluation") {
+  BestCheckpoint b;
+  b.tie_break = BestTieBreak::latest;
+  CHECK(b.offer(1, means(0.5, 3.0), filled(3, 1)));
+  CHECK(b.offer(2, means(0.5, -2.0), filled(3, 2)));        // same success, lower return: later wins
+  CHECK_FALSE(b.offer(3, means(0.4, 10.0), filled(3, 3)));  // lower success never wins
+  CHECK(b.offer(4, means(0.6, -5.0), filled(3, 4)));
+  CHECK_FALSE(b.offer(5, means(0.5, 9.0), filled(3, 5)));
+  CHECK(b.offer(6, means(0.6, -6.0), filled(3, 6)));
+  CHECK(b.step == 6);
+  CHECK(b.success == 0.6);
+  CHECK(b.ret == -6.0);
+  CHECK(b.params == filled(3, 6));
+}
+
+TEST_CASE("BestTieBreak: names, and an unknown name is refused with the valid ones") {
+  CHECK(parse_best_tie_break("return") == BestTieBreak::highest_return);
+  CHECK(parse_best_tie_break("latest") == BestTieBreak::latest);
+  CHECK(to_string(BestTieBreak::latest) == "latest");
+  CHECK(to_string(BestTieBreak::highest_return) == "return");
+  CHECK_THROWS_WITH_AS(parse_best_tie_break("last"),
+                       doctest::Contains("--best-tie-break 'last': unknown; valid: return, latest"),
+                       std::invalid_argument);
+}
+
 TEST_CASE("BestCheckpoint: write and read round trip, a record of another size is refused") {
   PolicyOptions o;
   o.hidden_sizes = {4};
@@ -137,4 +162,6 @@ TEST_CASE("periodic_eval_json: the schedule under the trainer's noun, the episod
   CHECK(j["best_checkpoint"] == "policy_best.bin");
   CHECK(j["criterion"] == kBestCheckpointCriterion);
   CHECK(periodic_eval_json(2, "updates", 4, 1).contains("every_updates"));
+  CHECK(periodic_eval_json(2, "updates", 4, 1, BestTieBreak::latest)["criterion"] ==
+        kBestCheckpointCriterionLatest);
 }

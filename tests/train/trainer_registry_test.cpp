@@ -85,6 +85,7 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
                            "lr-schedule",
                            "eval-every",
                            "eval-size",
+                           "best-tie-break",
                            "gradient-chunk",
                            "space",
                            "eval-episodes",
@@ -100,12 +101,13 @@ TEST_CASE("the option table: each flag once, shared help joined, refusals say wh
                            "eta-sigma"})
     CHECK(std::count_if(options.begin(), options.end(),
                         [&](const TrainerOption& o) { return o.name == name; }) == 1);
-  CHECK(options.size() == 24);
+  CHECK(options.size() == 25);
   const TrainerOption lr = option_named(r, "lr");
   CHECK(lr.help.find("reinforce: AdamW learning rate") != std::string::npos);
   CHECK(lr.help.find("; openai-es: Adam step size (default 0.01)") != std::string::npos);
   CHECK(option_named(r, "eval-episodes").default_text == "10");
   CHECK(r.where_option_applies("batch") == "--trainer reinforce only");
+  CHECK(r.where_option_applies("best-tie-break") == "--trainer reinforce only");
   for (const TrainerEntry& e : r.entries()) {  // the periodic evaluation is every trainer's (issue 13)
     CHECK(e.reads("eval-every"));
     CHECK(e.reads("eval-size"));

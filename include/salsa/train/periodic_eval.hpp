@@ -14,6 +14,7 @@
 #include <istream>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -34,10 +35,24 @@ std::vector<EpisodeSpec> periodic_eval_specs(int eval_size, std::uint64_t seed);
 // with MODEL 7's evaluation randomisation and both agents played to the end.
 EnvParams periodic_eval_env(const EnvParams& training);
 
+// How the best checkpoint breaks a tie in eval_success_rate.
+enum class BestTieBreak {
+  highest_return,  // the highest eval_return (SB3's EvalCallback ranks by return alone)
+  latest,          // the latest evaluation: the most-trained of the equally successful policies
+};
+// "return" / "latest".
+std::string_view to_string(BestTieBreak t);
+// Parses to_string's names; throws std::invalid_argument listing the valid names.
+BestTieBreak parse_best_tie_break(std::string_view name);
+
 // The best-checkpoint criterion as config.json states it.
 inline constexpr const char* kBestCheckpointCriterion =
     "highest eval_success_rate (robot finished, no collision), then highest eval_return; the earliest "
     "update on a tie";
+inline constexpr const char* kBestCheckpointCriterionLatest =
+    "highest eval_success_rate (robot finished, no collision), then the latest evaluation";
+// The criterion text of `t`.
+const char* best_checkpoint_criterion(BestTieBreak t);
 // The curve.csv columns of a periodic evaluation, in order.
 inline const std::vector<std::string>& periodic_eval_columns() {
   static const std::vector<std::string> columns = {"eval_return", "eval_success_rate", "eval_max_norm_risk",
@@ -66,6 +81,7 @@ struct BestCheckpoint {
   double success = kNotApplicable;  // [-] its eval_success_rate
   double ret = kNotApplicable;      // [-] its eval_return
   PolicyVector params;              // (num_params) its parameters; empty before the first
+  BestTieBreak tie_break = BestTieBreak::highest_return;  // an option of the run, not written by write()
 
   // Takes `params` when the evaluation at `step` beats the best by the criterion; true when it did.
   bool offer(long step, const BatchMeans& means, const PolicyVector& params);
@@ -77,7 +93,7 @@ struct BestCheckpoint {
 };
 
 // config.json's "eval" object: every K `steps_noun` ("updates", "generations"), the episodes, their seed.
-nlohmann::json periodic_eval_json(int every, const std::string& steps_noun, int eval_size,
-                                  std::uint64_t seed);
+nlohmann::json periodic_eval_json(int every, const std::string& steps_noun, int eval_size, std::uint64_t seed,
+                                  BestTieBreak tie_break = BestTieBreak::highest_return);
 
 }  // namespace salsa

@@ -83,6 +83,7 @@ struct ReinforceOptions {
   int eval_every = 0;  // [-] updates between periodic evaluations (and best-checkpoint selection); 0: none
   int eval_size = 20;  // [-] mean-action CEI episodes of each periodic evaluation (own seed stream, not in
                        // the training budget; MODEL 7's evaluation randomisation)
+  BestTieBreak best_tie_break = BestTieBreak::highest_return;  // [-] among equally successful evaluations
   long gradient_chunk = 512;  // [-] batch columns per policy_gradient call: the unit the update's threads
                               // share and the order of its sums (the bytes depend on it, not on threads)
 
