@@ -57,13 +57,15 @@ struct ReproduceArgs {
   int eval_episodes = kPaperEvalEpisodes;
   std::string hidden = "256,256,256";
   std::string planner = "sqp";
-  std::string policy_choice =
-      "final";  // "final" (policy.bin) or "best" (policy_best.bin, train --eval-every)
+  std::string policy_choice = "best";  // "best" (policy_best.bin, train --eval-every) or "final" (policy.bin)
+  int best_eval_size = 500;  // [-] episodes of each periodic evaluation when policy_choice is "best"
 };
 
 // Updates between the periodic evaluations of training when --policy-choice best
 // (fewer when the run has fewer updates, so that there is a best checkpoint).
-constexpr int kBestEvalEvery = 10;
+// Every 50 updates of 500 episodes: 12 evaluations that can tell a policy that
+// collides in 0.5 % of its episodes from one that does not (results/reinforce/report.md).
+constexpr int kBestEvalEvery = 50;
 
 // --eval-every for a training of `episodes` in batches of 20.
 long best_eval_every(long episodes) {
@@ -231,6 +233,7 @@ ReproduceArgs read_reproduce_args(const cxxopts::ParseResult& args) {
   if (a.policy_choice != "final" && a.policy_choice != "best")
     throw UsageError("--policy-choice '" + a.policy_choice +
                      "': unknown; valid: final (policy.bin), best (policy_best.bin)");
+  a.best_eval_size = read_positive(args, "best-eval-size");
   return a;
 }
 
@@ -335,9 +338,11 @@ std::string report_markdown(const ReproduceArgs& a, const std::vector<std::strin
      << fmt("%g", reinforce_adamw_defaults().lr) << ", not the paper's 1e-3 (docs/training.md).\n"
      << (a.policy_choice == "best"
              ? "- Evaluated policy: each training's best checkpoint (`policy_best.bin`: every " +
-                   std::to_string(best_eval_every(a.train_episodes)) +
-                   " updates, 20 mean-action CEI episodes of their own seed stream; the criterion is in "
-                   "`train-*/config.json`), not its final `policy.bin`.\n"
+                   std::to_string(best_eval_every(a.train_episodes)) + " updates, " +
+                   std::to_string(a.best_eval_size) +
+                   " mean-action CEI episodes of their own seed stream, the latest of the evaluations "
+                   "with the highest success; the criterion is in `train-*/config.json`), not its final "
+                   "`policy.bin`.\n"
              : std::string())
      << "- Rewards (MODEL 6): `basic`; `risk-averse` adds -0.1 x the CEI pedestrian's perceived risk per "
         "step.\n"
@@ -522,7 +527,11 @@ SeedOutcome run_pipeline(const ReproduceArgs& a, const std::vector<std::string>&
                                       dir.string()};
     std::vector<fs::path> outputs = {dir / "policy.bin", dir / "curve.csv"};
     if (a.policy_choice == "best") {
-      words.insert(words.end(), {"--eval-every", std::to_string(best_eval_every(a.train_episodes))});
+      // The latest of the most successful evaluations: a tie on success broken by the
+      // return picks an early checkpoint that has not learned the reward's risk term.
+      words.insert(words.end(),
+                   {"--eval-every", std::to_string(best_eval_every(a.train_episodes)), "--eval-size",
+                    std::to_string(a.best_eval_size), "--best-tie-break", "latest"});
       outputs.push_back(dir / "policy_best.bin");
     }
     runner.stage("train-" + r.label, "salsa " + shell_join(words), stage_key(words), outputs,
@@ -651,6 +660,8 @@ std::vector<std::string> seed_command(const ReproduceArgs& b) {
           b.planner,
           "--policy-choice",
           b.policy_choice,
+          "--best-eval-size",
+          std::to_string(b.best_eval_size),
           "--no-replay",
           "--no-figures",
           "--threads",
@@ -827,8 +838,11 @@ int run_reproduce(int argc, char** argv) {
       ("eval-episodes", "evaluation episodes per robot (default 200, --quick 50)", cxxopts::value<int>())
       ("hidden", "hidden layer widths of the policy (MODEL 7: 256,256,256)", cxxopts::value<std::string>()->default_value("256,256,256"))
       ("planner", "CEI replan solver: sqp, slsqp, mma, ccsaq, ipopt", cxxopts::value<std::string>()->default_value("sqp"))
-      ("policy-choice", "which policy of each training the evaluation uses: final (policy.bin) or best "
-                        "(policy_best.bin: training evaluates every 10 updates, train --eval-every)", cxxopts::value<std::string>()->default_value("final"))
+      ("policy-choice", "which policy of each training the evaluation uses: best (policy_best.bin: training "
+                        "evaluates every 50 updates, train --eval-every, and keeps the latest of the most "
+                        "successful) or final (policy.bin)", cxxopts::value<std::string>()->default_value("best"))
+      ("best-eval-size", "episodes of each periodic evaluation of --policy-choice best (train --eval-size)",
+                         cxxopts::value<int>()->default_value("500"))
       ("seeds", "training seeds per agent: --seed, --seed + 1, ...; each seed's run goes into OUT/seed-S and "
                 "report.md counts the seeds in which each claim holds (default 1: the paper's single run in OUT)", cxxopts::value<int>())
       ("no-replay", "skip the replay page (replay.html)")

@@ -31,8 +31,9 @@ TEST_CASE("reproduce: a tiny run writes every stage's output and the report, the
   const fs::path dir = test::scratch_dir("reproduce_tiny");
   const fs::path out = dir / "paper";
   const bool figures = have_matplotlib();
-  const std::string tiny = "reproduce --train-episodes 40 --eval-episodes 3 --hidden 8 --threads 2 " +
-                           std::string(figures ? "" : "--no-figures ") + "--out '" + out.string() + "'";
+  const std::string tiny =
+      "reproduce --train-episodes 40 --eval-episodes 3 --hidden 8 --best-eval-size 4 --threads 2 " +
+      std::string(figures ? "" : "--no-figures ") + "--out '" + out.string() + "'";
   const auto first = test::run_salsa(tiny, dir);
   INFO(first.err);
   REQUIRE(first.exit_code == 0);
@@ -118,6 +119,7 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
       {"--planner newton", "--planner 'newton': unknown"},
       {"--policy-choice worst", "--policy-choice 'worst': unknown; valid: final (policy.bin), best"},
       {"--seeds 0", "--seeds 0: must be a positive number"},
+      {"--best-eval-size 0", "--best-eval-size 0: must be a positive number"},
   };
   for (const auto& [args, expected] : cases) {
     test::check_refused("reproduce " + args + " --out '" + (dir / "o").string() + "'", expected, dir);
@@ -125,12 +127,14 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
   }
 }
 
-TEST_CASE("reproduce --policy-choice best: training evaluates periodically, evaluate reads policy_best.bin") {
+TEST_CASE(
+    "reproduce, by default --policy-choice best: training evaluates periodically, evaluate reads "
+    "policy_best.bin") {
   const fs::path dir = test::scratch_dir("reproduce_best");
   const fs::path out = dir / "paper";
   const auto r = test::run_salsa(
       "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
-      "--no-figures --policy-choice best --out '" +
+      "--no-figures --best-eval-size 3 --out '" +
           out.string() + "'",
       dir);
   INFO(r.err);
@@ -141,17 +145,42 @@ TEST_CASE("reproduce --policy-choice best: training evaluates periodically, eval
     const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
     CHECK(config.find("policy_best.bin") != std::string::npos);
   }
-  CHECK(r.err.find("--eval-every 2") != std::string::npos);  // 2 updates of 20 episodes
+  // 2 updates of 20 episodes; the latest of the most successful evaluations
+  CHECK(r.err.find("--eval-every 2 --eval-size 3 --best-tie-break latest") != std::string::npos);
+  const std::string train_config = test::read_file(out / "train-risk-averse" / "config.json");
+  CHECK(train_config.find("then the latest evaluation") != std::string::npos);
   const std::string report = test::read_file(out / "report.md");
-  CHECK(report.find("best checkpoint (`policy_best.bin`: every 2 updates") != std::string::npos);
+  CHECK(report.find("best checkpoint (`policy_best.bin`: every 2 updates, 3 mean-action CEI episodes") !=
+        std::string::npos);
   CHECK(report.find("normalised max risk after the first second") != std::string::npos);
+}
+
+TEST_CASE("reproduce --policy-choice final: no periodic evaluation, evaluate reads policy.bin") {
+  const fs::path dir = test::scratch_dir("reproduce_final");
+  const fs::path out = dir / "paper";
+  const auto r = test::run_salsa(
+      "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
+      "--no-figures --no-replay --policy-choice final --out '" +
+          out.string() + "'",
+      dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  for (const char* agent : {"basic", "risk-averse"}) {
+    INFO(agent);
+    CHECK_FALSE(fs::exists(out / ("train-" + std::string(agent)) / "policy_best.bin"));
+    const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
+    CHECK(config.find("policy_best.bin") == std::string::npos);
+    CHECK(config.find("policy.bin") != std::string::npos);
+  }
+  CHECK(r.err.find("--eval-every") == std::string::npos);
+  CHECK(test::read_file(out / "report.md").find("best checkpoint") == std::string::npos);
 }
 
 TEST_CASE("reproduce --seeds 2: one run per seed, the claims counted over seeds, the pooled statistics") {
   const fs::path dir = test::scratch_dir("reproduce_seeds");
   const fs::path out = dir / "seeds";
   const bool figures = have_matplotlib();
-  const std::string tiny = "--train-episodes 40 --eval-episodes 3 --hidden 8 --threads 2 ";
+  const std::string tiny = "--train-episodes 40 --eval-episodes 3 --hidden 8 --best-eval-size 4 --threads 2 ";
   const auto r = test::run_salsa("reproduce --seeds 2 --seed 4 " + tiny + (figures ? "" : "--no-figures ") +
                                      "--out '" + out.string() + "'",
                                  dir);
