@@ -3,12 +3,14 @@
 
 usage: seed_study.py sweep RUNS_CSV [RUNS_CSV ...]
        seed_study.py reproduce SEEDS_CSV
-       seed_study.py points SWEEP_OUT
+       seed_study.py points SWEEP_OUT [EVAL_SUBDIR]
        seed_study.py draw EVAL_DIR [EVAL_DIR ...]
        seed_study.py pair A_DIR [A_DIR ...] -- B_DIR [B_DIR ...]
 
 `points` reads a sweep's output folder itself (SWEEP_OUT/points/<point>/seed-<s>/eval/episodes.csv),
 so that a sweep still running, or interrupted, is counted over the seeds it has evaluated.
+EVAL_SUBDIR (default eval) reads another evaluation of each seed instead, such as the eval-best/
+that `salsa evaluate --policy-choice best` wrote for the run's policy_best.bin.
 
 A policy "holds" when it finishes at least 95 % of its MODEL 7 evaluation
 episodes with no collision (issue 12's target). For each point of a sweep
@@ -78,10 +80,10 @@ def sweep(paths):
                       [float(r["max_norm_risk"]) for r in rows if r["max_norm_risk"]]))
 
 
-def points(folder):
+def points(folder, sub="eval"):
     print(HEADER.format(what="point"))
     for point in sorted(glob.glob(os.path.join(folder, "points", "*"))):
-        seeds = sorted(glob.glob(os.path.join(point, "seed-*", "eval", "episodes.csv")),
+        seeds = sorted(glob.glob(os.path.join(point, "seed-*", sub, "episodes.csv")),
                        key=lambda p: int(p.split(os.sep)[-3].split("-")[1]))
         fin, col, risk = [], [], []
         for path in seeds:
@@ -210,6 +212,6 @@ if __name__ == "__main__":
         sys.exit(__doc__.strip().splitlines()[2])
     try:
         {"sweep": lambda: sweep(sys.argv[2:]), "reproduce": lambda: reproduce(sys.argv[2]),
-         "points": lambda: points(sys.argv[2]), "draw": lambda: draw(sys.argv[2:]), "pair": lambda: pair(sys.argv[2:])}[sys.argv[1]]()
+         "points": lambda: points(*sys.argv[2:4]), "draw": lambda: draw(sys.argv[2:]), "pair": lambda: pair(sys.argv[2:])}[sys.argv[1]]()
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"seed_study: {e}")
