@@ -127,24 +127,39 @@ TEST_CASE("reproduce: bad options stop before any stage with one line") {
   }
 }
 
+namespace {
+
+// A tiny two-update reproduce run into `out`, with `options`; it must succeed.
+test::CommandResult tiny_reproduce(const fs::path& out, const std::string& options) {
+  const auto r = test::run_salsa(
+      "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
+      "--no-figures " +
+          options + " --out '" + out.string() + "'",
+      out.parent_path());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return r;
+}
+
+// Each agent's training wrote policy_best.bin or not (`best`), and its evaluation read that file.
+void check_evaluated_policy(const fs::path& out, bool best) {
+  for (const char* agent : {"basic", "risk-averse"}) {
+    INFO(agent);
+    CHECK(fs::exists(out / ("train-" + std::string(agent)) / "policy_best.bin") == best);
+    const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
+    CHECK((config.find("policy_best.bin") != std::string::npos) == best);
+    CHECK(config.find(best ? "policy_best.bin" : "policy.bin") != std::string::npos);
+  }
+}
+
+}  // namespace
+
 TEST_CASE(
     "reproduce, by default --policy-choice best: training evaluates periodically, evaluate reads "
     "policy_best.bin") {
-  const fs::path dir = test::scratch_dir("reproduce_best");
-  const fs::path out = dir / "paper";
-  const auto r = test::run_salsa(
-      "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
-      "--no-figures --best-eval-size 3 --out '" +
-          out.string() + "'",
-      dir);
-  INFO(r.err);
-  REQUIRE(r.exit_code == 0);
-  for (const char* agent : {"basic", "risk-averse"}) {
-    INFO(agent);
-    CHECK(fs::exists(out / ("train-" + std::string(agent)) / "policy_best.bin"));
-    const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
-    CHECK(config.find("policy_best.bin") != std::string::npos);
-  }
+  const fs::path out = test::scratch_dir("reproduce_best") / "paper";
+  const auto r = tiny_reproduce(out, "--best-eval-size 3");
+  check_evaluated_policy(out, true);
   // 2 updates of 20 episodes; the latest of the most successful evaluations
   CHECK(r.err.find("--eval-every 2 --eval-size 3 --best-tie-break latest") != std::string::npos);
   const std::string train_config = test::read_file(out / "train-risk-averse" / "config.json");
@@ -156,22 +171,9 @@ TEST_CASE(
 }
 
 TEST_CASE("reproduce --policy-choice final: no periodic evaluation, evaluate reads policy.bin") {
-  const fs::path dir = test::scratch_dir("reproduce_final");
-  const fs::path out = dir / "paper";
-  const auto r = test::run_salsa(
-      "reproduce --train-episodes 40 --eval-episodes 2 --hidden 8 --threads 2 "
-      "--no-figures --no-replay --policy-choice final --out '" +
-          out.string() + "'",
-      dir);
-  INFO(r.err);
-  REQUIRE(r.exit_code == 0);
-  for (const char* agent : {"basic", "risk-averse"}) {
-    INFO(agent);
-    CHECK_FALSE(fs::exists(out / ("train-" + std::string(agent)) / "policy_best.bin"));
-    const std::string config = test::read_file(out / ("eval-" + std::string(agent)) / "config.json");
-    CHECK(config.find("policy_best.bin") == std::string::npos);
-    CHECK(config.find("policy.bin") != std::string::npos);
-  }
+  const fs::path out = test::scratch_dir("reproduce_final") / "paper";
+  const auto r = tiny_reproduce(out, "--no-replay --policy-choice final");
+  check_evaluated_policy(out, false);
   CHECK(r.err.find("--eval-every") == std::string::npos);
   CHECK(test::read_file(out / "report.md").find("best checkpoint") == std::string::npos);
 }
