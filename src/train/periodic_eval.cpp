@@ -71,7 +71,7 @@ const char* best_checkpoint_criterion(BestTieBreak t) {
   return t == BestTieBreak::latest ? kBestCheckpointCriterionLatest : kBestCheckpointCriterion;
 }
 
-bool BestCheckpoint::offer(long at, const BatchMeans& m, const PolicyVector& p) {
+bool BestCheckpoint::offer(long at, const BatchMeans& m, const PolicyVector& p, BestTieBreak tie_break) {
   const bool tie = m.success_rate == success;
   const bool better = step == 0 || m.success_rate > success ||
                       (tie && (tie_break == BestTieBreak::latest || m.mean_return > ret));

@@ -320,7 +320,6 @@ ReinforceTrainer::ReinforceTrainer(const ReinforceOptions& options, std::uint64_
       params_(init_params<float>(policy_, options_.init_seed)),
       optimiser_(options_.adamw, policy_.num_params()),
       buffers_(std::make_unique<Buffers>(policy_)) {
-  best_.tie_break = options_.best_tie_break;
   layout_.counter = "update";
   layout_.extra_columns = {"grad_norm", "objective", "mean_std"};
   if (options_.eval_every > 0)
@@ -351,7 +350,7 @@ void ReinforceTrainer::evaluate_periodically(const EnvParams& env, int threads, 
   const std::vector<double> values = periodic_eval_values(&e);
   out.extra.insert(out.extra.end(), values.begin(), values.end());
   out.overhead_wall_s += e.wall_s;
-  best_.offer(update, e.means, params_);
+  best_.offer(update, e.means, params_, options_.best_tie_break);
 }
 
 ReinforceTrainer::~ReinforceTrainer() = default;
@@ -487,7 +486,6 @@ void ReinforceTrainer::read_state(std::istream& in, const std::string& source, c
                              std::to_string(optimiser.state().m.size()) + " moments for " +
                              std::to_string(ckpt.params.size()) + " parameters");
   BestCheckpoint best;
-  best.tie_break = options_.best_tie_break;
   BinaryReader tail(in, source);
   if (options_.eval_every > 0) {
     best.read(in, source, ckpt.params.size());

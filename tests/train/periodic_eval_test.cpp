@@ -102,13 +102,13 @@ TEST_CASE("BestCheckpoint: highest success, then highest return, the earliest on
 
 TEST_CASE("BestCheckpoint, tie break latest: highest success, then the latest evaluation") {
   BestCheckpoint b;
-  b.tie_break = BestTieBreak::latest;
-  CHECK(b.offer(1, means(0.5, 3.0), filled(3, 1)));
-  CHECK(b.offer(2, means(0.5, -2.0), filled(3, 2)));        // same success, lower return: later wins
-  CHECK_FALSE(b.offer(3, means(0.4, 10.0), filled(3, 3)));  // lower success never wins
-  CHECK(b.offer(4, means(0.6, -5.0), filled(3, 4)));
-  CHECK_FALSE(b.offer(5, means(0.5, 9.0), filled(3, 5)));
-  CHECK(b.offer(6, means(0.6, -6.0), filled(3, 6)));
+  const BestTieBreak latest = BestTieBreak::latest;
+  CHECK(b.offer(1, means(0.5, 3.0), filled(3, 1), latest));
+  CHECK(b.offer(2, means(0.5, -2.0), filled(3, 2), latest));        // same success, lower return: later wins
+  CHECK_FALSE(b.offer(3, means(0.4, 10.0), filled(3, 3), latest));  // lower success never wins
+  CHECK(b.offer(4, means(0.6, -5.0), filled(3, 4), latest));
+  CHECK_FALSE(b.offer(5, means(0.5, 9.0), filled(3, 5), latest));
+  CHECK(b.offer(6, means(0.6, -6.0), filled(3, 6), latest));
   CHECK(b.step == 6);
   CHECK(b.success == 0.6);
   CHECK(b.ret == -6.0);

@@ -81,10 +81,11 @@ struct BestCheckpoint {
   double success = kNotApplicable;  // [-] its eval_success_rate
   double ret = kNotApplicable;      // [-] its eval_return
   PolicyVector params;              // (num_params) its parameters; empty before the first
-  BestTieBreak tie_break = BestTieBreak::highest_return;  // an option of the run, not written by write()
 
-  // Takes `params` when the evaluation at `step` beats the best by the criterion; true when it did.
-  bool offer(long step, const BatchMeans& means, const PolicyVector& params);
+  // Takes `params` when the evaluation at `step` beats the best by the criterion (a tie in
+  // success broken by `tie_break`, an option of the run); true when it did.
+  bool offer(long step, const BatchMeans& means, const PolicyVector& params,
+             BestTieBreak tie_break = BestTieBreak::highest_return);
   // Writes step, success, return and (step > 0) the policy record.
   void write(std::ostream& out, const Policy& policy) const;
   // Reads what write() wrote; throws std::runtime_error naming `source` when the
