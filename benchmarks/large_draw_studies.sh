@@ -14,14 +14,12 @@ out=${1:-results/reinforce/large-draw}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 r=results/reinforce
-final_ra() {  # the final policy.bin of the risk-averse default, seed $1
-  if [ "$1" -le 10 ]; then echo "results/paper-seeds/seed-$1/train-risk-averse/policy.bin"
-  else echo "$r/best-latest-risk-averse-seeds11-30/points/01_best-tie-break=latest/seed-$1/train/policy.bin"; fi
+ra() {  # ra SEED FILE: FILE (policy.bin, policy_best.bin) of the risk-averse default's training of SEED
+  if [ "$1" -le 10 ]; then echo "results/paper-seeds/seed-$1/train-risk-averse/$2"
+  else echo "$r/best-latest-risk-averse-seeds11-30/points/01_best-tie-break=latest/seed-$1/train/$2"; fi
 }
-best_ra() {
-  if [ "$1" -le 10 ]; then echo "results/paper-seeds/seed-$1/train-risk-averse/policy_best.bin"
-  else echo "$r/best-latest-risk-averse-seeds11-30/points/01_best-tie-break=latest/seed-$1/train/policy_best.bin"; fi
-}
+final_ra() { ra "$1" policy.bin; }
+best_ra() { ra "$1" policy_best.bin; }
 for f in $(for s in $(seq 1 30); do final_ra "$s"; best_ra "$s"; done) \
   $r/{clip-risk-averse,linear-risk-averse,batch40-risk-averse}/points/*/seed-1/train/policy.bin \
   $r/clip-risk-averse-seeds11-20/points/02_max-grad-norm=1/seed-20/train/policy.bin \

@@ -136,16 +136,20 @@ def at_least(k, probabilities):
     return sum(dist[k:])
 
 
+def end_counts(folder):
+    """(collisions, other failures, episodes) of FOLDER/episodes.csv; ValueError when it has none."""
+    with open(os.path.join(folder, "episodes.csv"), newline="") as f:
+        states = [r["end_state"] for r in csv.DictReader(f)]
+    if not states:
+        raise ValueError(f"{folder}/episodes.csv has no episode")
+    col = states.count("collision")
+    return col, len(states) - states.count("finished") - col, len(states)
+
+
 def draw(folders):
     groups, lines = OrderedDict(), []
     for folder in folders:  # read them all first: a bad folder prints no partial table
-        with open(os.path.join(folder, "episodes.csv"), newline="") as f:
-            rows = list(csv.DictReader(f))
-        if not rows:
-            raise ValueError(f"{folder}/episodes.csv has no episode")
-        n = len(rows)
-        col = sum(r["end_state"] == "collision" for r in rows)
-        other = sum(r["end_state"] not in ("finished", "collision") for r in rows)
+        col, other, n = end_counts(folder)
         p = hold_probability(col / n, other / n)
         lo, hi = wilson(col, n)
         name = os.path.basename(os.path.normpath(folder))
@@ -162,14 +166,6 @@ def draw(folders):
               f"P(at least {need} of {len(ps)}) = {at_least(need, ps):.3f}")
 
 
-def collisions(folder):
-    with open(os.path.join(folder, "episodes.csv"), newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise ValueError(f"{folder}/episodes.csv has no episode")
-    return sum(r["end_state"] == "collision" for r in rows), len(rows)
-
-
 def sign_test(fewer, more):
     """Two-sided exact sign test: P(a split at least this uneven | each side 1/2)."""
     n, k = fewer + more, min(fewer, more)
@@ -184,7 +180,8 @@ def by_seed(folders):
         number = os.path.basename(os.path.normpath(folder)).rpartition("-")[2]
         if not number.isdigit():
             raise ValueError(f"{folder}: the name does not end in -SEED")
-        out[int(number)] = collisions(folder)
+        col, _, n = end_counts(folder)
+        out[int(number)] = col, n
     return out
 
 

@@ -16,6 +16,14 @@ spec.loader.exec_module(seed_study)
 failures = []
 
 
+def episodes_folder(parent, name, states):
+    """PARENT/NAME/episodes.csv with one episode per end state; returns the folder."""
+    os.makedirs(os.path.join(parent, name))
+    with open(os.path.join(parent, name, "episodes.csv"), "w") as f:
+        f.write("episode,end_state\n" + "".join(f"{i},{s}\n" for i, s in enumerate(states)))
+    return os.path.join(parent, name)
+
+
 def check(what, got, want, tol=1e-12):
     if not math.isclose(got, want, rel_tol=tol, abs_tol=tol):
         failures.append(f"{what}: got {got!r}, want {want!r}")
@@ -40,25 +48,19 @@ check("at_least(2, [.9, .8, .5])", seed_study.at_least(2, [0.9, 0.8, 0.5]), 0.9 
 
 # draw() over two folders of one group: 1 collision in 4, and 4 finished.
 with tempfile.TemporaryDirectory() as tmp:
-    for name, states in (("agent-1", ["finished", "collision", "finished", "finished"]),
-                         ("agent-2", ["finished"] * 4)):
-        os.makedirs(os.path.join(tmp, name))
-        with open(os.path.join(tmp, name, "episodes.csv"), "w") as f:
-            f.write("episode,end_state\n" + "".join(f"{i},{s}\n" for i, s in enumerate(states)))
+    agents = [episodes_folder(tmp, "agent-1", ["finished", "collision", "finished", "finished"]),
+              episodes_folder(tmp, "agent-2", ["finished"] * 4)]
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        seed_study.draw([os.path.join(tmp, "agent-1"), os.path.join(tmp, "agent-2")])
+        seed_study.draw(agents)
     text = out.getvalue()
     p1 = 0.75 ** 200
     for want in ("| agent-1 | 4 | 1 | 0 | 25.00 % [", f"| {p1:.3f} |", "| agent-2 | 4 | 0 | 0 | 0.00 % [",
                  f"- agent: expected {p1 + 1:.2f} of 2 hold", f"P(at least 2 of 2) = {p1:.3f}"):
         if want not in text:
             failures.append(f"draw output lacks {want!r}:\n{text}")
-    os.makedirs(os.path.join(tmp, "empty"))
-    with open(os.path.join(tmp, "empty", "episodes.csv"), "w") as f:
-        f.write("episode,end_state\n")
     try:
-        seed_study.draw([os.path.join(tmp, "empty")])
+        seed_study.draw([episodes_folder(tmp, "empty", [])])
         failures.append("draw of an empty episodes.csv did not raise")
     except ValueError as e:
         if "has no episode" not in str(e):
@@ -73,13 +75,8 @@ check("sign_test(0, 0)", seed_study.sign_test(0, 0), 1.0)
 
 # pair(): seeds 1 and 2 of A against B, matched by the trailing -N.
 with tempfile.TemporaryDirectory() as tmp:
-    def folder(name, states):
-        os.makedirs(os.path.join(tmp, name))
-        with open(os.path.join(tmp, name, "episodes.csv"), "w") as f:
-            f.write("episode,end_state\n" + "".join(f"{i},{s}\n" for i, s in enumerate(states)))
-        return os.path.join(tmp, name)
-    a = [folder("a-1", ["finished", "finished"]), folder("a-2", ["collision", "finished"])]
-    b = [folder("b-2", ["collision", "collision"]), folder("b-1", ["finished", "collision"])]
+    a = [episodes_folder(tmp, "a-1", ["finished", "finished"]), episodes_folder(tmp, "a-2", ["collision", "finished"])]
+    b = [episodes_folder(tmp, "b-2", ["collision", "collision"]), episodes_folder(tmp, "b-1", ["finished", "collision"])]
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         seed_study.pair(a + ["--"] + b)
