@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
       ("shadow", "also solve every replan with this planner and tally both outcomes", cxxopts::value<std::string>())
       ("reference", "episodes.csv of the reference run (same seed and episodes)", cxxopts::value<std::string>())
       ("sqp-restarts", "SqpOptions::restarts", cxxopts::value<int>())
+      ("ipopt-restarts", "IpoptOptions::restarts", cxxopts::value<int>())
       ("sqp-max-iterations", "SqpOptions::max_iterations", cxxopts::value<int>())
       ("sqp-step-tolerance", "SqpOptions::step_tolerance", cxxopts::value<double>())
       ("sqp-reduction-tolerance", "SqpOptions::reduction_tolerance", cxxopts::value<double>())
@@ -128,6 +129,7 @@ int main(int argc, char** argv) {
   }
   SqpOptions& sqp = cei.planner.sqp;
   if (args.count("sqp-restarts")) sqp.restarts = args["sqp-restarts"].as<int>();
+  if (args.count("ipopt-restarts")) cei.planner.ipopt.restarts = args["ipopt-restarts"].as<int>();
   if (args.count("sqp-max-iterations")) sqp.max_iterations = args["sqp-max-iterations"].as<int>();
   if (args.count("sqp-step-tolerance")) sqp.step_tolerance = args["sqp-step-tolerance"].as<double>();
   if (args.count("sqp-reduction-tolerance"))

@@ -168,7 +168,7 @@ std::string IpoptSummary::brief_report() const {
                 status_name.c_str(), iterations, f_evaluations, derivative_evaluations, hessian_evaluations,
                 cost, max_violation, wall_s * 1e6, evaluation_s * 1e6, hessian_s * 1e6,
                 linear_solver_s * 1e6);
-  return buf;
+  return restarts == 0 ? std::string(buf) : std::string(buf) + ", " + std::to_string(restarts) + " restarts";
 }
 
 #ifndef SALSA_HAVE_IPOPT
@@ -390,12 +390,9 @@ double linear_solver_seconds(Ipopt::IpoptApplication& app) {
   return data->TimingStats().PDSystemSolverTotal().TotalWallclockTime();
 }
 
-}  // namespace
-
-IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOptions& options,
-                                std::vector<double>& z) {
-  const auto t0 = SteadyClock::now();
-  IpoptSummary s;
+// One IPOPT solve from z (its final point written back), its counts and times added to s.
+Ipopt::ApplicationReturnStatus solve_once(const PlannerProblem& problem, const PlannerOptions& options,
+                                          std::vector<double>& z, IpoptSummary& s) {
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
   try {
     // Held until app (and MUMPS's instance in it) is destroyed.
@@ -408,13 +405,31 @@ IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOpti
       const Ipopt::SmartPtr<Ipopt::TNLP> nlp = new ReplanTnlp(problem, z, s);
       status = app->OptimizeTNLP(nlp);
       const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics();
-      if (Ipopt::IsValid(stats)) s.iterations = stats->IterationCount();
-      s.linear_solver_s = linear_solver_seconds(*app);
+      if (Ipopt::IsValid(stats)) s.iterations += stats->IterationCount();
+      s.linear_solver_s += linear_solver_seconds(*app);
     }
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception&) {
     status = Ipopt::NonIpopt_Exception_Thrown;
+  }
+  return status;
+}
+
+}  // namespace
+
+IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOptions& options,
+                                std::vector<double>& z) {
+  const auto t0 = SteadyClock::now();
+  IpoptSummary s;
+  Ipopt::ApplicationReturnStatus status = solve_once(problem, options, z, s);
+  const auto succeeded = [](Ipopt::ApplicationReturnStatus st) {
+    return st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+  };
+  for (int k = 1; k <= options.ipopt.restarts && !succeeded(status); ++k) {
+    replan_restart_point(k, options.sqp.restart_steps, problem.params->belief_points(), z.data());
+    s.restarts = k;
+    status = solve_once(problem, options, z, s);
   }
   s.status = static_cast<int>(status);
   s.status_name = status_name(status);

@@ -38,6 +38,8 @@ bool IpoptOptions::is_valid(std::string* error) const {
   SALSA_OPTION_LE(IpoptOptions, mumps_pivot_order, 7);
   SALSA_OPTION_GE(IpoptOptions, mumps_scaling, -2);
   SALSA_OPTION_LE(IpoptOptions, mumps_scaling, 77);
+  SALSA_OPTION_GE(IpoptOptions, restarts, 0);
+  SALSA_OPTION_LE(IpoptOptions, restarts, 4);
   return true;
 }
 

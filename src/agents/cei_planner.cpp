@@ -266,6 +266,14 @@ std::string failure_kind(const ReplanSummary& summary) {
   return std::string(to_string(summary.termination)) + (head.empty() ? "" : ", " + head);
 }
 
+void replan_restart_point(int k, int steps, int n, double* z) {
+  std::fill(z, z + 3 * n, 0.0);
+  for (int i = 0; i < std::min(steps, n) && k >= 2; ++i) {
+    if (k == 2) z[3 * i] = -1.0;
+    else z[3 * i + 1] = k == 3 ? 1.0 : -1.0;
+  }
+}
+
 void ReplanShadow::add(const ReplanSummary& main, double main_offset_m, const ReplanSummary& shadow,
                        double shadow_offset_m, double warm_offset_m, double strategy_threshold_m,
                        int pedestrian_side) {

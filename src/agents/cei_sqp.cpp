@@ -311,19 +311,6 @@ bool iterate(Sqp& s, Point& cur) {
   return false;
 }
 
-// Start k >= 1 after a warm start that found no feasible point: 1 walks on
-// (zero inputs), 2 brakes, 3 and 4 sidestep to the own left and right; the
-// manoeuvres use full input for the first restart_steps planning steps.
-Eigen::VectorXd restart_point(const Sqp& s, int k) {
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(s.n);
-  const int rows = std::min(s.o->sqp.restart_steps, s.m);
-  for (int i = 0; i < rows && k >= 2; ++i) {
-    if (k == 2) z[3 * i] = -1.0;
-    else z[3 * i + 1] = k == 3 ? 1.0 : -1.0;
-  }
-  return z;
-}
-
 }  // namespace
 
 std::string_view to_string(SqpTermination t) {
@@ -376,8 +363,12 @@ SqpSummary solve_replan_sqp(const PlannerProblem& problem, const PlannerOptions&
   bool converged = false;
   for (int k = 0; k <= options.sqp.restarts && !converged; ++k) {
     if (k > 0 && (s.best_feasible_z.size() > 0 || out_of_budget(s))) break;
-    if (k == 0) cur.z = Eigen::Map<const Eigen::VectorXd>(z.data(), s.n).cwiseMax(-1.0).cwiseMin(1.0);
-    else cur.z = restart_point(s, k);
+    if (k == 0) {
+      cur.z = Eigen::Map<const Eigen::VectorXd>(z.data(), s.n).cwiseMax(-1.0).cwiseMin(1.0);
+    } else {  // walk on, brake, sidestep left, right
+      cur.z.resize(s.n);
+      replan_restart_point(k, options.sqp.restart_steps, s.m, cur.z.data());
+    }
     s.summary.restarts = k;
     s.rho = options.sqp.initial_penalty;
     evaluate(s, cur);

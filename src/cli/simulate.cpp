@@ -87,7 +87,10 @@ int run_simulate(int argc, char** argv) {
       ("scenario", "symmetric, different_belief_bias, same_belief_bias, different_sides, "
                    "different_risk_thresholds, or all", cxxopts::value<std::string>()->default_value("all"))
       ("episodes", "episodes per scenario", cxxopts::value<int>()->default_value("100"))
-      ("no-perception-noise", "switch the CEI perception noise off");
+      ("no-perception-noise", "switch the CEI perception noise off")
+      ("ipopt-restarts", "with --planner ipopt: after a failed solve, IPOPT again from the SQP's restart points "
+                         "(walk on, brake, sidestep left, right) until one succeeds, 0..4; 0 is the original "
+                         "model (docs/planner.md section 7)", cxxopts::value<int>()->default_value("0"));
   // clang-format on
   add_episode_output_options(options);
   add_trace_detail_option(options);
@@ -112,6 +115,10 @@ int run_simulate(int argc, char** argv) {
   CeiParams cei;
   cei.planner.algorithm = parse_planner(args["planner"].as<std::string>());
   cei.perception_noise = args.count("no-perception-noise") == 0;
+  cei.planner.ipopt.restarts = args["ipopt-restarts"].as<int>();
+  if (cei.planner.ipopt.restarts != 0 && cei.planner.algorithm != PlannerAlgorithm::ipopt)
+    throw UsageError("--ipopt-restarts " + std::to_string(cei.planner.ipopt.restarts) +
+                     ": needs --planner ipopt (the SQP has its own restarts)");
   std::string error;
   if (!world.is_valid(&error) || !cei.is_valid(&error)) throw UsageError(error);
   const bool traces = args.count("no-traces") == 0;

@@ -77,7 +77,8 @@ nlohmann::json planner_json(const PlannerOptions& p) {
                   {"mu_strategy", p.ipopt.mu_strategy == IpoptMuStrategy::adaptive ? "adaptive" : "monotone"},
                   {"mumps_mem_percent", p.ipopt.mumps_mem_percent},
                   {"mumps_pivot_order", p.ipopt.mumps_pivot_order},
-                  {"mumps_scaling", p.ipopt.mumps_scaling}};
+                  {"mumps_scaling", p.ipopt.mumps_scaling},
+                  {"restarts", p.ipopt.restarts}};
   return j;
 }
 

@@ -131,6 +131,10 @@ TEST_CASE("IpoptOptions::is_valid and PlannerOptions::algorithm name the broken 
   o.max_iterations = -1;
   CHECK_FALSE(o.is_valid(&error));
   CHECK(error.find("IpoptOptions::max_iterations") != std::string::npos);
+  o.max_iterations = 3000;
+  o.restarts = 5;  // there are four restart points
+  CHECK_FALSE(o.is_valid(&error));
+  CHECK(error.find("IpoptOptions::restarts") != std::string::npos);
   PlannerOptions po;
   po.algorithm = PlannerAlgorithm::ipopt;
   CHECK(po.is_valid(&error) == ipopt_available());
@@ -238,6 +242,59 @@ TEST_CASE("IPOPT: an iteration limit is a counted failure even at a feasible poi
   CHECK_FALSE(s.success());
   CHECK(s.message.find("IPOPT Maximum_Iterations_Exceeded") == 0);
   CHECK(plan == ActionPlan::Zero(p.plan_rows(world.dt_s), 3));
+}
+
+TEST_CASE("IPOPT restarts: a failed solve is retried from the SQP's restart points until one succeeds") {
+  // The other is far away, so walking on (restart 1, zero inputs) is nearly the
+  // optimum, while a warm start that turns hard and speeds up needs more
+  // iterations than the limit allows.
+  CeiParams p;
+  p.planner.ipopt.max_iterations = 12;
+  const std::vector<BeliefPoint> belief = head_on_belief(p, 0.0, 60.0);
+  const PlannerProblem pb = head_on_problem(p, belief, 0.4875);
+  const int nz = 3 * p.belief_points();
+  std::vector<double> warm(nz);
+  for (int i = 0; i < nz; ++i) warm[i] = i % 3 == 1 ? 0.0 : 1.0;  // full acceleration and turn
+
+  std::vector<double> z = warm;
+  const IpoptSummary plain = solve_replan_ipopt(pb, p.planner, z);
+  INFO(plain.brief_report());
+  REQUIRE_FALSE(plain.success());
+  CHECK(plain.restarts == 0);
+
+  p.planner.ipopt.restarts = 4;
+  z = warm;
+  const IpoptSummary restarted = solve_replan_ipopt(pb, p.planner, z);
+  INFO(restarted.brief_report());
+  CHECK(restarted.success());
+  CHECK(restarted.restarts == 1);                  // the first restart, walking on, succeeds
+  CHECK(restarted.iterations > plain.iterations);  // counts add up over both solves
+  CHECK(restarted.brief_report().find(", 1 restarts") != std::string::npos);
+  CHECK(restarted.max_violation <= p.planner.constraint_tolerance);
+  for (int i = 0; i < nz; ++i) CHECK(std::abs(z[i]) < 0.2);  // near walking on, not the warm start
+
+  // A solve that succeeds from the warm start is left as it is.
+  std::vector<double> zero(nz, 0.0), zero_restarted(nz, 0.0);
+  p.planner.ipopt.restarts = 0;
+  const IpoptSummary once = solve_replan_ipopt(pb, p.planner, zero);
+  p.planner.ipopt.restarts = 4;
+  const IpoptSummary again = solve_replan_ipopt(pb, p.planner, zero_restarted);
+  CHECK(once.success());
+  CHECK(again.restarts == 0);
+  CHECK(zero == zero_restarted);
+}
+
+TEST_CASE("IPOPT restarts: where no start succeeds, all are tried and the failure is counted") {
+  CeiParams p;
+  p.planner.ipopt.restarts = 4;
+  const std::vector<BeliefPoint> belief = head_on_belief(p, 0.0, 0.3);
+  const PlannerProblem pb = head_on_problem(p, belief, 0.1);  // P at t = 0.25 s exceeds 0.1
+  std::vector<double> z(3 * p.belief_points(), 0.25);
+  const IpoptSummary s = solve_replan_ipopt(pb, p.planner, z);
+  INFO(s.brief_report());
+  CHECK_FALSE(s.success());
+  CHECK(s.restarts == 4);
+  CHECK(s.max_violation > p.planner.constraint_tolerance);
 }
 
 TEST_CASE("IPOPT: adaptive mu gives the same head-on optimum as monotone") {

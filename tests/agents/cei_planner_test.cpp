@@ -256,3 +256,20 @@ TEST_CASE("the first decision plans, later ones shift and replan above the thres
     CHECK(st.risk_before.risk <= p.risk_threshold);
   }
 }
+
+TEST_CASE("replan_restart_point: walk on, brake, sidestep left and right for the first steps") {
+  const int n = 5, steps = 2;
+  std::vector<double> z(3 * n, 7.0);  // overwritten everywhere
+  const auto row = [&](int i) { return std::vector<double>{z[3 * i], z[3 * i + 1], z[3 * i + 2]}; };
+  const std::vector<double> zero = {0.0, 0.0, 0.0};
+  replan_restart_point(1, steps, n, z.data());
+  CHECK(std::all_of(z.begin(), z.end(), [](double v) { return v == 0.0; }));
+  const std::vector<std::vector<double>> manoeuvre = {{-1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, -1.0, 0.0}};
+  for (int k = 2; k <= 4; ++k) {
+    CAPTURE(k);
+    replan_restart_point(k, steps, n, z.data());
+    for (int i = 0; i < n; ++i) CHECK(row(i) == (i < steps ? manoeuvre[k - 2] : zero));
+  }
+  replan_restart_point(2, 9, n, z.data());  // steps beyond n: every step
+  for (int i = 0; i < n; ++i) CHECK(row(i) == manoeuvre[0]);
+}

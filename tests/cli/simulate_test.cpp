@@ -95,6 +95,15 @@ TEST_CASE("simulate --planner ipopt runs every scenario, silently, the same on 1
   REQUIRE(a.exit_code == 0);
   REQUIRE(b.exit_code == 0);
   CHECK(test::read_file(dir / "t1" / "episodes.csv") == test::read_file(dir / "t2" / "episodes.csv"));
+  // The restarts of the diagnostic reference are recorded in config.json.
+  CHECK(test::read_file(dir / "t1" / "config.json").find("\"restarts\": 0") != std::string::npos);
+  const auto c = test::run_salsa(
+      "simulate --scenario different_sides --episodes 1 --planner ipopt --ipopt-restarts 4 --no-traces --out "
+      "'" +
+          (dir / "restarts").string() + "'",
+      dir);
+  REQUIRE(c.exit_code == 0);
+  CHECK(test::read_file(dir / "restarts" / "config.json").find("\"restarts\": 4") != std::string::npos);
 }
 #endif
 
@@ -113,8 +122,11 @@ TEST_CASE("simulate refuses bad input with one line naming the problem and write
       {"--frobnicate", "frobnicate"},
       {"--threads -1", "--threads -1: must be >= 0"},
       {"--planner ipot", "--planner 'ipot': unknown; valid: sqp, slsqp, mma, ccsaq, ipopt"},
+      {"--ipopt-restarts 2", "--ipopt-restarts 2: needs --planner ipopt"},
 #ifndef SALSA_HAVE_IPOPT
       {"--planner ipopt", "--planner ipopt: this build has no IPOPT"},
+#else
+      {"--planner ipopt --ipopt-restarts 5", "IpoptOptions::restarts"},
 #endif
   };
   for (const auto& c : cases) {

@@ -27,10 +27,11 @@ void replan_lagrangian_hessian(const PlannerProblem& problem, const double* z, d
 
 // What one IPOPT solve did.
 struct IpoptSummary {
-  int status = -199;               // [-] IPOPT's ApplicationReturnStatus; -199: not run (Internal_Error)
-  std::string status_name;         // its name, e.g. "Solve_Succeeded"; "no IPOPT in this build" without it
-  int iterations = 0;              // [-] IPOPT iterations
-  int f_evaluations = 0;           // [-] objective / constraint value evaluations (NLP evaluations)
+  int status = -199;        // [-] IPOPT's ApplicationReturnStatus; -199: not run (Internal_Error)
+  std::string status_name;  // its name, e.g. "Solve_Succeeded"; "no IPOPT in this build" without it
+  int restarts = 0;         // [-] extra starts tried (IpoptOptions::restarts); the status is the last one's
+  int iterations = 0;       // [-] IPOPT iterations
+  int f_evaluations = 0;    // [-] objective / constraint value evaluations (NLP evaluations)
   int derivative_evaluations = 0;  // [-] gradient / Jacobian evaluations
   int hessian_evaluations = 0;     // [-] Lagrangian Hessian evaluations
   double cost = 0.0;               // [-] objective at the returned point
@@ -48,9 +49,12 @@ struct IpoptSummary {
 
 // Solves the replan NLP with IPOPT from z (3N numbers in [-1, 1], the MODEL 3.4
 // warm start) with options.ipopt and options.constraint_tolerance, and writes
-// IPOPT's final point into z. Prints nothing. Never throws for solver trouble
-// (std::bad_alloc aside): failures are in the status. Solves are serialised
-// process-wide (MUMPS is not thread safe), so threads do not speed IPOPT up.
+// IPOPT's final point into z. With options.ipopt.restarts > 0, a failed solve
+// is followed by solves from replan_restart_point 1, 2, ... until one succeeds;
+// counts and times then add up over all of them. Prints nothing. Never throws
+// for solver trouble (std::bad_alloc aside): failures are in the status. Solves
+// are serialised process-wide (MUMPS is not thread safe), so threads do not
+// speed IPOPT up.
 IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOptions& options,
                                 std::vector<double>& z);
 

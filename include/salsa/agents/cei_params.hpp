@@ -27,6 +27,9 @@ struct IpoptOptions {
                                   //     10: the same results, 25% less CPU, docs/planner.md)
   int mumps_pivot_order = 7;      // [-] MUMPS ordering ICNTL(7): 0 AMD, 2 AMF, 5 METIS, 6 QAMD, 7 automatic
   int mumps_scaling = 77;         // [-] MUMPS scaling ICNTL(8): 0 none, 77 automatic (IPOPT's mumps_scaling)
+  int restarts = 0;               // [-] 0..4: after a failed solve, IPOPT again from the SQP's restart points
+                                  //     (replan_restart_point, SqpOptions::restart_steps) until one succeeds;
+                                  //     0 is the original model (a diagnostic of docs/planner.md section 7)
 
   bool is_valid(std::string* error) const;
 };

@@ -57,6 +57,13 @@ inline BackwardFactor backward_factor(const CeiParams& p, double v) {
 void evaluate_nlp(const PlannerProblem& problem, const double* z, NlpEvaluation& out,
                   double* grad_cost = nullptr, double* jac = nullptr);
 
+// Start k (1..4) of the restarts that follow a failed solve from the warm start
+// (SqpOptions::restarts, IpoptOptions::restarts): 1 walks on (zero inputs), 2
+// brakes (u_lon = -1), 3 and 4 sidestep to the own left and right (u_lat = +1,
+// -1), the manoeuvres held for the first `steps` of the n planning steps. Writes
+// the 3n controls into z.
+void replan_restart_point(int k, int steps, int n, double* z);
+
 // How a replan ended.
 enum class ReplanTermination {
   converged,     // the solver reported success and the constraints hold
