@@ -423,15 +423,13 @@ IpoptSummary solve_replan_ipopt(const PlannerProblem& problem, const PlannerOpti
   const auto t0 = SteadyClock::now();
   IpoptSummary s;
   Ipopt::ApplicationReturnStatus status = solve_once(problem, options, z, s);
-  const auto succeeded = [](Ipopt::ApplicationReturnStatus st) {
-    return st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
-  };
-  for (int k = 1; k <= options.ipopt.restarts && !succeeded(status); ++k) {
+  s.status = static_cast<int>(status);
+  for (int k = 1; k <= options.ipopt.restarts && !s.success(); ++k) {
     replan_restart_point(k, options.sqp.restart_steps, problem.params->belief_points(), z.data());
     s.restarts = k;
     status = solve_once(problem, options, z, s);
+    s.status = static_cast<int>(status);
   }
-  s.status = static_cast<int>(status);
   s.status_name = status_name(status);
   NlpEvaluation final_eval;
   evaluate_nlp(problem, z.data(), final_eval);
